@@ -1,0 +1,55 @@
+"""URIS AUV target-following environments (El-Fakdi et al., Sec. 3-4) for Gymnasium.
+
+Importing this package registers:
+
+| id                                   | setup                                                  |
+|--------------------------------------|--------------------------------------------------------|
+| ``URIS/TargetFollowing-v0``          | protocol ``"random"`` (paper's training setup)         |
+| ``URIS/TargetFollowingFixed-v0``     | protocol ``"fixed"`` (paper's plotting setup, Sec. 4)  |
+| ``URIS/TargetFollowingChase-v0``     | protocol ``"chase"`` (Fig. 9)                          |
+| ``URIS/TargetFollowingContinuous-v0``| ``continuous=True``, protocol ``"random"``             |
+
+The package depends only on gymnasium and numpy (pygame lazily, for rendering).
+"""
+
+from __future__ import annotations
+
+from gymnasium.envs.registration import register, registry
+
+from .controllers import PursuitController, evaluate
+from .dynamics import URISCoefficients
+from .target_following import URISTargetFollowingEnv
+
+__version__ = "0.1.0"
+
+_ENTRY_POINT = "uris_auv.target_following:URISTargetFollowingEnv"
+
+#: env id -> default kwargs
+_ENV_KWARGS: dict[str, dict[str, object]] = {
+    "URIS/TargetFollowing-v0": {"protocol": "random"},
+    "URIS/TargetFollowingFixed-v0": {"protocol": "fixed"},
+    "URIS/TargetFollowingChase-v0": {"protocol": "chase"},
+    "URIS/TargetFollowingContinuous-v0": {"protocol": "random", "continuous": True},
+}
+ENV_IDS: tuple[str, ...] = tuple(_ENV_KWARGS)
+
+
+def _register_envs() -> None:
+    """Register the four ids once (re-importing or reloading is a no-op)."""
+    for env_id, kwargs in _ENV_KWARGS.items():
+        if env_id in registry:
+            continue
+        # The env truncates itself after 500 steps (50 s), so no TimeLimit wrapper.
+        register(id=env_id, entry_point=_ENTRY_POINT, kwargs=dict(kwargs), max_episode_steps=None)
+
+
+_register_envs()
+
+__all__ = [
+    "ENV_IDS",
+    "PursuitController",
+    "URISCoefficients",
+    "URISTargetFollowingEnv",
+    "__version__",
+    "evaluate",
+]

@@ -1,0 +1,154 @@
+"""A hand-written reference controller for the target-following task, and an evaluation helper.
+
+:class:`PursuitController` works only from the paper's four observations (Sec. 3.3)
+``(d, e, d_dot, e_dot)``: it turns toward the target (a PD law on the heading error e, the
+e_dot term avoiding overshoot), surges when roughly aligned, brakes with a negative surge force
+when the predicted stopping distance reaches the remaining distance, and holds its position
+inside the target circle (braking drift, otherwise only yawing, which does not translate).
+It gives a yardstick for learnt policies: with the shipped (assumed) coefficients it scores about
+-110 per episode on the fixed protocol and about -86 on the random one.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+import gymnasium as gym
+import numpy as np
+
+from .dynamics import DISCRETE_THRUSTS, TARGET_RADIUS
+
+#: Discrete action indices (see ``dynamics.DISCRETE_THRUSTS``).
+SURGE_FORWARD, SURGE_BACKWARD, YAW_POSITIVE, YAW_NEGATIVE = range(len(DISCRETE_THRUSTS))
+
+
+class PursuitController:
+    """Turn-then-surge pursuit with braking, from the observation ``(d, e, d_dot, e_dot)`` only.
+
+    Args:
+        continuous: return ``(tau_x, tau_psi)`` in ``[-1, 1]^2`` (for the continuous env) instead
+            of a discrete action index.
+        align_angle: |e| (rad) above which the (discrete) controller turns instead of surging.
+        yaw_damping: weight of e_dot in the heading PD law ``u = e + yaw_damping * e_dot``.
+        brake_decel: deceleration (units/s^2) assumed when predicting the stopping distance
+            ``v^2 / (2 * brake_decel)`` from the closing speed ``-d_dot``.
+        hold_radius: inside this distance the controller only holds position.
+    """
+
+    def __init__(
+        self,
+        continuous: bool = False,
+        align_angle: float = 0.15,
+        yaw_damping: float = 0.6,
+        brake_decel: float = 3.5,
+        hold_radius: float = 0.6 * TARGET_RADIUS,
+    ) -> None:
+        self.continuous = bool(continuous)
+        self.align_angle = float(align_angle)
+        self.yaw_damping = float(yaw_damping)
+        self.brake_decel = float(brake_decel)
+        self.hold_radius = float(hold_radius)
+
+    # -- one observation ----------------------------------------------------------------
+    def _stopping_distance(self, closing_speed: float) -> float:
+        if closing_speed <= 0.0:
+            return 0.0
+        return closing_speed * closing_speed / (2.0 * self.brake_decel)
+
+    def act_discrete(self, d: float, e: float, d_dot: float, e_dot: float) -> int:
+        """The discrete action (0..3) for one observation."""
+        closing = -d_dot  # > 0 while approaching
+        turn = e + self.yaw_damping * e_dot  # PD on the heading error; e_dot damps overshoot
+        if d < self.hold_radius:
+            # Hold position: kill any drift with the surge thruster, else yaw only (no translation).
+            if abs(closing) > 0.3 and abs(math.cos(e)) > 0.3:
+                # d_dot = -v_x cos e: push against v_x
+                v_x = closing / math.cos(e)
+                return SURGE_BACKWARD if v_x > 0.0 else SURGE_FORWARD
+            return YAW_POSITIVE if turn > 0.0 else YAW_NEGATIVE
+        remaining = d - 0.5 * TARGET_RADIUS
+        if self._stopping_distance(closing) >= remaining:
+            return SURGE_BACKWARD if math.cos(e) > 0.0 else SURGE_FORWARD
+        if abs(turn) > self.align_angle:
+            return YAW_POSITIVE if turn > 0.0 else YAW_NEGATIVE
+        return SURGE_FORWARD
+
+    def act_continuous(self, d: float, e: float, d_dot: float, e_dot: float) -> tuple[float, float]:
+        """The continuous thrust ``(tau_x, tau_psi)`` for one observation."""
+        closing = -d_dot
+        turn = e + self.yaw_damping * e_dot
+        tau_psi = max(-1.0, min(1.0, 4.0 * turn))
+        if d < self.hold_radius:
+            c = math.cos(e)
+            v_x = closing / c if abs(c) > 0.3 else 0.0
+            return max(-1.0, min(1.0, -2.0 * v_x)), tau_psi
+        remaining = d - 0.5 * TARGET_RADIUS
+        if self._stopping_distance(closing) >= remaining:
+            tau_x = -1.0 if math.cos(e) > 0.0 else 1.0
+        else:
+            # surge proportionally to the alignment; no forward thrust while facing away
+            tau_x = max(0.0, math.cos(e)) ** 4
+        return tau_x, tau_psi
+
+    # -- SB3-like interface -----------------------------------------------------------------
+    def predict(
+        self,
+        observation: np.ndarray,
+        state: Any = None,
+        episode_start: np.ndarray | None = None,
+        deterministic: bool = True,
+    ) -> tuple[np.ndarray, None]:
+        """Actions for one observation ``(4,)`` or a batch ``(n, 4)``, like SB3's ``predict``."""
+        obs = np.asarray(observation, dtype=np.float64)
+        if obs.shape[-1] != 4 or obs.ndim not in (1, 2):
+            raise ValueError(f"observation must have shape (4,) or (n, 4), got {obs.shape}")
+        batch = np.atleast_2d(obs)
+        if self.continuous:
+            actions = np.array([self.act_continuous(*row) for row in batch], dtype=np.float32)
+        else:
+            actions = np.array([self.act_discrete(*row) for row in batch], dtype=np.int64)
+        return (actions if obs.ndim == 2 else actions[0]), None
+
+    def __call__(self, observation: np.ndarray) -> Any:
+        """The action for a single observation (an ``int`` for the discrete controller)."""
+        d, e, d_dot, e_dot = (float(v) for v in np.asarray(observation, dtype=np.float64).reshape(4))
+        if self.continuous:
+            return np.array(self.act_continuous(d, e, d_dot, e_dot), dtype=np.float32)
+        return self.act_discrete(d, e, d_dot, e_dot)
+
+
+def evaluate(
+    env_or_id: gym.Env | str,
+    controller: Any,
+    n_episodes: int = 200,
+    seed: int | None = 0,
+    **make_kwargs: Any,
+) -> np.ndarray:
+    """Undiscounted return of each of ``n_episodes`` episodes of ``controller`` on an env.
+
+    ``env_or_id`` is an env instance or a registered id (made with ``make_kwargs``, closed after).
+    ``controller`` is anything with SB3's ``predict(obs, deterministic=True)`` or a callable
+    ``obs -> action``.  The env is seeded once with ``seed`` at the first reset.
+    """
+    own = isinstance(env_or_id, str)
+    env = gym.make(env_or_id, **make_kwargs) if own else env_or_id
+    act = (
+        (lambda o: controller.predict(o, deterministic=True)[0])
+        if hasattr(controller, "predict")
+        else controller
+    )
+    returns = np.zeros(int(n_episodes), dtype=np.float64)
+    try:
+        for i in range(int(n_episodes)):
+            obs, _ = env.reset(seed=seed if i == 0 else None)
+            total, done = 0.0, False
+            while not done:
+                obs, r, terminated, truncated, _ = env.step(act(obs))
+                total += float(r)
+                done = terminated or truncated
+            returns[i] = total
+    finally:
+        if own:
+            env.close()
+    return returns
