@@ -1,0 +1,324 @@
+"""OLPOMDP: Baxter & Bartlett's online direct policy search with an eligibility trace, as an SB3 algorithm."""
+
+from __future__ import annotations
+
+import math
+import sys
+import time
+import warnings
+from typing import Any, ClassVar, TypeVar
+
+import numpy as np
+import torch as th
+from gymnasium import spaces
+from stable_baselines3.common.base_class import BaseAlgorithm, maybe_make_env
+from stable_baselines3.common.callbacks import BaseCallback
+from stable_baselines3.common.policies import BasePolicy
+from stable_baselines3.common.type_aliases import GymEnv, MaybeCallback, Schedule
+from stable_baselines3.common.utils import safe_mean
+
+from sb3_olpomdp.policies import MlpPolicy, OLPOMDPPolicy
+from sb3_olpomdp.score_function import make_score_function
+
+SelfOLPOMDP = TypeVar("SelfOLPOMDP", bound="OLPOMDP")
+
+SUPPORTED_ACTION_SPACES = (spaces.Discrete, spaces.Box)
+SUPPORTED_OBSERVATION_SPACES = (spaces.Box, spaces.Discrete, spaces.MultiDiscrete, spaces.MultiBinary)
+
+
+class NonFiniteError(FloatingPointError):
+    """A reward or the policy parameters became NaN or infinite during learning."""
+
+
+class OLPOMDP(BaseAlgorithm):
+    """
+    OLPOMDP: online direct policy-gradient search with an eligibility trace.
+
+    Baxter & Bartlett, "Direct gradient-based reinforcement learning" (1999/2000); as used by
+    El-Fakdi, Carreras & Ridao, "Direct gradient-based reinforcement learning for robot behavior learning"
+    (Table 1, eq. 2-7). At every environment step, for each environment ``i``::
+
+        u_t ~ mu(theta, y_t)                                   (Table 1, line 5)
+        z_i <- beta * z_i + grad mu_u(theta, y_t) / mu_u(theta, y_t)   (line 7, eq. 2)
+        theta <- theta + alpha_t * sum_i r_i(t+1) * z_i        (line 8, eq. 7)
+
+    With one environment this is exactly Table 1. There is no value function, no rollout buffer and no
+    optimiser: ``theta`` is updated in place after every step. For MLP policies the score
+    ``grad log mu`` is computed in closed form (eq. 4-6); other policies fall back to autograd.
+
+    :param policy: The policy model to use (``"MlpPolicy"`` or a subclass of :class:`OLPOMDPPolicy`).
+        The paper's controller is ``policy_kwargs=dict(net_arch=[3])`` (4 inputs, 3 tanh hidden units,
+        4 soft-max outputs).
+    :param env: The environment to learn from (if registered in Gym, can be str)
+    :param learning_rate: The step size ``alpha`` of Table 1 line 8 (``gamma`` in eq. 7), a positive float or an
+        SB3 schedule (a function of the progress remaining, from 1 to 0). The paper's best is ``1e-5``.
+    :param beta: The trace discount ``beta`` in [0, 1) of Table 1 line 7; it sets the bias/variance
+        trade-off of the gradient estimate. The paper's best is ``0.999``.
+    :param trace_reset: Zero an environment's trace when its episode ends. Off by default: the paper's task
+        is continuing and the trace runs across resets.
+    :param policy_kwargs: Additional arguments to be passed to the policy on creation
+    :param stats_window_size: Window size for the rollout logging, specifying the number of episodes to average
+        the reported success rate, mean episode length, and mean reward over
+    :param tensorboard_log: The log location for TensorBoard (if None, no logging)
+    :param seed: Seed for the pseudo random generators (network initialisation and action draws)
+    :param verbose: Verbosity level: 0 no output, 1 info, 2 debug
+    :param device: Device for the policy. OLPOMDP updates a small network once per step, which only pays on
+        the CPU: ``"auto"`` and ``"cpu"`` are accepted.
+    :param _init_setup_model: Whether or not to build the network at the creation of the instance
+    """
+
+    policy_aliases: ClassVar[dict[str, type[BasePolicy]]] = {"MlpPolicy": MlpPolicy}
+    policy: OLPOMDPPolicy
+
+    def __init__(
+        self,
+        policy: str | type[OLPOMDPPolicy],
+        env: GymEnv | str | None,
+        learning_rate: float | Schedule = 1e-4,
+        beta: float = 0.99,
+        trace_reset: bool = False,
+        policy_kwargs: dict[str, Any] | None = None,
+        stats_window_size: int = 100,
+        tensorboard_log: str | None = None,
+        seed: int | None = None,
+        verbose: int = 0,
+        device: th.device | str = "cpu",
+        _init_setup_model: bool = True,
+    ):
+        _check_step_size(learning_rate)
+        if isinstance(beta, bool) or not isinstance(beta, (int, float, np.floating)) or not 0.0 <= beta < 1.0:
+            raise ValueError(f"beta={beta!r} is not allowed: the trace discount must be a number in [0, 1)")
+        if str(device) not in ("auto", "cpu"):
+            raise ValueError(
+                f"device={device!r} is not supported: OLPOMDP updates its network after every env step, "
+                "which runs on the CPU; use device='cpu' or 'auto'"
+            )
+        if env is not None:
+            env = maybe_make_env(env, verbose)
+            _check_spaces(env.observation_space, env.action_space)
+        super().__init__(
+            policy,
+            env,
+            learning_rate=learning_rate,
+            policy_kwargs=policy_kwargs,
+            stats_window_size=stats_window_size,
+            tensorboard_log=tensorboard_log,
+            verbose=verbose,
+            device="cpu",
+            support_multi_env=True,
+            seed=seed,
+        )
+        self.beta = float(beta)
+        self.trace_reset = trace_reset
+        #: Eligibility traces ``z``, one row per env, laid out like the flat parameter vector
+        self.traces: np.ndarray | None = None
+        self._rng: np.random.Generator | None = None
+        self._n_episodes_at_dump = 0
+        if _init_setup_model:
+            self._setup_model()
+
+    def _setup_model(self) -> None:
+        self._setup_lr_schedule()
+        loaded_rng = self._rng
+        self.set_random_seed(self.seed)
+        if loaded_rng is not None:  # keep the generator state restored by ``load``
+            self._rng = loaded_rng
+        elif self._rng is None:
+            self._rng = np.random.default_rng(self.seed)
+        self.policy = self.policy_class(self.observation_space, self.action_space, **self.policy_kwargs)
+        self.policy = self.policy.to(self.device)
+        n_params = sum(p.numel() for p in self.policy.parameters())
+        shape = (self.n_envs, n_params)
+        if self.traces is not None and self.traces.shape != shape:
+            warnings.warn(
+                f"OLPOMDP: the stored traces have shape {self.traces.shape} but this model needs {shape} "
+                f"(n_envs={self.n_envs}); the traces are reset to zero"
+            )
+            self.traces = None
+        if self.traces is None:
+            self.traces = np.zeros(shape, dtype=np.float32)  # Table 1, line 2: z_0 = 0
+
+    def set_random_seed(self, seed: int | None = None) -> None:
+        """Seed Python, NumPy, PyTorch, the action space, and the generator OLPOMDP draws its actions from."""
+        super().set_random_seed(seed)
+        if seed is not None:
+            self._rng = np.random.default_rng(seed)
+
+    def _excluded_save_params(self) -> list[str]:
+        return [*super()._excluded_save_params(), "_score", "_theta"]
+
+    def learn(
+        self: SelfOLPOMDP,
+        total_timesteps: int,
+        callback: MaybeCallback = None,
+        log_interval: int | None = 4,
+        tb_log_name: str = "OLPOMDP",
+        reset_num_timesteps: bool = True,
+        progress_bar: bool = False,
+    ) -> SelfOLPOMDP:
+        """
+        Run Table 1 for ``total_timesteps`` environment steps (summed over envs).
+
+        :param total_timesteps: The number of env steps to train on; a multiple of ``n_envs``
+            (every env takes ``total_timesteps / n_envs`` steps, and learning stops exactly there)
+        :param callback: Callback(s) called after every env step; returning False stops learning
+        :param log_interval: Dump the logs every ``log_interval`` finished episodes (None: only at the end)
+        :param tb_log_name: The name of the run for TensorBoard logging
+        :param reset_num_timesteps: Whether to reset the current timestep number (used in logging)
+        :param progress_bar: Display a progress bar using tqdm and rich
+        :return: The trained model
+        """
+        if isinstance(total_timesteps, bool) or int(total_timesteps) != total_timesteps or total_timesteps < 0:
+            raise ValueError(f"total_timesteps={total_timesteps!r} is not allowed: it must be a whole number >= 0")
+        total_timesteps = int(total_timesteps)
+        if total_timesteps % self.n_envs != 0:
+            raise ValueError(
+                f"total_timesteps={total_timesteps} is not allowed with n_envs={self.n_envs}: "
+                f"it must be a multiple of n_envs, e.g. {total_timesteps - total_timesteps % self.n_envs}"
+            )
+        if log_interval is not None and log_interval <= 0:
+            log_interval = None
+        total_timesteps, callback = self._setup_learn(
+            total_timesteps, callback, reset_num_timesteps, tb_log_name, progress_bar
+        )
+        self._n_episodes_at_dump = self._episode_num
+        self._start_stats()
+        callback.on_training_start(locals(), globals())
+        if self.num_timesteps < total_timesteps:
+            self._run(total_timesteps, callback, log_interval)
+        self.dump_logs()
+        callback.on_training_end()
+        return self
+
+    def _run(self, total_timesteps: int, callback: BaseCallback, log_interval: int | None) -> None:
+        """The loop of Table 1 (lines 3-9), one iteration per vectorised env step."""
+        assert self.env is not None and self.traces is not None and self._rng is not None
+        self._theta = self.policy.flatten_parameters()
+        theta = self._theta.numpy()
+        traces = self.traces
+        self._score = score = make_score_function(self.policy, theta, self.n_envs, self._rng)
+        env, beta, n_envs = self.env, self.beta, self.n_envs
+        constant_lr = isinstance(self.learning_rate, (int, float))
+        alpha = float(self.lr_schedule(self._current_progress_remaining))
+        step_delta = np.empty_like(theta)
+        self.policy.set_training_mode(False)
+        callback.on_rollout_start()
+        while self.num_timesteps < total_timesteps:
+            if not constant_lr:
+                self._update_current_progress_remaining(self.num_timesteps, total_timesteps)
+                alpha = float(self.lr_schedule(self._current_progress_remaining))
+            self._last_alpha = alpha
+            obs = self._last_obs
+            # Lines 4-5: observe y_t and draw u_t ~ mu(theta, y_t); the score grad mu_u / mu_u at theta_t
+            actions, env_actions = score(obs)
+            # Line 6: observe r(i_{t+1})
+            new_obs, rewards, dones, infos = env.step(env_actions)
+            self.num_timesteps += n_envs
+            if not math.isfinite(float(rewards.sum())):
+                raise NonFiniteError(
+                    f"OLPOMDP: non-finite reward {rewards.tolist()} at step {self.num_timesteps}; "
+                    "check the environment (or wrap it in VecNormalize / VecCheckNan)"
+                )
+            # Line 7: z_{t+1} = beta z_t + grad mu_u / mu_u  (eq. 2)
+            traces *= beta
+            traces += score.grad
+            # Line 8: theta_{t+1} = theta_t + alpha r(i_{t+1}) z_{t+1}, summed over envs  (eq. 7)
+            np.dot(rewards.astype(np.float32, copy=False), traces, out=step_delta)
+            step_delta *= alpha
+            theta += step_delta
+            if not math.isfinite(float(theta.sum())):
+                bad = [name for name, p in self.policy.named_parameters() if not th.isfinite(p).all()]
+                raise NonFiniteError(
+                    f"OLPOMDP: the policy parameters {bad} became non-finite in the update at step "
+                    f"{self.num_timesteps} (learning_rate={alpha:g}, beta={beta:g}); lower the learning rate "
+                    "or scale the rewards"
+                )
+            self._n_steps_since_dump += 1
+            if dones.any():
+                if self.trace_reset:
+                    traces[dones] = 0.0
+                self._update_info_buffer(infos, dones)
+                self._episode_num += int(dones.sum())
+            self._last_obs = new_obs
+            self._last_episode_starts = dones
+            callback.update_locals(
+                {
+                    "self": self,
+                    "obs": obs,
+                    "actions": actions,
+                    "new_obs": new_obs,
+                    "rewards": rewards,
+                    "dones": dones,
+                    "infos": infos,
+                    "n_envs": n_envs,
+                    "callback": callback,
+                }
+            )
+            if not callback.on_step():
+                break
+            if log_interval is not None and self._episode_num - self._n_episodes_at_dump >= log_interval:
+                self.dump_logs()
+        self._n_updates += self._n_steps_since_dump
+        callback.on_rollout_end()
+
+    def _start_stats(self) -> None:
+        self._n_steps_since_dump = 0
+        self._last_alpha = float(self.lr_schedule(self._current_progress_remaining))
+        if getattr(self, "_score", None) is not None:
+            self._score.entropy_sum = 0.0
+
+    def dump_logs(self) -> None:
+        """Write the SB3 standard keys and OLPOMDP's own (trace norm, entropy, parameter norm) to the logger."""
+        time_elapsed = max((time.time_ns() - self.start_time) / 1e9, sys.float_info.epsilon)
+        fps = int((self.num_timesteps - self._num_timesteps_at_start) / time_elapsed)
+        if self.ep_info_buffer is not None and len(self.ep_info_buffer) > 0:
+            self.logger.record("rollout/ep_rew_mean", safe_mean([ep_info["r"] for ep_info in self.ep_info_buffer]))
+            self.logger.record("rollout/ep_len_mean", safe_mean([ep_info["l"] for ep_info in self.ep_info_buffer]))
+        self.logger.record("time/fps", fps)
+        self.logger.record("time/episodes", self._episode_num, exclude="tensorboard")
+        self.logger.record("time/time_elapsed", int(time_elapsed), exclude="tensorboard")
+        self.logger.record("time/total_timesteps", self.num_timesteps, exclude="tensorboard")
+        self.logger.record("train/learning_rate", self._last_alpha)
+        self.logger.record("train/beta", self.beta)
+        assert self.traces is not None
+        self.logger.record("train/trace_norm", float(np.linalg.norm(self.traces, axis=1).mean()))
+        params = th.cat([p.detach().reshape(-1) for p in self.policy.parameters()])
+        self.logger.record("train/param_norm", float(th.linalg.vector_norm(params)))
+        score = getattr(self, "_score", None)
+        if score is not None and self._n_steps_since_dump > 0:
+            self.logger.record("train/entropy", score.entropy_sum / self._n_steps_since_dump)
+        self.logger.record("train/n_updates", self._n_updates + self._n_steps_since_dump, exclude="tensorboard")
+        self.logger.dump(step=self.num_timesteps)
+        self._n_updates += self._n_steps_since_dump
+        self._n_episodes_at_dump = self._episode_num
+        self._start_stats()
+
+
+def _check_step_size(learning_rate: Any) -> None:
+    if callable(learning_rate):
+        value = learning_rate(1.0)
+        where = f"learning_rate schedule (value {value!r} at the start)"
+    else:
+        value = learning_rate
+        where = f"learning_rate={learning_rate!r}"
+    if isinstance(value, bool) or not isinstance(value, (int, float, np.floating)) or not value > 0:
+        raise ValueError(f"{where} is not allowed: the step size alpha must be a number > 0")
+    if not math.isfinite(value):
+        raise ValueError(f"{where} is not allowed: the step size alpha must be finite")
+
+
+def _check_spaces(observation_space: spaces.Space, action_space: spaces.Space) -> None:
+    if not isinstance(action_space, SUPPORTED_ACTION_SPACES):
+        raise ValueError(
+            f"OLPOMDP does not support the action space {action_space}: allowed are Discrete (soft-max policy) "
+            "and Box with finite bounds (Gaussian policy)"
+        )
+    if isinstance(action_space, spaces.Box) and not np.all(np.isfinite([action_space.low, action_space.high])):
+        raise ValueError(
+            f"OLPOMDP does not support the action space {action_space}: a Box action space needs finite bounds"
+        )
+    if not isinstance(observation_space, SUPPORTED_OBSERVATION_SPACES):
+        raise ValueError(
+            f"OLPOMDP does not support the observation space {observation_space}: allowed are Box, Discrete, "
+            "MultiDiscrete and MultiBinary"
+        )

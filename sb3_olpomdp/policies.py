@@ -1,0 +1,171 @@
+"""Stochastic MLP policies for OLPOMDP.
+
+The paper's controller (Sec. 3.3, Fig. 1) is a feed-forward network whose hidden layers use ``tanh``
+(eq. 12), whose output layer is linear, and whose outputs are exponentiated and normalised into action
+probabilities (soft-max, eq. 3). :class:`OLPOMDPPolicy` is that network for any ``Discrete`` action
+space, and the same MLP with a state-independent log standard deviation (a diagonal Gaussian) for a
+``Box`` action space.
+
+The layers are kept as explicit ``nn.Linear`` modules (``mlp_extractor`` for the hidden layers,
+``action_net`` for the output layer) so that the closed-form score function of
+:mod:`sb3_olpomdp.score_function` can back-propagate through them exactly as eq. (4)-(6) describe.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+import torch as th
+from gymnasium import spaces
+from stable_baselines3.common.distributions import (
+    CategoricalDistribution,
+    DiagGaussianDistribution,
+    Distribution,
+)
+from stable_baselines3.common.policies import BasePolicy
+from stable_baselines3.common.preprocessing import get_action_dim
+from stable_baselines3.common.torch_layers import BaseFeaturesExtractor, FlattenExtractor
+from stable_baselines3.common.type_aliases import PyTorchObs
+from torch import nn
+
+
+class OLPOMDPPolicy(BasePolicy):
+    """
+    Stochastic MLP policy: soft-max over actions (paper eq. 3) or a diagonal Gaussian.
+
+    :param observation_space: Observation space
+    :param action_space: Action space: ``Discrete`` (soft-max policy) or ``Box`` (Gaussian policy)
+    :param net_arch: Sizes of the hidden layers; the paper's controller is ``[3]`` (Sec. 3.3).
+        Defaults to ``[64, 64]`` like SB3's ``MlpPolicy``.
+    :param activation_fn: Activation of the hidden layers (the paper uses ``nn.Tanh``, eq. 12)
+    :param ortho_init: Orthogonal initialisation as in SB3's actor-critic policies
+        (gain sqrt(2) for hidden layers, 0.01 for the output layer, so the initial policy is nearly uniform).
+        With ``False`` PyTorch's default ``nn.Linear`` initialisation is kept.
+    :param log_std_init: Initial log standard deviation of the Gaussian policy (``Box`` actions only)
+    :param features_extractor_class: Features extractor to use (``FlattenExtractor`` by default)
+    :param features_extractor_kwargs: Keyword arguments to pass to the features extractor
+    :param normalize_images: Whether to divide image observations by 255
+    """
+
+    def __init__(
+        self,
+        observation_space: spaces.Space,
+        action_space: spaces.Space,
+        net_arch: list[int] | None = None,
+        activation_fn: type[nn.Module] = nn.Tanh,
+        ortho_init: bool = True,
+        log_std_init: float = 0.0,
+        features_extractor_class: type[BaseFeaturesExtractor] = FlattenExtractor,
+        features_extractor_kwargs: dict[str, Any] | None = None,
+        normalize_images: bool = True,
+    ):
+        super().__init__(
+            observation_space,
+            action_space,
+            features_extractor_class=features_extractor_class,
+            features_extractor_kwargs=features_extractor_kwargs,
+            normalize_images=normalize_images,
+        )
+        if net_arch is None:
+            net_arch = [64, 64]
+        if isinstance(net_arch, dict) or not all(isinstance(n, (int, np.integer)) and n > 0 for n in net_arch):
+            raise ValueError(
+                f"net_arch={net_arch!r} is not supported: OLPOMDPPolicy has no value function, "
+                "so net_arch must be a list of positive hidden-layer sizes, e.g. [3] or [64, 64]"
+            )
+        self.net_arch = [int(n) for n in net_arch]
+        self.activation_fn = activation_fn
+        self.ortho_init = ortho_init
+        self.log_std_init = log_std_init
+
+        self.features_extractor = self.make_features_extractor()
+        self.features_dim = self.features_extractor.features_dim
+
+        layers: list[nn.Module] = []
+        last = self.features_dim
+        for size in self.net_arch:
+            layers += [nn.Linear(last, size), activation_fn()]
+            last = size
+        # Hidden layers of Fig. 1; the output layer is linear (Sec. 3.3)
+        self.mlp_extractor = nn.Sequential(*layers)
+
+        self.action_dist: Distribution
+        if isinstance(action_space, spaces.Discrete):
+            self.action_dist = CategoricalDistribution(int(action_space.n))
+            self.action_net = nn.Linear(last, int(action_space.n))
+        elif isinstance(action_space, spaces.Box):
+            self.action_dist = DiagGaussianDistribution(get_action_dim(action_space))
+            self.action_net = nn.Linear(last, get_action_dim(action_space))
+            self.log_std = nn.Parameter(th.full((get_action_dim(action_space),), float(log_std_init)))
+        else:
+            raise ValueError(
+                f"OLPOMDPPolicy does not support the action space {action_space}: "
+                "allowed are Discrete (soft-max policy) and Box (Gaussian policy)"
+            )
+
+        if ortho_init:
+            for module in self.mlp_extractor:
+                if isinstance(module, nn.Linear):
+                    self.init_weights(module, gain=float(np.sqrt(2)))
+            self.init_weights(self.action_net, gain=0.01)
+
+    @property
+    def is_gaussian(self) -> bool:
+        """Whether this is the Gaussian (``Box`` action) variant."""
+        return isinstance(self.action_dist, DiagGaussianDistribution)
+
+    def _get_constructor_parameters(self) -> dict[str, Any]:
+        data = super()._get_constructor_parameters()
+        data.update(
+            dict(
+                net_arch=self.net_arch,
+                activation_fn=self.activation_fn,
+                ortho_init=self.ortho_init,
+                log_std_init=self.log_std_init,
+            )
+        )
+        return data
+
+    def action_logits(self, obs: PyTorchObs) -> th.Tensor:
+        """Network outputs ``o`` of Fig. 1: soft-max logits, or the Gaussian mean."""
+        features = self.extract_features(obs, self.features_extractor)
+        return self.action_net(self.mlp_extractor(features))
+
+    def get_distribution(self, obs: PyTorchObs) -> Distribution:
+        """
+        The action distribution ``mu(theta, y)`` at the given observations.
+
+        :param obs: Observations (already a tensor, as in SB3's policies)
+        :return: A ``CategoricalDistribution`` (eq. 3) or ``DiagGaussianDistribution``
+        """
+        out = self.action_logits(obs)
+        if self.is_gaussian:
+            return self.action_dist.proba_distribution(out, self.log_std)  # type: ignore[call-arg]
+        return self.action_dist.proba_distribution(action_logits=out)  # type: ignore[call-arg]
+
+    def forward(self, obs: PyTorchObs, deterministic: bool = False) -> th.Tensor:
+        return self._predict(obs, deterministic=deterministic)
+
+    def _predict(self, observation: PyTorchObs, deterministic: bool = False) -> th.Tensor:
+        return self.get_distribution(observation).get_actions(deterministic=deterministic)
+
+    def flatten_parameters(self) -> th.Tensor:
+        """
+        Store every parameter as a view into one flat tensor ``theta`` (in ``parameters()`` order) and return it.
+
+        OLPOMDP updates ``theta`` and the traces ``z`` as whole vectors (Table 1, lines 7-8), so keeping the
+        parameters contiguous turns each update into one vector operation.
+        Each call copies the current values into a fresh flat tensor and re-points the parameters at it.
+        """
+        params = list(self.parameters())
+        numel = [p.numel() for p in params]
+        flat = th.cat([p.data.reshape(-1) for p in params])
+        offset = 0
+        for p, n in zip(params, numel):
+            p.data = flat[offset : offset + n].view_as(p.data)
+            offset += n
+        return flat
+
+
+MlpPolicy = OLPOMDPPolicy
