@@ -6,7 +6,8 @@ e_dot term avoiding overshoot), surges when roughly aligned, brakes with a negat
 when the predicted stopping distance reaches the remaining distance, and holds its position
 inside the target circle (braking drift, otherwise only yawing, which does not translate).
 It gives a yardstick for learnt policies: with the shipped (assumed) coefficients it scores about
--110 per episode on the fixed protocol and about -86 on the random one.
+-110 per episode on the fixed protocol and about -82 on the random one
+(200 episodes of 500 steps, seed 0).
 """
 
 from __future__ import annotations

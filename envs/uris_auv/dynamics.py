@@ -162,8 +162,7 @@ def wrap_angle(a: float) -> float:
     # Floating-point modulo may land exactly on +pi for inputs just below -pi.
     if w >= _PI:
         w -= _TWO_PI
-    if w < -_PI:
-        w = -_PI
+    w = max(w, -_PI)
     return w
 
 
@@ -239,8 +238,7 @@ def rk4_step(
     psi_new = (psi_new + _PI) % _TWO_PI - _PI
     if psi_new >= _PI:
         psi_new -= _TWO_PI
-    if psi_new < -_PI:
-        psi_new = -_PI
+    psi_new = max(psi_new, -_PI)
     return x_new, y_new, psi_new, vx_new, vp_new
 
 
@@ -262,8 +260,7 @@ def observe(
     e = (math.atan2(ddy, ddx) - psi + _PI) % _TWO_PI - _PI
     if e >= _PI:
         e -= _TWO_PI
-    if e < -_PI:
-        e = -_PI
+    e = max(e, -_PI)
     d_dot = -vx * math.cos(e)
     e_dot = vx * math.sin(e) / max(d, MIN_DISTANCE) - vpsi
     return d, e, d_dot, e_dot

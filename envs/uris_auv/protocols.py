@@ -69,9 +69,7 @@ def fixed_start(rng: np.random.Generator) -> tuple[np.ndarray, np.ndarray]:
     return _at_rest(corner, psi), np.zeros(2, dtype=np.float64)
 
 
-def chase_start(
-    rng: np.random.Generator, previous_state: np.ndarray | None
-) -> tuple[np.ndarray, np.ndarray]:
+def chase_start(rng: np.random.Generator, previous_state: np.ndarray | None) -> tuple[np.ndarray, np.ndarray]:
     """Fig. 9: keep the robot's pose and velocities; only the target jumps.
 
     ``previous_state`` is the state at the end of the previous episode, or ``None`` on the first

@@ -6,8 +6,7 @@ pygame is imported lazily, so the env works without it until something is render
 from __future__ import annotations
 
 import math
-from collections import deque
-from collections.abc import Iterable
+from collections.abc import Iterable, Sequence
 
 import numpy as np
 from gymnasium.error import DependencyNotInstalled
@@ -16,8 +15,6 @@ from .dynamics import ARENA_HALF_WIDTH, TARGET_RADIUS
 
 #: The drawn window covers ``[-VIEW_HALF_WIDTH, VIEW_HALF_WIDTH]^2`` in world units.
 VIEW_HALF_WIDTH: float = 25.0
-#: Number of recent positions drawn as the trail.
-TRAIL_LENGTH: int = 500
 
 _BACKGROUND = (235, 242, 250)
 _GRID = (205, 215, 228)
@@ -50,30 +47,28 @@ class ArenaRenderer:
         self.render_fps = render_fps
         self.size = size
         self.scale = size / (2.0 * VIEW_HALF_WIDTH)
-        self.trail: deque[tuple[float, float]] = deque(maxlen=TRAIL_LENGTH)
         self._screen = None
         self._clock = None
         self._pygame = None
-
-    # -- bookkeeping --------------------------------------------------------------------
-    def reset_trail(self, x: float, y: float) -> None:
-        """Start a new trail at ``(x, y)`` (called on ``env.reset``)."""
-        self.trail.clear()
-        self.trail.append((x, y))
-
-    def record(self, x: float, y: float) -> None:
-        """Append a position to the trail (called on every ``env.step``)."""
-        self.trail.append((x, y))
 
     def _to_pixels(self, x: float, y: float) -> tuple[int, int]:
         # world y points up; screen y points down
         px = (x + VIEW_HALF_WIDTH) * self.scale
         py = (VIEW_HALF_WIDTH - y) * self.scale
-        return int(round(px)), int(round(py))
+        return round(px), round(py)
 
     # -- drawing ------------------------------------------------------------------------
-    def render(self, state: Iterable[float], target: Iterable[float]) -> np.ndarray | None:
-        """Draw one frame; returns the RGB array in ``rgb_array`` mode, else ``None``."""
+    def render(
+        self,
+        state: Iterable[float],
+        target: Iterable[float],
+        trail: Sequence[tuple[float, float]] = (),
+    ) -> np.ndarray | None:
+        """Draw one frame; returns the RGB array in ``rgb_array`` mode, else ``None``.
+
+        ``state`` is ``[x, y, psi, ...]``, ``target`` is ``(tx, ty)`` and ``trail`` the recent
+        ``(x, y)`` positions, oldest first.
+        """
         pygame = self._pygame or _import_pygame()
         self._pygame = pygame
         if self._screen is None:
@@ -97,27 +92,32 @@ class ArenaRenderer:
         n = int(ARENA_HALF_WIDTH // step)
         for k in range(-n, n + 1):
             c = k * step
-            pygame.draw.line(surf, _GRID, self._to_pixels(c, -ARENA_HALF_WIDTH), self._to_pixels(c, ARENA_HALF_WIDTH))
-            pygame.draw.line(surf, _GRID, self._to_pixels(-ARENA_HALF_WIDTH, c), self._to_pixels(ARENA_HALF_WIDTH, c))
+            pygame.draw.line(
+                surf, _GRID, self._to_pixels(c, -ARENA_HALF_WIDTH), self._to_pixels(c, ARENA_HALF_WIDTH)
+            )
+            pygame.draw.line(
+                surf, _GRID, self._to_pixels(-ARENA_HALF_WIDTH, c), self._to_pixels(ARENA_HALF_WIDTH, c)
+            )
         top_left = self._to_pixels(-ARENA_HALF_WIDTH, ARENA_HALF_WIDTH)
-        side = int(round(2 * ARENA_HALF_WIDTH * self.scale))
+        side = round(2 * ARENA_HALF_WIDTH * self.scale)
         pygame.draw.rect(surf, _BORDER, pygame.Rect(top_left[0], top_left[1], side, side), width=2)
 
-        # target circle of radius TARGET_RADIUS
-        pygame.draw.circle(surf, _TARGET, self._to_pixels(tx, ty), max(2, int(round(TARGET_RADIUS * self.scale))), width=2)
-        pygame.draw.circle(surf, _TARGET, self._to_pixels(tx, ty), 2)
-
         # trail of recent positions
-        if len(self.trail) >= 2:
-            pygame.draw.lines(surf, _TRAIL, False, [self._to_pixels(px, py) for px, py in self.trail], width=2)
+        if len(trail) >= 2:
+            pygame.draw.lines(surf, _TRAIL, False, [self._to_pixels(px, py) for px, py in trail], width=2)
 
         # vehicle: a disc (URIS is a sphere) with a triangle pointing along the heading
         radius = 0.8
-        pygame.draw.circle(surf, _VEHICLE, self._to_pixels(x, y), max(3, int(round(radius * self.scale))))
-        nose = (x + 1.6 * radius * math.cos(psi), y + 1.6 * radius * math.sin(psi))
-        left = (x + radius * math.cos(psi + 2.3), y + radius * math.sin(psi + 2.3))
-        right = (x + radius * math.cos(psi - 2.3), y + radius * math.sin(psi - 2.3))
+        pygame.draw.circle(surf, _VEHICLE, self._to_pixels(x, y), max(3, round(radius * self.scale)))
+        nose = (x + 2.2 * radius * math.cos(psi), y + 2.2 * radius * math.sin(psi))
+        left = (x + 0.7 * radius * math.cos(psi + 2.0), y + 0.7 * radius * math.sin(psi + 2.0))
+        right = (x + 0.7 * radius * math.cos(psi - 2.0), y + 0.7 * radius * math.sin(psi - 2.0))
         pygame.draw.polygon(surf, _HEADING, [self._to_pixels(*p) for p in (nose, left, right)])
+
+        # target circle of radius TARGET_RADIUS, drawn last so it stays visible
+        target_px = self._to_pixels(tx, ty)
+        pygame.draw.circle(surf, _TARGET, target_px, max(2, round(TARGET_RADIUS * self.scale)), width=2)
+        pygame.draw.circle(surf, _TARGET, target_px, 2)
 
         self._screen.blit(surf, (0, 0))
         if self.render_mode == "human":
@@ -129,9 +129,8 @@ class ArenaRenderer:
 
     def close(self) -> None:
         """Close the window (if any) and release pygame."""
-        if self._screen is not None and self._pygame is not None:
-            if self.render_mode == "human":
-                self._pygame.display.quit()
-                self._pygame.quit()
+        if self._screen is not None and self._pygame is not None and self.render_mode == "human":
+            self._pygame.display.quit()
+            self._pygame.quit()
         self._screen = None
         self._clock = None

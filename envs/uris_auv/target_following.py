@@ -3,8 +3,9 @@
 from __future__ import annotations
 
 import math
+from collections import deque
 from collections.abc import Mapping
-from typing import Any
+from typing import Any, ClassVar
 
 import gymnasium as gym
 import numpy as np
@@ -20,6 +21,9 @@ from .dynamics import (
     rk4_step,
 )
 from .protocols import check_protocol, sample_start
+
+#: Number of recent positions kept for the rendered trail.
+TRAIL_LENGTH: int = 500
 
 
 def make_coefficients(
@@ -157,7 +161,7 @@ class URISTargetFollowingEnv(gym.Env[np.ndarray, Any]):
 
     They give a top surge speed of 3 units/s and were chosen so that a good controller scores about
     -100 per episode, as the paper reports: the reference `uris_auv.PursuitController` scores about
-    -110 (fixed) and -86 (random).  Pass identified values with
+    -110 (fixed) and -82 (random), 200 episodes, seed 0.  Pass identified values with
     `gym.make("URIS/TargetFollowing-v0", coefficients=URISCoefficients(...))` or individual kwargs.
 
     ## Version History
@@ -165,7 +169,7 @@ class URISTargetFollowingEnv(gym.Env[np.ndarray, Any]):
     * v0: Initial version.
     """
 
-    metadata = {"render_modes": ["human", "rgb_array"], "render_fps": 10}
+    metadata: ClassVar[dict[str, Any]] = {"render_modes": ["human", "rgb_array"], "render_fps": 10}
 
     def __init__(
         self,
@@ -203,13 +207,17 @@ class URISTargetFollowingEnv(gym.Env[np.ndarray, Any]):
         self.steps: int = 0
         self._has_state = False
         self._renderer = None
+        #: recent (x, y) positions, drawn as the trail by the renderer
+        self._trail: deque[tuple[float, float]] = deque(maxlen=TRAIL_LENGTH)
 
     # -- helpers ------------------------------------------------------------------------
     def _thrust(self, action: Any) -> tuple[float, float]:
         if self.continuous:
             a = np.clip(np.asarray(action, dtype=np.float64).reshape(-1), -1.0, 1.0)
             if a.shape != (2,) or not np.all(np.isfinite(a)):
-                raise ValueError(f"continuous action must be 2 finite floats (tau_x, tau_psi), got {action!r}")
+                raise ValueError(
+                    f"continuous action must be 2 finite floats (tau_x, tau_psi), got {action!r}"
+                )
             return float(a[0]), float(a[1])
         index = int(np.asarray(action).reshape(()))
         if not 0 <= index < len(DISCRETE_THRUSTS):
@@ -262,8 +270,8 @@ class URISTargetFollowingEnv(gym.Env[np.ndarray, Any]):
         self._has_state = True
 
         obs, d = self._observation()
-        if self._renderer is not None:
-            self._renderer.reset_trail(float(state[0]), float(state[1]))
+        self._trail.clear()
+        self._trail.append((float(state[0]), float(state[1])))
         if self.render_mode == "human":
             self.render()
         return obs, self._info(d)
@@ -280,8 +288,7 @@ class URISTargetFollowingEnv(gym.Env[np.ndarray, Any]):
         obs, d = self._observation()
         r = reward(d)  # r(i_{t+1}): on the distance after the step (Sec. 3.1)
         truncated = self.steps >= self.max_episode_steps  # the paper's 50-s reset period
-        if self._renderer is not None:
-            self._renderer.record(float(self.state[0]), float(self.state[1]))
+        self._trail.append((float(self.state[0]), float(self.state[1])))
         if self.render_mode == "human":
             self.render()
         return obs, r, False, truncated, self._info(d)
@@ -299,8 +306,7 @@ class URISTargetFollowingEnv(gym.Env[np.ndarray, Any]):
             from .rendering import ArenaRenderer
 
             self._renderer = ArenaRenderer(self.render_mode, self.metadata["render_fps"])
-            self._renderer.reset_trail(float(self.state[0]), float(self.state[1]))
-        return self._renderer.render(self.state, self.target)
+        return self._renderer.render(self.state, self.target, self._trail)
 
     def close(self) -> None:
         if self._renderer is not None:
