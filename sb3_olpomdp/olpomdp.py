@@ -56,6 +56,9 @@ class OLPOMDP(BaseAlgorithm):
         trade-off of the gradient estimate. The paper's best is ``0.999``.
     :param trace_reset: Zero an environment's trace when its episode ends. Off by default: the paper's task
         is continuing and the trace runs across resets.
+    :param closed_form: Compute the score ``grad log mu`` of MLP policies in closed form (eq. 4-6), which is
+        several times faster than autograd; ``False`` forces the autograd path (the same numbers, for checking).
+        Policies the closed form does not cover always use autograd.
     :param policy_kwargs: Additional arguments to be passed to the policy on creation
     :param stats_window_size: Window size for the rollout logging, specifying the number of episodes to average
         the reported success rate, mean episode length, and mean reward over
@@ -77,6 +80,7 @@ class OLPOMDP(BaseAlgorithm):
         learning_rate: float | Schedule = 1e-4,
         beta: float = 0.99,
         trace_reset: bool = False,
+        closed_form: bool = True,
         policy_kwargs: dict[str, Any] | None = None,
         stats_window_size: int = 100,
         tensorboard_log: str | None = None,
@@ -110,6 +114,7 @@ class OLPOMDP(BaseAlgorithm):
         )
         self.beta = float(beta)
         self.trace_reset = trace_reset
+        self.closed_form = closed_form
         #: Eligibility traces ``z``, one row per env, laid out like the flat parameter vector
         self.traces: np.ndarray | None = None
         self._rng: np.random.Generator | None = None
@@ -196,7 +201,7 @@ class OLPOMDP(BaseAlgorithm):
         self._theta = self.policy.flatten_parameters()
         theta = self._theta.numpy()
         traces = self.traces
-        self._score = score = make_score_function(self.policy, theta, self.n_envs, self._rng)
+        self._score = score = make_score_function(self.policy, theta, self.n_envs, self._rng, self.closed_form)
         env, beta, n_envs = self.env, self.beta, self.n_envs
         constant_lr = isinstance(self.learning_rate, (int, float))
         alpha = float(self.lr_schedule(self._current_progress_remaining))

@@ -181,9 +181,11 @@ class ClosedFormScore(_Score):
             std = np.exp(self.log_std)
             noise = self.rng.standard_normal(o.shape, dtype=np.float32)
             actions = o + std * noise
-            # d log N(u; o, std) / d o = (u - o) / std^2, and / d log std = (u - o)^2 / std^2 - 1
-            delta = noise / std
-            np.multiply(noise, noise, out=self.grad_log_std)
+            # d log N(u; o, std) / d o = (u - o) / std^2, and / d log std = (u - o)^2 / std^2 - 1,
+            # evaluated at the action actually taken
+            standardized = (actions - o) / std
+            delta = standardized / std
+            np.multiply(standardized, standardized, out=self.grad_log_std)
             self.grad_log_std -= 1.0
             self.entropy_sum += float(np.sum(self.log_std) + 0.5 * o.shape[1] * (1.0 + np.log(2 * np.pi)))
         else:

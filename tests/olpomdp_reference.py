@@ -1,0 +1,56 @@
+"""A plain re-implementation of Table 1 with autograd, and a callback that records what OLPOMDP saw.
+
+Used by the tests to check OLPOMDP's closed-form, vectorised update against the paper's algorithm.
+"""
+
+from __future__ import annotations
+
+import copy
+
+import numpy as np
+import torch as th
+from stable_baselines3.common.callbacks import BaseCallback
+
+
+class RecordSteps(BaseCallback):
+    """Records, for every env step, the observation the action was drawn from, the action and the reward."""
+
+    def __init__(self) -> None:
+        super().__init__()
+        self.steps: list[tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]] = []
+
+    def _on_step(self) -> bool:
+        loc = self.locals
+        self.steps.append(
+            (np.array(loc["obs"]), np.array(loc["actions"]), np.array(loc["rewards"]), np.array(loc["dones"]))
+        )
+        return True
+
+
+def table1(policy, steps, alpha: float, beta: float, trace_reset: bool = False, dtype=th.float32):
+    """
+    Baxter & Bartlett's OLPOMDP (Table 1) step by step, one trace per env, gradients by autograd.
+
+    Returns the final parameters (list of tensors in ``policy.parameters()`` order) and the traces.
+    """
+    policy = copy.deepcopy(policy).to(dtype)
+    params = list(policy.parameters())
+    n_envs = steps[0][0].shape[0]
+    z = [[th.zeros_like(p) for p in params] for _ in range(n_envs)]  # line 2
+    for obs, actions, rewards, dones in steps:
+        grads = []
+        for i in range(n_envs):  # line 7's ratio grad mu_u / mu_u = grad log mu_u, at theta_t
+            dist = policy.get_distribution(th.as_tensor(obs[i : i + 1], dtype=dtype))
+            log_mu = dist.log_prob(th.as_tensor(actions[i : i + 1]).to(dtype if actions.dtype.kind == "f" else th.long))
+            grads.append(th.autograd.grad(log_mu.sum(), params))
+        for i in range(n_envs):
+            z[i] = [beta * zk + gk for zk, gk in zip(z[i], grads[i])]  # line 7
+        with th.no_grad():
+            for k, p in enumerate(params):  # line 8, summed over envs
+                p += alpha * sum(float(rewards[i]) * z[i][k] for i in range(n_envs))
+        if trace_reset:
+            for i in range(n_envs):
+                if dones[i]:
+                    z[i] = [th.zeros_like(zk) for zk in z[i]]
+    flat_z = np.stack([th.cat([zk.reshape(-1) for zk in z[i]]).numpy() for i in range(n_envs)])
+    return [p.detach() for p in params], flat_z
