@@ -1,0 +1,129 @@
+"""Where the runs of a sweep execute: ``local`` (a pool of ``--jobs`` worker threads, each starting one
+fresh ``python -m sb3_olpomdp.harness.runner`` process per run) or ``ray`` (one Ray task per run, on
+``ray.init(address=...)`` or on a local Ray started here). Either way a run that crashes or is killed
+is recorded as failed and the others go on.
+
+On a multi-node Ray cluster, ``--out`` must be a folder every node sees (a shared filesystem).
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import subprocess
+import sys
+import time
+from concurrent.futures import ThreadPoolExecutor, as_completed
+from pathlib import Path
+from typing import Any
+
+from sb3_olpomdp.harness.runner import RESULT_FILE, TASK_FILE, read_result, write_json_atomic
+
+BACKENDS = ("local", "ray")
+LOG_FILE = "run.log"
+
+
+def _progress(total: int, enabled: bool):  # noqa: ANN202
+    from tqdm.auto import tqdm
+
+    return tqdm(total=total, desc="runs", unit="run", disable=not enabled, dynamic_ncols=True)
+
+
+def run_in_subprocess(task: dict[str, Any]) -> dict[str, Any]:
+    """Run one task in a fresh Python process; return its ``result.json`` (a ``failed`` one is written
+    here if the process died before writing its own)."""
+    run_dir = Path(task["run_dir"])
+    run_dir.mkdir(parents=True, exist_ok=True)
+    write_json_atomic(run_dir / TASK_FILE, task)
+    env = dict(os.environ)
+    env.setdefault("OMP_NUM_THREADS", "1")
+    env.setdefault("MKL_NUM_THREADS", "1")
+    env.setdefault("SDL_VIDEODRIVER", "dummy")
+    t0 = time.time()
+    with open(run_dir / LOG_FILE, "w") as log:
+        proc = subprocess.run(
+            [sys.executable, "-m", "sb3_olpomdp.harness.runner", str(run_dir / TASK_FILE)],
+            stdout=log,
+            stderr=subprocess.STDOUT,
+            env=env,
+            check=False,
+        )
+    result = read_result(run_dir)
+    if result is None or (proc.returncode != 0 and result.get("status") == "ok"):
+        tail = (run_dir / LOG_FILE).read_text(errors="replace").strip().splitlines()[-5:]
+        result = {
+            "label": task["label"],
+            "algo": task["algo"],
+            "seed": task["seed"],
+            "status": "failed",
+            "error": f"run process exited with code {proc.returncode}: " + " | ".join(tail),
+            "started_at": t0,
+            "finished_at": time.time(),
+            "wall_seconds": time.time() - t0,
+        }
+        write_json_atomic(run_dir / RESULT_FILE, result)
+    return result
+
+
+def run_local(tasks: list[dict[str, Any]], jobs: int = 1, progress: bool = True) -> list[dict[str, Any]]:
+    """Run ``tasks`` with at most ``jobs`` processes at once."""
+    results = []
+    with _progress(len(tasks), progress) as bar, ThreadPoolExecutor(max_workers=jobs) as pool:
+        futures = {pool.submit(run_in_subprocess, t): t for t in tasks}
+        for fut in as_completed(futures):
+            result = fut.result()
+            results.append(result)
+            bar.set_postfix_str(f"{result['label']}/seed-{result['seed']}: {result['status']}")
+            bar.update(1)
+    return results
+
+
+def _ray_task(task: dict[str, Any]) -> dict[str, Any]:
+    """Body of the Ray remote task: the same fresh-process run as the local backend."""
+    return run_in_subprocess(task)
+
+
+def run_ray(
+    tasks: list[dict[str, Any]], jobs: int = 2, address: str | None = None, progress: bool = True
+) -> list[dict[str, Any]]:
+    """Run every task as a Ray task (``num_cpus=1`` each) on the cluster at ``address``, or on a local
+    Ray with ``jobs`` CPUs started (and shut down) here."""
+    import ray
+
+    started_here = False
+    if not ray.is_initialized():
+        if address:
+            ray.init(address=address, include_dashboard=False, log_to_driver=False)
+        else:
+            ray.init(num_cpus=max(jobs, 1), include_dashboard=False, log_to_driver=False)
+            started_here = True
+    try:
+        remote = ray.remote(num_cpus=1, max_retries=0)(_ray_task)
+        pending = {remote.remote(t): t for t in tasks}
+        results = []
+        with _progress(len(tasks), progress) as bar:
+            while pending:
+                done, _ = ray.wait(list(pending), num_returns=1)
+                ref = done[0]
+                task = pending.pop(ref)
+                try:
+                    result = ray.get(ref)
+                except Exception as err:  # noqa: BLE001 - a lost worker is a failed run
+                    result = {"label": task["label"], "seed": task["seed"], "status": "failed", "error": repr(err)}
+                    write_json_atomic(Path(task["run_dir"]) / RESULT_FILE, result)
+                else:
+                    # On a cluster without a shared filesystem the worker's file is remote: keep a copy here.
+                    if read_result(Path(task["run_dir"])) is None:
+                        write_json_atomic(Path(task["run_dir"]) / RESULT_FILE, result)
+                results.append(result)
+                bar.set_postfix_str(f"{result['label']}/seed-{result['seed']}: {result['status']}")
+                bar.update(1)
+        return results
+    finally:
+        if started_here:
+            ray.shutdown()
+
+
+def dumps(result: dict[str, Any]) -> str:
+    """One-line JSON of a result (for logs)."""
+    return json.dumps(result, default=str)

@@ -1,0 +1,132 @@
+"""``sb3-olpomdp compare SPEC.yml [--out DIR] [--jobs N] [--backend local|ray] [--ray-address ADDR] [--resume]``.
+
+Every (algo, seed) of the spec is one run in its own process, logging to ``OUT/<algo>/seed-<k>/``
+(see :mod:`sb3_olpomdp.harness.runner`). The resolved spec is stored as ``OUT/spec.yml`` for ``report``.
+A failed run is recorded in its ``result.json`` and the others go on; ``--resume`` reruns only the
+runs whose ``result.json`` is missing or not ``ok``.
+"""
+
+from __future__ import annotations
+
+import argparse
+from collections.abc import Sequence
+from dataclasses import asdict
+from pathlib import Path
+from typing import Any
+
+import yaml
+
+from sb3_olpomdp.errors import UsageError
+from sb3_olpomdp.harness.backends import BACKENDS, run_local, run_ray
+from sb3_olpomdp.harness.runner import RunTask, clear_run_dir, read_result, run_dir_for
+from sb3_olpomdp.harness.spec import ComparisonSpec, load_spec
+
+SPEC_COPY = "spec.yml"
+
+
+class _Parser(argparse.ArgumentParser):
+    """argparse whose errors are :class:`UsageError` (one line, exit 2, no traceback)."""
+
+    def error(self, message: str) -> None:  # type: ignore[override]
+        raise UsageError(message)
+
+
+def build_parser() -> argparse.ArgumentParser:
+    p = _Parser(prog="sb3-olpomdp compare", description=__doc__.splitlines()[0])
+    p.add_argument("spec", help="comparison spec (YAML)")
+    p.add_argument("--out", default=None, help="output folder (default: runs/<spec name>)")
+    p.add_argument("--jobs", type=int, default=1, help="runs at once (local) / CPUs of a local Ray (ray)")
+    p.add_argument("--backend", choices=BACKENDS, default="local", help="local process pool, or Ray tasks")
+    p.add_argument("--ray-address", default=None, help="address of a running Ray cluster (default: start a local Ray)")
+    p.add_argument("--resume", action="store_true", help="rerun only missing or failed runs")
+    p.add_argument("--no-progress", action="store_true", help="no progress bar")
+    return p
+
+
+def make_tasks(spec: ComparisonSpec, out: Path) -> list[RunTask]:
+    """One task per (algo entry, seed), in spec order."""
+    tasks = []
+    for entry in spec.algos:
+        for seed in spec.seeds:
+            tasks.append(
+                RunTask(
+                    label=entry.label,
+                    algo=entry.algo,
+                    seed=seed,
+                    env=spec.env,
+                    env_kwargs=dict(spec.env_kwargs),
+                    hyperparams=dict(entry.hyperparams),
+                    n_timesteps=entry.n_timesteps,
+                    eval_freq=spec.eval.freq,
+                    n_eval_episodes=spec.eval.n_episodes,
+                    deterministic=spec.eval.deterministic,
+                    run_dir=str(run_dir_for(out, entry.label, seed).resolve()),
+                    engine=entry.engine,
+                )
+            )
+    return tasks
+
+
+def select_tasks(tasks: list[RunTask], resume: bool) -> list[RunTask]:
+    """Tasks still to run. Without ``resume``, any existing run folder is an error (never overwritten)."""
+    todo = []
+    for task in tasks:
+        result = read_result(Path(task.run_dir))
+        exists = Path(task.run_dir).exists()
+        if resume:
+            if result is not None and result.get("status") == "ok":
+                continue
+            todo.append(task)
+        elif exists:
+            raise UsageError(
+                f"{task.run_dir} already exists; pass --resume to finish that sweep, or choose another --out"
+            )
+        else:
+            todo.append(task)
+    return todo
+
+
+def run_compare(
+    spec: ComparisonSpec,
+    out: Path,
+    jobs: int = 1,
+    backend: str = "local",
+    ray_address: str | None = None,
+    resume: bool = False,
+    progress: bool = True,
+) -> list[dict[str, Any]]:
+    """Run (or finish, with ``resume``) the sweep; return the ``result.json`` of every run."""
+    out = Path(out)
+    tasks = make_tasks(spec, out)
+    todo = select_tasks(tasks, resume)
+    out.mkdir(parents=True, exist_ok=True)
+    with open(out / SPEC_COPY, "w") as f:
+        yaml.safe_dump(spec.to_dict(), f, sort_keys=False)
+    for task in todo:
+        clear_run_dir(Path(task.run_dir))
+    if todo:
+        if backend == "ray":
+            run_ray([asdict(t) for t in todo], jobs=jobs, address=ray_address, progress=progress)
+        else:
+            run_local([asdict(t) for t in todo], jobs=jobs, progress=progress)
+    return [read_result(Path(t.run_dir)) or {"label": t.label, "seed": t.seed, "status": "missing"} for t in tasks]
+
+
+def compare_main(argv: Sequence[str]) -> int:
+    """CLI entry: exit 0 if every run is ok, 1 if some failed (their errors are printed)."""
+    args = build_parser().parse_args(list(argv))
+    if args.jobs < 1:
+        raise UsageError(f"--jobs must be >= 1, got {args.jobs}")
+    if args.ray_address and args.backend != "ray":
+        raise UsageError("--ray-address needs --backend ray")
+    spec = load_spec(args.spec)
+    out = Path(args.out) if args.out else Path("runs") / spec.name
+    results = run_compare(spec, out, args.jobs, args.backend, args.ray_address, args.resume, not args.no_progress)
+    failed = [r for r in results if r.get("status") != "ok"]
+    n = len(results)
+    print(f"{n - len(failed)}/{n} runs ok in {out}" + (f"; report with: sb3-olpomdp report {out}" if not failed else ""))
+    for r in failed:
+        print(f"  failed: {r.get('label')} seed {r.get('seed')}: {r.get('error') or r.get('status')}")
+    if failed:
+        print(f"rerun the failed/missing runs with: sb3-olpomdp compare {args.spec} --out {out} --resume")
+    return 1 if failed else 0

@@ -1,0 +1,74 @@
+"""rl-zoo3-format hyperparameter sections: read one for (algo, env id), apply overrides, turn it into
+the keyword arguments of the algorithm's constructor (the subset of rl-zoo3's preprocessing that the
+comparison harness supports)."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any
+
+import yaml
+
+from sb3_olpomdp.errors import UsageError
+
+#: rl-zoo3 keys that are not constructor arguments and that ``compare`` handles itself
+RUN_KEYS = ("n_timesteps", "n_envs", "policy")
+#: rl-zoo3 keys ``compare`` does not support (they change the env, which must stay the same for all algos)
+UNSUPPORTED_KEYS = ("normalize", "frame_stack", "env_wrapper", "vec_env_wrapper", "callback", "env_kwargs")
+
+
+def load_section(folder: Path, algo: str, env_id: str) -> dict[str, Any]:
+    """The ``env_id`` section (or ``default``) of ``folder/<algo>.yml``.
+
+    :raises UsageError: no such file or section.
+    """
+    path = Path(folder) / f"{algo}.yml"
+    if not path.is_file():
+        raise UsageError(f"no hyperparameter file {path} for algo {algo!r}")
+    with open(path) as f:
+        sections = yaml.safe_load(f) or {}
+    if env_id in sections:
+        return dict(sections[env_id])
+    if "default" in sections:
+        return dict(sections["default"])
+    raise UsageError(f"{path} has no section for env {env_id!r} (sections: {', '.join(map(str, sections))})")
+
+
+def _linear(initial: float):  # noqa: ANN202 - an SB3 schedule
+    def schedule(progress_remaining: float) -> float:
+        return progress_remaining * initial
+
+    return schedule
+
+
+def _eval_string(key: str, value: str) -> Any:
+    import torch as th  # noqa: F401  (names visible to the expression, as in rl-zoo3)
+    from torch import nn  # noqa: F401
+
+    try:
+        return eval(value)  # rl-zoo3 stores policy_kwargs etc. as Python expressions
+    except Exception as err:  # noqa: BLE001
+        raise UsageError(f"hyperparameter {key}: cannot evaluate {value!r} ({err})") from None
+
+
+def to_model_kwargs(hyperparams: dict[str, Any]) -> tuple[str, int, dict[str, Any]]:
+    """Split an rl-zoo3 section into ``(policy, n_envs, constructor kwargs)``.
+
+    ``policy_kwargs``/``replay_buffer_kwargs`` strings are evaluated as in rl-zoo3, ``lin_<x>``
+    learning rates and clip ranges become linear schedules.
+    """
+    hp = dict(hyperparams)
+    for key in UNSUPPORTED_KEYS:
+        if key in hp:
+            raise UsageError(f"hyperparameter {key!r} is not supported by compare (all algos share one env)")
+    policy = hp.pop("policy", "MlpPolicy")
+    n_envs = int(hp.pop("n_envs", 1))
+    hp.pop("n_timesteps", None)
+    for key in ("policy_kwargs", "replay_buffer_kwargs", "train_freq"):
+        if isinstance(hp.get(key), str):
+            hp[key] = _eval_string(key, hp[key])
+    for key in ("learning_rate", "clip_range", "clip_range_vf"):
+        value = hp.get(key)
+        if isinstance(value, str) and value.startswith("lin_"):
+            hp[key] = _linear(float(value.split("_", 1)[1]))
+    return policy, n_envs, hp

@@ -1,0 +1,347 @@
+"""``sb3-olpomdp report OUT``: TensorBoard event files of a ``compare`` sweep -> ``OUT/report/``.
+
+Written files:
+
+* ``eval.csv`` — the tidy table (algo, seed, step, elapsed_seconds, mean_reward, std_reward), one row per
+  evaluation, read back from the event files with tbparse;
+* ``learning_curves_steps.png`` / ``learning_curves_seconds.png`` — seaborn lineplots of the evaluation
+  mean vs env steps and vs wall-clock seconds, mean over seeds with a 95% bootstrap CI;
+* ``convergence.csv`` / ``convergence.md`` (+ ``convergence_per_seed.csv``) — per algo, env steps and
+  seconds until the evaluation mean FIRST reaches the spec's threshold (``mean_reward >= threshold``):
+  median, IQR (25th-75th percentiles, numpy's linear interpolation) and a 95% percentile-bootstrap CI of
+  the median, all over the seeds that got there; the fraction of seeds that got there. A seed that never
+  reaches the threshold is counted as not converged, never imputed;
+* ``rliable.csv`` / ``probability_of_improvement.csv`` — rliable's IQM of the final evaluation return
+  (last evaluation of each run) with stratified-bootstrap 95% CIs, and P(X > Y) for every pair;
+* ``report.md`` — all tables in one page.
+"""
+
+from __future__ import annotations
+
+import argparse
+import itertools
+from collections.abc import Sequence
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pandas as pd
+import yaml
+
+from sb3_olpomdp.errors import UsageError
+from sb3_olpomdp.harness.runner import read_result
+
+REPORT_DIR = "report"
+EVAL_TAGS = {"eval/mean_reward": "mean_reward", "eval/std_reward": "std_reward", "eval/elapsed_seconds": "elapsed_seconds"}
+N_BOOT = 2000
+BOOT_SEED = 0
+
+
+class _Parser(argparse.ArgumentParser):
+    def error(self, message: str) -> None:  # type: ignore[override]
+        raise UsageError(message)
+
+
+# ---------------------------------------------------------------------------------------------- reading
+def _run_of(dir_name: str) -> tuple[str, int] | None:
+    """``"<algo>/seed-<k>/..."`` -> ``(algo, k)`` (``None`` for anything else)."""
+    parts = Path(dir_name).parts
+    if len(parts) < 2 or parts[0] == REPORT_DIR or not parts[1].startswith("seed-"):
+        return None
+    try:
+        return parts[0], int(parts[1][len("seed-") :])
+    except ValueError:
+        return None
+
+
+def load_eval_table(out: Path, only_ok: bool = True) -> pd.DataFrame:
+    """All evaluation scalars under ``out`` as one tidy table, sorted by (algo, seed, step).
+
+    :param only_ok: keep only runs whose ``result.json`` says ``ok`` (failed runs' partial curves are dropped).
+    """
+    from tbparse import SummaryReader
+
+    frames = []
+    for algo_dir in sorted(p for p in Path(out).iterdir() if p.is_dir() and p.name != REPORT_DIR):
+        for run_dir in sorted(algo_dir.glob("seed-*")):
+            run = _run_of(str(run_dir.relative_to(out)))
+            if run is None:
+                continue
+            result = read_result(run_dir)
+            if only_ok and (result is None or result.get("status") != "ok"):
+                continue
+            df = SummaryReader(str(run_dir), event_types={"scalars"}).scalars
+            if df.empty:
+                continue
+            df = df[df["tag"].isin(EVAL_TAGS)]
+            df = df.drop_duplicates(["step", "tag"], keep="last")
+            wide = df.pivot(index="step", columns="tag", values="value").rename(columns=EVAL_TAGS).reset_index()
+            wide.insert(0, "seed", run[1])
+            wide.insert(0, "algo", run[0])
+            frames.append(wide)
+    if not frames:
+        raise UsageError(f"no evaluation scalars (eval/mean_reward) of completed runs under {str(out)!r}")
+    table = pd.concat(frames, ignore_index=True)
+    for col in ("mean_reward", "std_reward", "elapsed_seconds"):
+        if col not in table:
+            table[col] = np.nan
+    table = table[["algo", "seed", "step", "elapsed_seconds", "mean_reward", "std_reward"]]
+    table["step"] = table["step"].astype(int)
+    return table.sort_values(["algo", "seed", "step"], ignore_index=True)
+
+
+def load_spec_copy(out: Path) -> dict[str, Any]:
+    """``OUT/spec.yml`` as written by ``compare``."""
+    path = Path(out) / "spec.yml"
+    if not path.is_file():
+        raise UsageError(f"{str(path)!r} not found: is {str(out)!r} the --out folder of 'sb3-olpomdp compare'?")
+    with open(path) as f:
+        return yaml.safe_load(f)
+
+
+# ------------------------------------------------------------------------------------------ convergence
+def first_crossings(table: pd.DataFrame, threshold: float) -> pd.DataFrame:
+    """Per (algo, seed): the first evaluation with ``mean_reward >= threshold`` (NaN if none)."""
+    rows = []
+    for (algo, seed), run in table.groupby(["algo", "seed"], sort=True):
+        run = run.sort_values("step")
+        hit = run[run["mean_reward"] >= threshold]
+        first = hit.iloc[0] if len(hit) else None
+        rows.append(
+            {
+                "algo": algo,
+                "seed": int(seed),
+                "converged": first is not None,
+                "steps_to_threshold": float(first["step"]) if first is not None else np.nan,
+                "seconds_to_threshold": float(first["elapsed_seconds"]) if first is not None else np.nan,
+                "final_step": int(run["step"].iloc[-1]),
+                "final_mean_reward": float(run["mean_reward"].iloc[-1]),
+            }
+        )
+    return pd.DataFrame(rows)
+
+
+def _median_ci(values: np.ndarray, rng: np.random.Generator) -> tuple[float, float]:
+    if len(values) == 0:
+        return np.nan, np.nan
+    boots = np.median(rng.choice(values, size=(N_BOOT, len(values)), replace=True), axis=1)
+    return float(np.percentile(boots, 2.5)), float(np.percentile(boots, 97.5))
+
+
+def convergence_table(per_seed: pd.DataFrame) -> pd.DataFrame:
+    """Per algo: fraction of seeds converged; median, IQR and bootstrap CI of the median of steps and
+    seconds to threshold over the converged seeds."""
+    rows = []
+    for algo, g in per_seed.groupby("algo", sort=True):
+        row: dict[str, Any] = {
+            "algo": algo,
+            "n_seeds": len(g),
+            "n_converged": int(g["converged"].sum()),
+            "fraction_converged": float(g["converged"].mean()),
+        }
+        for col, name in (("steps_to_threshold", "steps"), ("seconds_to_threshold", "seconds")):
+            vals = g.loc[g["converged"], col].to_numpy(dtype=float)
+            rng = np.random.default_rng(BOOT_SEED)
+            if len(vals):
+                q25, med, q75 = np.percentile(vals, [25, 50, 75])
+            else:
+                q25 = med = q75 = np.nan
+            lo, hi = _median_ci(vals, rng)
+            row.update({f"{name}_median": med, f"{name}_q25": q25, f"{name}_q75": q75})
+            row.update({f"{name}_median_ci_low": lo, f"{name}_median_ci_high": hi})
+        rows.append(row)
+    return pd.DataFrame(rows)
+
+
+# ---------------------------------------------------------------------------------------------- rliable
+def rliable_tables(per_seed: pd.DataFrame) -> tuple[pd.DataFrame, pd.DataFrame]:
+    """IQM of final returns (stratified bootstrap CIs) and pairwise probability of improvement."""
+    from sb3_olpomdp.harness import _rliable_compat
+
+    _rliable_compat.patch()
+    from rliable import library as rly
+    from rliable import metrics
+
+    scores = {
+        algo: g.sort_values("seed")["final_mean_reward"].to_numpy(dtype=float)[:, None]
+        for algo, g in per_seed.groupby("algo", sort=True)
+    }
+    point, ci = rly.get_interval_estimates(
+        scores,
+        lambda x: np.array([metrics.aggregate_iqm(x), metrics.aggregate_mean(x), metrics.aggregate_median(x)]),
+        reps=N_BOOT,
+        random_state=np.random.RandomState(BOOT_SEED),
+    )
+    agg = pd.DataFrame(
+        [
+            {
+                "algo": a,
+                "n_seeds": scores[a].shape[0],
+                "iqm": point[a][0],
+                "iqm_ci_low": ci[a][0][0],
+                "iqm_ci_high": ci[a][1][0],
+                "mean": point[a][1],
+                "mean_ci_low": ci[a][0][1],
+                "mean_ci_high": ci[a][1][1],
+                "median": point[a][2],
+            }
+            for a in scores
+        ]
+    )
+    pairs = {f"{x} > {y}": (scores[x], scores[y]) for x, y in itertools.permutations(scores, 2)}
+    rows = []
+    if pairs:
+        p_point, p_ci = rly.get_interval_estimates(
+            pairs, metrics.probability_of_improvement, reps=N_BOOT, random_state=np.random.RandomState(BOOT_SEED)
+        )
+        for key in pairs:
+            x, y = key.split(" > ")
+            rows.append(
+                {
+                    "algo_x": x,
+                    "algo_y": y,
+                    "p_x_better": float(np.squeeze(p_point[key])),
+                    "ci_low": float(np.squeeze(p_ci[key])[0]),
+                    "ci_high": float(np.squeeze(p_ci[key])[1]),
+                }
+            )
+    return agg, pd.DataFrame(rows, columns=["algo_x", "algo_y", "p_x_better", "ci_low", "ci_high"])
+
+
+# ---------------------------------------------------------------------------------------------- figures
+def _on_time_grid(table: pd.DataFrame, n_points: int = 60) -> pd.DataFrame:
+    """Each run's curve as a step function of wall-clock time, sampled on one common grid (a run's last
+    value is not carried past its end), so seeds can be averaged at equal times."""
+    t_max = float(table["elapsed_seconds"].max())
+    grid = np.linspace(0.0, t_max, n_points)
+    rows = []
+    for (algo, seed), run in table.groupby(["algo", "seed"]):
+        run = run.sort_values("elapsed_seconds")
+        t = run["elapsed_seconds"].to_numpy()
+        v = run["mean_reward"].to_numpy()
+        idx = np.searchsorted(t, grid, side="right") - 1
+        for g, i in zip(grid, idx):
+            if 0 <= i and g <= t[-1]:
+                rows.append({"algo": algo, "seed": seed, "elapsed_seconds": g, "mean_reward": v[i]})
+    return pd.DataFrame(rows)
+
+
+def plot_curves(table: pd.DataFrame, threshold: float, title: str, report_dir: Path) -> list[Path]:
+    """Learning curves vs env steps and vs wall-clock (mean over seeds, 95% CI)."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    import seaborn as sns
+
+    paths = []
+    for x, data, fname, xlabel in (
+        ("step", table, "learning_curves_steps.png", "env steps"),
+        ("elapsed_seconds", _on_time_grid(table), "learning_curves_seconds.png", "wall-clock seconds"),
+    ):
+        fig, ax = plt.subplots(figsize=(7, 4.2))
+        sns.lineplot(data=data, x=x, y="mean_reward", hue="algo", errorbar=("ci", 95), n_boot=1000, seed=0, ax=ax)
+        ax.axhline(threshold, color="k", ls="--", lw=1, label=f"threshold {threshold:g}")
+        ax.set_xlabel(xlabel)
+        ax.set_ylabel("evaluation return (mean over episodes)")
+        ax.set_title(f"{title}: mean over seeds, 95% CI")
+        ax.legend(loc="lower right", fontsize=8)
+        fig.tight_layout()
+        path = report_dir / fname
+        fig.savefig(path, dpi=120)
+        plt.close(fig)
+        paths.append(path)
+    return paths
+
+
+# ---------------------------------------------------------------------------------------------- writing
+def to_markdown(df: pd.DataFrame, floatfmt: str = "{:.4g}") -> str:
+    """A GitHub-flavoured Markdown table (no extra dependency)."""
+
+    def cell(v: Any) -> str:
+        if isinstance(v, (float, np.floating)):
+            return "n/a" if np.isnan(v) else floatfmt.format(v)
+        return str(v)
+
+    lines = ["| " + " | ".join(map(str, df.columns)) + " |", "|" + "---|" * len(df.columns)]
+    lines += ["| " + " | ".join(cell(v) for v in row) + " |" for row in df.itertuples(index=False)]
+    return "\n".join(lines)
+
+
+def write_report(out: Path) -> Path:
+    """Write ``OUT/report/`` and return its path."""
+    out = Path(out)
+    if not out.is_dir():
+        raise UsageError(f"{str(out)!r} is not a folder (pass the --out folder of 'sb3-olpomdp compare')")
+    spec = load_spec_copy(out)
+    threshold = float(spec["threshold"])
+    report_dir = out / REPORT_DIR
+    report_dir.mkdir(exist_ok=True)
+
+    table = load_eval_table(out)
+    table.to_csv(report_dir / "eval.csv", index=False)
+    per_seed = first_crossings(table, threshold)
+    per_seed.to_csv(report_dir / "convergence_per_seed.csv", index=False)
+    conv = convergence_table(per_seed)
+    conv.to_csv(report_dir / "convergence.csv", index=False)
+    agg, poi = rliable_tables(per_seed)
+    agg.to_csv(report_dir / "rliable.csv", index=False)
+    poi.to_csv(report_dir / "probability_of_improvement.csv", index=False)
+    plot_curves(table, threshold, spec.get("name", out.name), report_dir)
+
+    conv_md = to_markdown(conv)
+    (report_dir / "convergence.md").write_text(
+        f"Threshold: evaluation mean >= {threshold:g}. Medians/IQR/CIs over converged seeds only.\n\n{conv_md}\n"
+    )
+    failed = []
+    for label_dir in sorted(p for p in out.iterdir() if p.is_dir() and p.name != REPORT_DIR):
+        for run_dir in sorted(label_dir.glob("seed-*")):
+            r = read_result(run_dir)
+            if r is None or r.get("status") != "ok":
+                failed.append(f"- {label_dir.name}/{run_dir.name}: {(r or {}).get('error', 'no result.json')}")
+    md = [
+        f"# Report: {spec.get('name', out.name)}",
+        "",
+        f"env `{spec.get('env')}`, seeds {spec.get('seeds')}, evaluation every {spec['eval']['freq']} steps "
+        f"({spec['eval']['n_episodes']} episodes, deterministic={spec['eval']['deterministic']}), "
+        f"threshold {threshold:g}.",
+        "",
+        "## Convergence (first evaluation with mean >= threshold)",
+        "",
+        "Medians, IQR (q25-q75) and 95% bootstrap CIs of the median are over the seeds that converged; "
+        "seeds that never reached the threshold count only in `fraction_converged`.",
+        "",
+        conv_md,
+        "",
+        "## Final evaluation return (rliable, stratified bootstrap 95% CIs)",
+        "",
+        to_markdown(agg),
+        "",
+        "## Probability of improvement P(X > Y) of final returns",
+        "",
+        to_markdown(poi),
+        "",
+        "## Per seed",
+        "",
+        to_markdown(per_seed),
+        "",
+        "![learning curves vs env steps](learning_curves_steps.png)",
+        "",
+        "![learning curves vs wall-clock](learning_curves_seconds.png)",
+        "",
+    ]
+    if failed:
+        md += ["## Runs left out (not ok)", "", *failed, ""]
+    (report_dir / "report.md").write_text("\n".join(md))
+    return report_dir
+
+
+def report_main(argv: Sequence[str]) -> int:
+    """CLI entry: ``sb3-olpomdp report OUT``."""
+    p = _Parser(prog="sb3-olpomdp report", description="learning curves, convergence table, rliable aggregates")
+    p.add_argument("out", help="the --out folder of 'sb3-olpomdp compare'")
+    args = p.parse_args(list(argv))
+    report_dir = write_report(Path(args.out))
+    print((report_dir / "convergence.md").read_text())
+    print(f"report written to {report_dir}")
+    return 0

@@ -1,0 +1,230 @@
+"""One (algo, seed) run of a comparison: train on the spec's env, evaluate on a separate env every
+``eval.freq`` env steps, log to TensorBoard under ``OUT/<label>/seed-<k>/`` and write ``result.json``
+atomically.
+
+Evaluation scalars (TensorBoard, ``step`` = env steps so far; also logged at step 0 and at the end):
+
+* ``eval/mean_reward``, ``eval/std_reward`` over ``eval.n_episodes`` episodes;
+* ``eval/elapsed_seconds``: wall-clock seconds since the run started (model construction, training and
+  the evaluations so far included);
+* ``eval/eval_seconds``: of which spent in evaluations (subtract it for training-only time).
+
+Run as ``python -m sb3_olpomdp.harness.runner TASK.json`` (what the local backend does: one process per
+run), or call :func:`run_task` (what a Ray task does).
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import shutil
+import sys
+import tempfile
+import time
+import traceback
+from dataclasses import asdict, dataclass, field
+from pathlib import Path
+from typing import Any
+
+RESULT_FILE = "result.json"
+TASK_FILE = "task.json"
+
+
+@dataclass
+class RunTask:
+    """Everything one run needs (JSON-serialisable, so it crosses process and Ray boundaries)."""
+
+    label: str
+    algo: str
+    seed: int
+    env: str
+    env_kwargs: dict[str, Any]
+    hyperparams: dict[str, Any]
+    n_timesteps: int
+    eval_freq: int
+    n_eval_episodes: int
+    deterministic: bool
+    run_dir: str
+    engine: str = "sb3"
+    extra: dict[str, Any] = field(default_factory=dict)
+
+
+def run_dir_for(out: Path, label: str, seed: int) -> Path:
+    """``OUT/<label>/seed-<seed>``."""
+    return Path(out) / label / f"seed-{seed}"
+
+
+def write_json_atomic(path: Path, data: dict[str, Any]) -> None:
+    """Write ``data`` to ``path`` through a temporary file in the same folder and :func:`os.replace`."""
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
+    try:
+        with os.fdopen(fd, "w") as f:
+            json.dump(data, f, indent=2, default=str)
+            f.flush()
+            os.fsync(f.fileno())
+        os.replace(tmp, path)
+    except BaseException:
+        with _suppress():
+            os.unlink(tmp)
+        raise
+
+
+class _suppress:
+    def __enter__(self) -> None:
+        return None
+
+    def __exit__(self, *exc: object) -> bool:
+        return True
+
+
+def read_result(run_dir: Path) -> dict[str, Any] | None:
+    """The run's ``result.json`` (``None`` if absent or unreadable)."""
+    try:
+        with open(Path(run_dir) / RESULT_FILE) as f:
+            return json.load(f)
+    except (OSError, ValueError):
+        return None
+
+
+def _make_eval_callback(eval_env: Any, task: RunTask, t0: float):  # noqa: ANN202
+    from stable_baselines3.common.callbacks import BaseCallback
+    from stable_baselines3.common.evaluation import evaluate_policy
+
+    class TimedEvalCallback(BaseCallback):
+        """Evaluate every ``eval_freq`` env steps (and at 0 and at the end), logging ``eval/*`` scalars."""
+
+        def __init__(self) -> None:
+            super().__init__(verbose=0)
+            self.last_eval_step: int | None = None
+            self.eval_seconds = 0.0
+            self.last_mean: float | None = None
+
+        def _evaluate(self) -> None:
+            t = time.perf_counter()
+            mean, std = evaluate_policy(
+                self.model,
+                eval_env,
+                n_eval_episodes=task.n_eval_episodes,
+                deterministic=task.deterministic,
+                warn=False,
+            )
+            self.eval_seconds += time.perf_counter() - t
+            self.last_eval_step = self.num_timesteps
+            self.last_mean = float(mean)
+            self.logger.record("eval/mean_reward", float(mean))
+            self.logger.record("eval/std_reward", float(std))
+            self.logger.record("eval/elapsed_seconds", time.perf_counter() - t0)
+            self.logger.record("eval/eval_seconds", self.eval_seconds)
+            self.logger.dump(self.num_timesteps)
+
+        def _on_training_start(self) -> None:
+            self._evaluate()
+
+        def _on_step(self) -> bool:
+            assert self.last_eval_step is not None
+            if self.num_timesteps - self.last_eval_step >= task.eval_freq:
+                self._evaluate()
+            return True
+
+        def _on_training_end(self) -> None:
+            if self.last_eval_step != self.num_timesteps:
+                self._evaluate()
+
+    return TimedEvalCallback()
+
+
+def _train_sb3(task: RunTask, t0: float) -> dict[str, Any]:
+    import gymnasium as gym
+    import torch as th
+    from stable_baselines3.common.env_util import make_vec_env
+    from stable_baselines3.common.monitor import Monitor
+
+    import uris_auv  # noqa: F401
+    from sb3_olpomdp.harness.hyperparams import to_model_kwargs
+    from sb3_olpomdp.harness.zoo import algo_class
+
+    th.set_num_threads(1)
+    policy, n_envs, kwargs = to_model_kwargs(task.hyperparams)
+    env = make_vec_env(task.env, n_envs=n_envs, seed=task.seed, env_kwargs=task.env_kwargs)
+    eval_env = Monitor(gym.make(task.env, **task.env_kwargs))
+    eval_env.reset(seed=task.seed + 10_000)
+    model = algo_class(task.algo)(policy, env, seed=task.seed, tensorboard_log=task.run_dir, verbose=0, device="cpu", **kwargs)
+    callback = _make_eval_callback(eval_env, task, t0)
+    model.learn(task.n_timesteps, callback=callback, tb_log_name="tb", progress_bar=False)
+    model.save(Path(task.run_dir) / "model.zip")
+    return {"final_mean_reward": callback.last_mean, "eval_seconds": callback.eval_seconds}
+
+
+def _train_fused(task: RunTask) -> dict[str, Any]:
+    from sb3_olpomdp.fused.comparison import train_fused
+
+    return dict(
+        train_fused(
+            task.env,
+            task.env_kwargs,
+            task.hyperparams,
+            task.seed,
+            task.n_timesteps,
+            task.eval_freq,
+            task.n_eval_episodes,
+            task.deterministic,
+            task.run_dir,
+        )
+        or {}
+    )
+
+
+def run_task(task: RunTask | dict[str, Any]) -> dict[str, Any]:
+    """Run one (algo, seed), write ``result.json`` atomically and return it. Never raises for a failed run:
+    the error is recorded with ``status: failed``."""
+    if isinstance(task, dict):
+        task = RunTask(**task)
+    run_dir = Path(task.run_dir)
+    run_dir.mkdir(parents=True, exist_ok=True)
+    write_json_atomic(run_dir / TASK_FILE, asdict(task))
+    started = time.time()
+    t0 = time.perf_counter()
+    result: dict[str, Any] = {
+        "label": task.label,
+        "algo": task.algo,
+        "seed": task.seed,
+        "env": task.env,
+        "engine": task.engine,
+        "n_timesteps": task.n_timesteps,
+        "started_at": started,
+        "pid": os.getpid(),
+    }
+    try:
+        extra = _train_fused(task) if task.engine == "fused" else _train_sb3(task, t0)
+        result.update(extra)
+        result.update(status="ok", error=None)
+    except Exception as err:  # noqa: BLE001 - a failed run is recorded, the sweep goes on
+        result.update(status="failed", error=f"{type(err).__name__}: {err}", traceback=traceback.format_exc())
+    result["finished_at"] = time.time()
+    result["wall_seconds"] = time.perf_counter() - t0
+    write_json_atomic(run_dir / RESULT_FILE, result)
+    return result
+
+
+def clear_run_dir(run_dir: Path) -> None:
+    """Remove a previous attempt's files so a rerun does not mix event files of two attempts."""
+    if Path(run_dir).exists():
+        shutil.rmtree(run_dir)
+
+
+def main(argv: list[str] | None = None) -> int:
+    """``python -m sb3_olpomdp.harness.runner TASK.json``: exit 0 if the run succeeded, 1 if it failed."""
+    args = sys.argv[1:] if argv is None else argv
+    with open(args[0]) as f:
+        task = RunTask(**json.load(f))
+    result = run_task(task)
+    if result["status"] != "ok":
+        print(result.get("traceback", result["error"]), file=sys.stderr)
+        return 1
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,255 @@
+"""The comparison spec: a YAML file naming one env, the algorithms, seeds, budgets, evaluation and the
+convergence threshold. :func:`load_spec` validates it and returns a :class:`ComparisonSpec`.
+
+Example::
+
+    name: quick
+    env: URIS/TargetFollowingFixed-v0
+    env_kwargs: {}
+    algos: [olpomdp, dqn, ppo]          # or a mapping name -> hyperparameter overrides
+    seeds: 3                            # a count (0..n-1) or a list of ints
+    n_timesteps: {olpomdp: 30000, dqn: 30000, ppo: 30000}   # or one int for all
+    eval: {freq: 5000, n_episodes: 5, deterministic: true}
+    threshold: -150
+    hyperparams: zoo_configs            # optional folder of rl-zoo3 yml files (default: the shipped ones)
+    engine: {olpomdp: fused}            # optional: algo -> sb3 | fused
+
+An entry of ``algos`` may carry a label different from the algorithm: ``olpomdp_tuned: {algo: olpomdp,
+learning_rate: 1.0e-3}`` runs OLPOMDP with the overrides and reports it as ``olpomdp_tuned``.
+Every user error raises :class:`~sb3_olpomdp.errors.UsageError` with one line naming the key.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import yaml
+
+from sb3_olpomdp.errors import UsageError
+from sb3_olpomdp.harness.hyperparams import load_section, to_model_kwargs
+
+TOP_KEYS_REQUIRED = ("name", "env", "algos", "seeds", "n_timesteps", "eval", "threshold")
+TOP_KEYS_OPTIONAL = ("env_kwargs", "hyperparams", "engine")
+EVAL_KEYS_REQUIRED = ("freq",)
+EVAL_KEYS_OPTIONAL = ("n_episodes", "deterministic")
+ENGINES = ("sb3", "fused")
+
+
+@dataclass(frozen=True)
+class EvalSpec:
+    """Periodic evaluation on a separate env: every ``freq`` env steps, ``n_episodes`` episodes."""
+
+    freq: int
+    n_episodes: int = 5
+    deterministic: bool = True
+
+
+@dataclass(frozen=True)
+class AlgoSpec:
+    """One entry of ``algos``: the label runs are filed under, the rl-zoo3 algorithm, its hyperparameters."""
+
+    label: str
+    algo: str
+    hyperparams: dict[str, Any]
+    n_timesteps: int
+    engine: str = "sb3"
+
+
+@dataclass(frozen=True)
+class ComparisonSpec:
+    """A validated comparison spec."""
+
+    name: str
+    env: str
+    env_kwargs: dict[str, Any]
+    algos: tuple[AlgoSpec, ...]
+    seeds: tuple[int, ...]
+    eval: EvalSpec
+    threshold: float
+    hyperparams_dir: Path
+    source: dict[str, Any] = field(default_factory=dict, compare=False)
+
+    def to_dict(self) -> dict[str, Any]:
+        """JSON/YAML-friendly form (what ``compare`` stores as ``OUT/spec.yml`` for ``report``)."""
+        out = dataclasses.asdict(self)
+        out["hyperparams_dir"] = str(self.hyperparams_dir)
+        out.pop("source")
+        return out
+
+
+def _type_name(t: type | tuple[type, ...]) -> str:
+    if isinstance(t, tuple):
+        return " or ".join(x.__name__ for x in t)
+    return t.__name__
+
+
+def _check_type(key: str, value: Any, expected: type | tuple[type, ...]) -> Any:
+    bad_bool = isinstance(value, bool) and bool not in (expected if isinstance(expected, tuple) else (expected,))
+    if bad_bool or not isinstance(value, expected):
+        raise UsageError(f"spec key {key!r} must be {_type_name(expected)}, got {type(value).__name__} {value!r}")
+    return value
+
+
+def _check_keys(where: str, mapping: dict[str, Any], required: tuple[str, ...], optional: tuple[str, ...]) -> None:
+    for key in mapping:
+        if key not in required and key not in optional:
+            allowed = ", ".join(required + optional)
+            raise UsageError(f"unknown key {where}{key!r} in spec; allowed: {allowed}")
+    for key in required:
+        if key not in mapping:
+            raise UsageError(f"missing key {where}{key!r} in spec; required: {', '.join(required)}")
+
+
+def _positive_int(key: str, value: Any) -> int:
+    _check_type(key, value, int)
+    if value <= 0:
+        raise UsageError(f"spec key {key!r} must be a positive int, got {value!r}")
+    return int(value)
+
+
+def fused_available() -> bool:
+    """Whether the fused engine's comparison entry point ``train_fused`` is importable."""
+    try:
+        from sb3_olpomdp.fused.comparison import train_fused  # noqa: F401
+    except ImportError:
+        return False
+    return True
+
+
+def default_hyperparams_dir() -> Path:
+    from sb3_olpomdp.harness.zoo import zoo_configs_dir
+
+    return zoo_configs_dir()
+
+
+def parse_spec(raw: Any, base_dir: Path | None = None) -> ComparisonSpec:
+    """Validate a spec already read from YAML (``base_dir`` resolves a relative ``hyperparams`` folder)."""
+    import gymnasium as gym
+
+    from sb3_olpomdp.harness.zoo import register_olpomdp
+
+    if not isinstance(raw, dict):
+        raise UsageError(f"a spec must be a YAML mapping with keys {', '.join(TOP_KEYS_REQUIRED)}")
+    _check_keys("", raw, TOP_KEYS_REQUIRED, TOP_KEYS_OPTIONAL)
+    name = _check_type("name", raw["name"], str)
+    env_id = _check_type("env", raw["env"], str)
+    algos_known = register_olpomdp()  # also registers the URIS ids
+    if env_id not in gym.envs.registry:
+        import uris_auv
+
+        raise UsageError(f"unknown env {env_id!r}; URIS ids: {', '.join(uris_auv.ENV_IDS)} (or any Gymnasium id)")
+    env_kwargs = _check_type("env_kwargs", raw.get("env_kwargs") or {}, dict)
+
+    # seeds
+    seeds_raw = _check_type("seeds", raw["seeds"], (int, list))
+    if isinstance(seeds_raw, int):
+        seeds = tuple(range(_positive_int("seeds", seeds_raw)))
+    else:
+        if not seeds_raw:
+            raise UsageError("spec key 'seeds' must not be empty")
+        seeds = tuple(_check_type("seeds[]", s, int) for s in seeds_raw)
+        if len(set(seeds)) != len(seeds):
+            raise UsageError(f"spec key 'seeds' has duplicates: {list(seeds)}")
+
+    # eval
+    ev = _check_type("eval", raw["eval"], dict)
+    _check_keys("eval.", ev, EVAL_KEYS_REQUIRED, EVAL_KEYS_OPTIONAL)
+    eval_spec = EvalSpec(
+        freq=_positive_int("eval.freq", ev["freq"]),
+        n_episodes=_positive_int("eval.n_episodes", ev.get("n_episodes", 5)),
+        deterministic=_check_type("eval.deterministic", ev.get("deterministic", True), bool),
+    )
+    threshold = float(_check_type("threshold", raw["threshold"], (int, float)))
+
+    # hyperparameter folder
+    if raw.get("hyperparams") is None:
+        hp_dir = default_hyperparams_dir()
+    else:
+        hp_dir = Path(_check_type("hyperparams", raw["hyperparams"], str)).expanduser()
+        if not hp_dir.is_absolute() and base_dir is not None and not hp_dir.is_dir():
+            hp_dir = base_dir / hp_dir
+        if not hp_dir.is_dir():
+            raise UsageError(f"spec key 'hyperparams': folder {str(hp_dir)!r} does not exist")
+
+    # algos
+    algos_raw = _check_type("algos", raw["algos"], (list, dict))
+    if not algos_raw:
+        raise UsageError("spec key 'algos' must not be empty")
+    if isinstance(algos_raw, list):
+        entries = {_check_type("algos[]", a, str): {} for a in algos_raw}
+    else:
+        entries = {}
+        for label, overrides in algos_raw.items():
+            entries[str(label)] = dict(_check_type(f"algos.{label}", overrides or {}, dict))
+
+    # budgets and engines
+    n_raw = _check_type("n_timesteps", raw["n_timesteps"], (int, dict))
+    engine_raw = _check_type("engine", raw.get("engine") or {}, dict)
+    for label in engine_raw:
+        if label not in entries:
+            raise UsageError(f"spec key 'engine' names {label!r}, which is not in 'algos' ({', '.join(entries)})")
+    if isinstance(n_raw, dict):
+        for label in n_raw:
+            if label not in entries:
+                raise UsageError(f"spec key 'n_timesteps' names {label!r}, which is not in 'algos' ({', '.join(entries)})")
+
+    algo_specs = []
+    for label, overrides in entries.items():
+        algo = str(overrides.pop("algo", label))
+        if algo not in algos_known:
+            raise UsageError(f"unknown algo {algo!r} in 'algos'; allowed: {', '.join(sorted(algos_known))}")
+        if isinstance(n_raw, dict):
+            if label not in n_raw:
+                raise UsageError(f"spec key 'n_timesteps' has no budget for {label!r}")
+            n_timesteps = _positive_int(f"n_timesteps.{label}", n_raw[label])
+        else:
+            n_timesteps = _positive_int("n_timesteps", n_raw)
+        engine = _check_type(f"engine.{label}", engine_raw.get(label, "sb3"), str)
+        if engine not in ENGINES:
+            raise UsageError(f"spec key 'engine.{label}' must be one of {', '.join(ENGINES)}, got {engine!r}")
+        if engine == "fused":
+            if algo != "olpomdp":
+                raise UsageError(f"engine 'fused' runs only olpomdp, not {algo!r} (entry {label!r})")
+            if not fused_available():
+                raise UsageError(
+                    "engine 'fused' needs sb3_olpomdp.fused.comparison.train_fused, which this install does not "
+                    "provide yet; use engine 'sb3'"
+                )
+        hp = load_section(hp_dir, algo, env_id)
+        hp.update(overrides)
+        _policy, n_envs, _kwargs = to_model_kwargs(hp)  # validates the section
+        if algo == "olpomdp" and n_timesteps % n_envs:
+            raise UsageError(f"n_timesteps for {label!r} ({n_timesteps}) must be a multiple of n_envs ({n_envs})")
+        algo_specs.append(AlgoSpec(label=label, algo=algo, hyperparams=hp, n_timesteps=n_timesteps, engine=engine))
+
+    return ComparisonSpec(
+        name=name,
+        env=env_id,
+        env_kwargs=dict(env_kwargs),
+        algos=tuple(algo_specs),
+        seeds=seeds,
+        eval=eval_spec,
+        threshold=threshold,
+        hyperparams_dir=hp_dir.resolve(),
+        source=raw,
+    )
+
+
+def load_spec(path: str | Path) -> ComparisonSpec:
+    """Read and validate a spec file.
+
+    :raises UsageError: the file is missing, is not YAML, or does not validate.
+    """
+    path = Path(path)
+    if not path.is_file():
+        raise UsageError(f"spec file {str(path)!r} does not exist")
+    try:
+        with open(path) as f:
+            raw = yaml.safe_load(f)
+    except yaml.YAMLError as err:
+        first = str(err).splitlines()[0] if str(err) else type(err).__name__
+        raise UsageError(f"spec file {str(path)!r} is not valid YAML: {first}") from None
+    return parse_spec(raw, base_dir=path.parent)

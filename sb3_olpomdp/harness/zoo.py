@@ -1,0 +1,236 @@
+"""rl-zoo3's ``train`` and ``enjoy`` with ``olpomdp`` added to its algorithms.
+
+rl-zoo3 has no plugin hook for algorithms; its documented pattern is a wrapper script that adds the
+algorithm to :data:`rl_zoo3.utils.ALGOS` before calling its ``train()``. ``ALGOS`` is one dict shared by
+reference by ``rl_zoo3.train``, ``rl_zoo3.enjoy`` and ``rl_zoo3.exp_manager``, so adding the key once
+makes ``--algo olpomdp`` available everywhere while every rl-zoo3 algorithm (dqn, ppo, a2c, qrdqn,
+trpo, ars, ...) stays available.
+
+The default hyperparameter file (``--conf-file``) is this project's ``zoo_configs/<algo>.yml`` when it
+has a section for the env id, else rl-zoo3's own ``hyperparams/<algo>.yml``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import contextlib
+import os
+import sys
+from collections.abc import Iterator, Sequence
+from pathlib import Path
+
+import yaml
+
+from sb3_olpomdp.errors import UsageError
+
+#: name under which OLPOMDP is known to rl-zoo3
+ALGO_NAME = "olpomdp"
+
+
+def zoo_configs_dir() -> Path:
+    """Folder of this project's rl-zoo3 hyperparameter files (``zoo_configs/``), checkout or wheel."""
+    # Installed from a wheel: the yml files ship as the package ``sb3_olpomdp.zoo_configs``.
+    packaged = Path(__file__).resolve().parent.parent / "zoo_configs"
+    if packaged.is_dir():
+        return packaged
+    return Path(__file__).resolve().parents[2] / "zoo_configs"
+
+
+def comparisons_dir() -> Path:
+    """Folder of the shipped comparison specs (``comparisons/``), checkout or wheel."""
+    packaged = Path(__file__).resolve().parent.parent / "comparisons"
+    if packaged.is_dir():
+        return packaged
+    return Path(__file__).resolve().parents[2] / "comparisons"
+
+
+def register_olpomdp() -> dict[str, type]:
+    """Add OLPOMDP to rl-zoo3's algorithms (idempotent) and register the URIS env ids.
+
+    :return: rl-zoo3's ``ALGOS`` dict, now with ``"olpomdp"``.
+    """
+    import rl_zoo3
+    import rl_zoo3.utils
+    import uris_auv  # noqa: F401  (registers URIS/* ids)
+
+    from sb3_olpomdp import OLPOMDP
+
+    rl_zoo3.utils.ALGOS[ALGO_NAME] = OLPOMDP
+    # ``rl_zoo3.ALGOS`` is the same object; keep it so if some version copied it.
+    if rl_zoo3.ALGOS is not rl_zoo3.utils.ALGOS:  # pragma: no cover - defensive
+        rl_zoo3.ALGOS[ALGO_NAME] = OLPOMDP
+    return rl_zoo3.utils.ALGOS
+
+
+#: rl-zoo3 algorithm name -> "module:Class", so a run process need not import rl-zoo3 (seconds of startup)
+_LIGHT_ALGOS = {
+    "olpomdp": "sb3_olpomdp:OLPOMDP",
+    "a2c": "stable_baselines3:A2C",
+    "ddpg": "stable_baselines3:DDPG",
+    "dqn": "stable_baselines3:DQN",
+    "ppo": "stable_baselines3:PPO",
+    "sac": "stable_baselines3:SAC",
+    "td3": "stable_baselines3:TD3",
+    "ars": "sb3_contrib:ARS",
+    "crossq": "sb3_contrib:CrossQ",
+    "qrdqn": "sb3_contrib:QRDQN",
+    "tqc": "sb3_contrib:TQC",
+    "trpo": "sb3_contrib:TRPO",
+    "ppo_lstm": "sb3_contrib:RecurrentPPO",
+}
+
+
+def algo_class(name: str) -> type:
+    """The algorithm class rl-zoo3 (with olpomdp) knows as ``name``."""
+    import importlib
+
+    if name in _LIGHT_ALGOS:
+        module, cls = _LIGHT_ALGOS[name].split(":")
+        return getattr(importlib.import_module(module), cls)
+    return register_olpomdp()[name]
+
+
+def default_conf_file(algo: str, env_id: str) -> str | None:
+    """``zoo_configs/<algo>.yml`` if it has a section for ``env_id`` (or ``default``), else ``None``."""
+    path = zoo_configs_dir() / f"{algo}.yml"
+    if not path.is_file():
+        return None
+    with open(path) as f:
+        sections = yaml.safe_load(f) or {}
+    if env_id in sections or "default" in sections:
+        return str(path)
+    return None
+
+
+def _option(argv: Sequence[str], *names: str) -> str | None:
+    """Value of the last ``--name VALUE`` / ``--name=VALUE`` in ``argv`` (``None`` if absent)."""
+    value = None
+    for i, arg in enumerate(argv):
+        for name in names:
+            if arg == name and i + 1 < len(argv):
+                value = argv[i + 1]
+            elif arg.startswith(name + "="):
+                value = arg.split("=", 1)[1]
+    return value
+
+
+@contextlib.contextmanager
+def _argparse_errors_as_usage_errors() -> Iterator[None]:
+    """Make rl-zoo3's argparse errors raise :class:`UsageError` (one line, exit 2) instead of exiting."""
+    original = argparse.ArgumentParser.error
+
+    def error(self: argparse.ArgumentParser, message: str) -> None:  # type: ignore[override]
+        raise UsageError(message)
+
+    argparse.ArgumentParser.error = error  # type: ignore[method-assign]
+    try:
+        yield
+    finally:
+        argparse.ArgumentParser.error = original  # type: ignore[method-assign]
+
+
+@contextlib.contextmanager
+def _argv(prog: str, argv: Sequence[str]) -> Iterator[None]:
+    saved = sys.argv
+    sys.argv = [prog, *argv]
+    try:
+        yield
+    finally:
+        sys.argv = saved
+
+
+def _check_algo_env(algos: dict[str, type], argv: Sequence[str], default_algo: str = "ppo") -> tuple[str, str]:
+    import gymnasium as gym
+
+    algo = _option(argv, "--algo") or default_algo
+    env_id = _option(argv, "--env") or "CartPole-v1"
+    if algo not in algos:
+        raise UsageError(f"unknown algo {algo!r}; allowed: {', '.join(sorted(algos))}")
+    if env_id not in gym.envs.registry:
+        raise UsageError(f"unknown env {env_id!r}; registered URIS ids: {', '.join(_uris_ids())} (or any Gymnasium id)")
+    return algo, env_id
+
+
+def _uris_ids() -> list[str]:
+    import uris_auv
+
+    return list(uris_auv.ENV_IDS)
+
+
+def train_main(argv: Sequence[str]) -> int:
+    """``sb3-olpomdp train``: rl-zoo3's ``train`` with olpomdp and ``zoo_configs/`` as defaults."""
+    if any(a in ("-h", "--help") for a in argv):
+        algos = register_olpomdp()
+        with _argv("sb3-olpomdp train", argv):
+            from rl_zoo3.train import train
+
+            train()
+        return 0
+    algos = register_olpomdp()
+    argv = list(argv)
+    algo, env_id = _check_algo_env(algos, argv)
+    conf = _option(argv, "--conf-file", "-conf")
+    if conf is None:
+        conf = default_conf_file(algo, env_id)
+        if conf is not None:
+            argv += ["--conf-file", conf]
+        elif algo == ALGO_NAME:
+            raise UsageError(
+                f"no olpomdp hyperparameters for {env_id!r} in {zoo_configs_dir() / 'olpomdp.yml'}; "
+                "pass --conf-file FILE.yml with a section for it"
+            )
+    elif not Path(conf).is_file() and conf.endswith((".yml", ".yaml", ".py")):
+        raise UsageError(f"--conf-file {conf!r} does not exist")
+    from rl_zoo3.train import train
+
+    with _argv("sb3-olpomdp train", argv), _argparse_errors_as_usage_errors():
+        try:
+            train()
+        except ValueError as err:
+            if "Hyperparameters not found" in str(err):
+                raise UsageError(str(err)) from None
+            raise
+    return 0
+
+
+def _pop_option(argv: list[str], name: str) -> str | None:
+    """Remove ``name VALUE`` from ``argv`` and return VALUE (``None`` if absent)."""
+    for i, arg in enumerate(argv):
+        if arg == name:
+            if i + 1 >= len(argv):
+                raise UsageError(f"{name} needs a value (a .gif path)")
+            value = argv[i + 1]
+            del argv[i : i + 2]
+            return value
+        if arg.startswith(name + "="):
+            del argv[i]
+            return arg.split("=", 1)[1]
+    return None
+
+
+def enjoy_main(argv: Sequence[str]) -> int:
+    """``sb3-olpomdp enjoy``: rl-zoo3's ``enjoy`` (shows the agent), plus ``--gif PATH`` to record one.
+
+    Headless machines: set ``SDL_VIDEODRIVER=dummy`` (done here when no display is present).
+    """
+    if not os.environ.get("DISPLAY"):
+        os.environ.setdefault("SDL_VIDEODRIVER", "dummy")
+    algos = register_olpomdp()
+    argv = list(argv)
+    gif = _pop_option(argv, "--gif")
+    if any(a in ("-h", "--help") for a in argv):
+        print("sb3-olpomdp enjoy: rl-zoo3's enjoy; extra option: --gif PATH  record the episode(s) to a GIF\n")
+    else:
+        _check_algo_env(algos, argv)
+    if gif is not None:
+        from sb3_olpomdp.harness.gif import record_gif
+
+        with _argparse_errors_as_usage_errors():
+            path = record_gif(argv, gif)
+        print(f"wrote {path}")
+        return 0
+    from rl_zoo3.enjoy import enjoy
+
+    with _argv("sb3-olpomdp enjoy", argv), _argparse_errors_as_usage_errors():
+        enjoy()
+    return 0
