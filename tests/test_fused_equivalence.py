@@ -1,0 +1,109 @@
+"""The fused engine computes exactly Table 1 as the SB3 path does, on exactly the ``uris_auv`` dynamics.
+
+From the same initial weights and the same random draws, ``k`` steps (spanning episode resets) of
+:func:`sb3_olpomdp.fused.replay` give the SB3 ``OLPOMDP`` parameters to 1e-6, the same actions and
+rewards, and the very env states that stepping ``URISTargetFollowingEnv`` with those actions gives.
+"""
+
+from __future__ import annotations
+
+import gymnasium as gym
+import numpy as np
+import pytest
+from stable_baselines3.common.callbacks import BaseCallback
+
+import uris_auv  # noqa: F401  (registers the env ids)
+from sb3_olpomdp import OLPOMDP
+from sb3_olpomdp.fused import replay
+from uris_auv.target_following import URISTargetFollowingEnv
+
+K_STEPS = 1200  # 2.4 episodes of 500 steps: two resets
+# The observations are unscaled (d ~ 28), so theta's sensitivity to its own past rounding grows like
+# exp(c * alpha * |y|^2 / (1 - beta) * t): at alpha = 1e-4 the BLAS-vs-sequential rounding of the two
+# paths reaches 1e-5 after 1200 steps, at 3e-5 it stays ~4e-8 while theta moves by ~0.05.
+ALPHA = 3e-5
+BETA = 0.99
+SEED = 7
+
+
+class _Recorder(BaseCallback):
+    """Keep the action and the post-step state of every SB3 step."""
+
+    def __init__(self) -> None:
+        super().__init__()
+        self.actions: list[int] = []
+        self.rewards: list[float] = []
+        self.states: list[list[float]] = []
+
+    def _on_step(self) -> bool:
+        self.actions.append(int(self.locals["actions"][0]))
+        self.rewards.append(float(self.locals["rewards"][0]))
+        info = self.locals["infos"][0]
+        self.states.append([info[k] for k in ("x", "y", "psi", "v_x", "v_psi")])
+        return True
+
+
+def _episode_starts(env_id: str, seed: int, n: int) -> np.ndarray:
+    """The start states the SB3 path's env draws: first reset seeded, later ones not (VecEnv auto-reset)."""
+    env = gym.make(env_id)
+    starts = []
+    for i in range(n):
+        _, info = env.reset(seed=seed if i == 0 else None)
+        starts.append([info[k] for k in ("x", "y", "psi", "v_x", "v_psi", "target_x", "target_y")])
+    return np.array(starts)
+
+
+def _sb3_run(env_id: str) -> tuple[np.ndarray, np.ndarray, _Recorder]:
+    model = OLPOMDP(
+        "MlpPolicy", env_id, learning_rate=ALPHA, beta=BETA, policy_kwargs=dict(net_arch=[3]), seed=SEED
+    )
+    theta0 = model.policy.flatten_parameters().numpy().copy()
+    rec = _Recorder()
+    model.learn(K_STEPS, callback=rec)
+    theta_k = np.concatenate([p.detach().numpy().reshape(-1) for p in model.policy.parameters()])
+    return theta0, theta_k, rec
+
+
+@pytest.fixture(scope="module", params=["URIS/TargetFollowingFixed-v0", "URIS/TargetFollowing-v0"])
+def runs(request):
+    env_id = request.param
+    theta0, theta_k, rec = _sb3_run(env_id)
+    # the SB3 path draws its action uniforms like this (one (1, 1) float32 draw per step)
+    rng = np.random.default_rng(SEED)
+    uniforms = np.array([rng.random((1, 1), dtype=np.float32)[0, 0] for _ in range(K_STEPS)])
+    starts = _episode_starts(env_id, SEED, K_STEPS // 500 + 1)
+    fused = replay(theta0, uniforms, starts, ALPHA, BETA, net_arch=[3])
+    return env_id, theta0, theta_k, rec, starts, fused
+
+
+def test_parameters_equal_sb3_path(runs):
+    _, theta0, theta_k, rec, _, fused = runs
+    assert np.abs(theta_k - theta0).max() > 1e-2, "the SB3 path must have learnt something to compare"
+    np.testing.assert_array_equal(fused["actions"], np.array(rec.actions))
+    np.testing.assert_array_equal(fused["rewards"], np.array(rec.rewards))
+    np.testing.assert_allclose(fused["theta"], theta_k, rtol=0, atol=1e-6)
+
+
+def test_states_equal_uris_env(runs):
+    env_id, _, _, rec, starts, fused = runs
+    protocol = "fixed" if "Fixed" in env_id else "random"
+    env = URISTargetFollowingEnv(protocol=protocol)
+    env.reset(seed=SEED)
+    np.testing.assert_array_equal(np.r_[env.state, env.target], starts[0])
+    for t, a in enumerate(fused["actions"]):
+        _, _, _, truncated, _ = env.step(int(a))
+        np.testing.assert_allclose(fused["states"][t], env.state, rtol=0, atol=1e-12, err_msg=f"step {t}")
+        if truncated:
+            env.reset()
+    # and the SB3 path saw the same states (its infos are those of the step, before any auto-reset)
+    np.testing.assert_allclose(fused["states"], np.array(rec.states), rtol=0, atol=1e-12)
+
+
+def test_replay_detects_a_different_draw(runs):
+    """The comparison can fail: one flipped early uniform changes the parameters beyond the tolerance."""
+    _, theta0, theta_k, rec, starts, fused = runs
+    rng = np.random.default_rng(SEED)
+    uniforms = np.array([rng.random((1, 1), dtype=np.float32)[0, 0] for _ in range(K_STEPS)])
+    uniforms[3] = 1.0 - uniforms[3]
+    other = replay(theta0, uniforms, starts, ALPHA, BETA, net_arch=[3])
+    assert np.abs(other["theta"] - theta_k).max() > 1e-6
