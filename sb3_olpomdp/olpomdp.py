@@ -202,7 +202,7 @@ class OLPOMDP(BaseAlgorithm):
         theta = self._theta.numpy()
         traces = self.traces
         self._score = score = make_score_function(self.policy, theta, self.n_envs, self._rng, self.closed_form)
-        env, beta, n_envs = self.env, self.beta, self.n_envs
+        env, beta, n_envs = self.env, np.float32(self.beta), self.n_envs
         constant_lr = isinstance(self.learning_rate, (int, float))
         alpha = float(self.lr_schedule(self._current_progress_remaining))
         step_delta = np.empty_like(theta)
@@ -219,25 +219,15 @@ class OLPOMDP(BaseAlgorithm):
             # Line 6: observe r(i_{t+1})
             new_obs, rewards, dones, infos = env.step(env_actions)
             self.num_timesteps += n_envs
-            if not math.isfinite(float(rewards.sum())):
-                raise NonFiniteError(
-                    f"OLPOMDP: non-finite reward {rewards.tolist()} at step {self.num_timesteps}; "
-                    "check the environment (or wrap it in VecNormalize / VecCheckNan)"
-                )
             # Line 7: z_{t+1} = beta z_t + grad mu_u / mu_u  (eq. 2)
             traces *= beta
             traces += score.grad
             # Line 8: theta_{t+1} = theta_t + alpha r(i_{t+1}) z_{t+1}, summed over envs  (eq. 7)
             np.dot(rewards.astype(np.float32, copy=False), traces, out=step_delta)
             step_delta *= alpha
+            if not math.isfinite(float(step_delta.sum())):  # checked before applying: theta stays usable
+                self._raise_non_finite(rewards, alpha)
             theta += step_delta
-            if not math.isfinite(float(theta.sum())):
-                bad = [name for name, p in self.policy.named_parameters() if not th.isfinite(p).all()]
-                raise NonFiniteError(
-                    f"OLPOMDP: the policy parameters {bad} became non-finite in the update at step "
-                    f"{self.num_timesteps} (learning_rate={alpha:g}, beta={beta:g}); lower the learning rate "
-                    "or scale the rewards"
-                )
             self._n_steps_since_dump += 1
             if dones.any():
                 if self.trace_reset:
@@ -265,6 +255,19 @@ class OLPOMDP(BaseAlgorithm):
                 self.dump_logs()
         self._n_updates += self._n_steps_since_dump
         callback.on_rollout_end()
+
+    def _raise_non_finite(self, rewards: np.ndarray, alpha: float) -> None:
+        """Name what broke: a non-finite reward, or the update itself overflowing."""
+        if not np.all(np.isfinite(rewards)):
+            raise NonFiniteError(
+                f"OLPOMDP: non-finite reward {rewards.tolist()} at step {self.num_timesteps}; "
+                "check the environment (VecCheckNan finds where it comes from)"
+            )
+        raise NonFiniteError(
+            f"OLPOMDP: the update at step {self.num_timesteps} would make the policy parameters non-finite "
+            f"(learning_rate={alpha:g}, beta={self.beta:g}); they were left at their last finite values. "
+            "Lower the learning rate or scale the rewards"
+        )
 
     def _start_stats(self) -> None:
         self._n_steps_since_dump = 0

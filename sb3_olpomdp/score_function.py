@@ -245,7 +245,7 @@ class AutogradScore(_Score):
                     for g, p in zip(grads, self.params)
                 ]
             )
-        self.entropy_sum += float(dist.entropy().mean())
+        self.entropy_sum += float(dist.entropy().mean().detach())
         return actions, self.env_actions(actions)
 
 

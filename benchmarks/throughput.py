@@ -1,0 +1,65 @@
+"""Env-steps/s of OLPOMDP, SB3 PPO and SB3 DQN learning on URIS, side by side in one process.
+
+    python benchmarks/throughput.py [--steps 20000] [--repeats 3]
+
+Each contender learns ``URIS/TargetFollowingFixed-v0`` for the same number of env steps; OLPOMDP with
+the paper's 4-3-4 network at n_envs = 1 and 8 (and the autograd path for reference), PPO and DQN with
+SB3's default hyperparameters at n_envs = 1. The contenders are interleaved over the repeats and the best
+repeat of each is kept, so machine noise hits them alike; the ratios are what to read.
+"""
+
+from __future__ import annotations
+
+import argparse
+import time
+
+import uris_auv  # noqa: F401
+from stable_baselines3 import DQN, PPO
+from stable_baselines3.common.env_util import make_vec_env
+
+from sb3_olpomdp import OLPOMDP
+
+ENV_ID = "URIS/TargetFollowingFixed-v0"
+PAPER = dict(learning_rate=1e-5, beta=0.999, policy_kwargs=dict(net_arch=[3]))
+
+
+def contenders():
+    return {
+        "olpomdp n_envs=1": lambda: OLPOMDP("MlpPolicy", make_vec_env(ENV_ID, 1, seed=0), seed=0, **PAPER),
+        "olpomdp n_envs=8": lambda: OLPOMDP("MlpPolicy", make_vec_env(ENV_ID, 8, seed=0), seed=0, **PAPER),
+        "olpomdp autograd n_envs=1": lambda: OLPOMDP(
+            "MlpPolicy", make_vec_env(ENV_ID, 1, seed=0), seed=0, closed_form=False, **PAPER
+        ),
+        "ppo n_envs=1": lambda: PPO("MlpPolicy", make_vec_env(ENV_ID, 1, seed=0), seed=0, device="cpu"),
+        "dqn n_envs=1": lambda: DQN("MlpPolicy", make_vec_env(ENV_ID, 1, seed=0), seed=0, device="cpu"),
+    }
+
+
+def measure(make, steps: int) -> float:
+    model = make()
+    model.learn(min(steps, 2048), log_interval=None)  # warm-up (allocations, first dump, caches)
+    start = time.perf_counter()
+    model.learn(steps, log_interval=None, reset_num_timesteps=False)
+    return steps / (time.perf_counter() - start)
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--steps", type=int, default=20_000)
+    parser.add_argument("--repeats", type=int, default=3)
+    args = parser.parse_args()
+    best: dict[str, float] = {}
+    for _ in range(args.repeats):
+        for name, make in contenders().items():
+            steps = args.steps if "autograd" not in name else args.steps // 4
+            best[name] = max(best.get(name, 0.0), measure(make, steps - steps % 8))
+    ppo = best["ppo n_envs=1"]
+    print(f"{'contender':<28} {'env-steps/s':>12} {'x PPO':>7}")
+    for name, fps in best.items():
+        print(f"{name:<28} {fps:>12,.0f} {fps / ppo:>7.2f}")
+    print(f"olpomdp n_envs=8 / n_envs=1: {best['olpomdp n_envs=8'] / best['olpomdp n_envs=1']:.2f}x")
+    print(f"olpomdp closed form / autograd: {best['olpomdp n_envs=1'] / best['olpomdp autograd n_envs=1']:.2f}x")
+
+
+if __name__ == "__main__":
+    main()
