@@ -19,9 +19,12 @@ from stable_baselines3.common.utils import safe_mean
 
 from sb3_olpomdp.policies import MlpPolicy, OLPOMDPPolicy
 from sb3_olpomdp.score_function import make_score_function
+from sb3_olpomdp.step_rules import STEP_RULES, StepRule, make_step_rule
 
 SelfOLPOMDP = TypeVar("SelfOLPOMDP", bound="OLPOMDP")
 
+#: Reward baselines: None is Table 1 as printed; "average" is OLGARB (Weaver & Tao, 2001)
+BASELINES = (None, "average")
 SUPPORTED_ACTION_SPACES = (spaces.Discrete, spaces.Box)
 SUPPORTED_OBSERVATION_SPACES = (spaces.Box, spaces.Discrete, spaces.MultiDiscrete, spaces.MultiBinary)
 
@@ -56,6 +59,16 @@ class OLPOMDP(BaseAlgorithm):
         trade-off of the gradient estimate. The paper's best is ``0.999``.
     :param trace_reset: Zero an environment's trace when its episode ends. Off by default: the paper's task
         is continuing and the trace runs across resets.
+    :param baseline: ``None`` (Table 1 as printed) or ``"average"``: OLGARB (Weaver & Tao, "The optimal reward
+        baseline for gradient-based reinforcement learning", 2001), which uses ``r - b`` in line 8 with ``b`` a
+        running average of the rewards seen so far. The expected update is unchanged; its variance drops.
+    :param baseline_rate: How ``b`` is averaged: ``None`` for the plain running mean of all rewards
+        (``b <- b + (r - b) / t``), or a rate ``kappa`` in (0, 1] for an exponential average
+        (``b <- b + kappa (r - b)``)
+    :param step_rule: How the ascent direction ``g_t = sum_i (r_i - b) z_i`` becomes a step: ``"sgd"``
+        (Table 1 line 8: ``alpha g_t``), or the adaptive per-parameter ``"adam"`` or ``"rmsprop"``
+    :param step_rule_kwargs: Keyword arguments of the step rule (``beta1``, ``beta2``, ``eps`` for Adam;
+        ``rho``, ``eps`` for RMSprop)
     :param closed_form: Compute the score ``grad log mu`` of MLP policies in closed form (eq. 4-6), which is
         several times faster than autograd; ``False`` forces the autograd path (the same numbers, for checking).
         Policies the closed form does not cover always use autograd.
@@ -80,6 +93,10 @@ class OLPOMDP(BaseAlgorithm):
         learning_rate: float | Schedule = 1e-4,
         beta: float = 0.99,
         trace_reset: bool = False,
+        baseline: str | None = None,
+        baseline_rate: float | None = None,
+        step_rule: str = "sgd",
+        step_rule_kwargs: dict[str, Any] | None = None,
         closed_form: bool = True,
         policy_kwargs: dict[str, Any] | None = None,
         stats_window_size: int = 100,
@@ -92,6 +109,19 @@ class OLPOMDP(BaseAlgorithm):
         _check_step_size(learning_rate)
         if isinstance(beta, bool) or not isinstance(beta, (int, float, np.floating)) or not 0.0 <= beta < 1.0:
             raise ValueError(f"beta={beta!r} is not allowed: the trace discount must be a number in [0, 1)")
+        if baseline not in BASELINES:
+            raise ValueError(f"baseline={baseline!r} is not allowed: choose one of {list(BASELINES)}")
+        if baseline_rate is not None and (
+            isinstance(baseline_rate, bool)
+            or not isinstance(baseline_rate, (int, float, np.floating))
+            or not 0.0 < baseline_rate <= 1.0
+        ):
+            raise ValueError(
+                f"baseline_rate={baseline_rate!r} is not allowed: use None (running mean) or a number in (0, 1]"
+            )
+        if step_rule not in STEP_RULES:
+            raise ValueError(f"step_rule={step_rule!r} is not allowed: choose one of {sorted(STEP_RULES)}")
+        make_step_rule(step_rule, 1, step_rule_kwargs)  # validates step_rule_kwargs early
         if str(device) not in ("auto", "cpu"):
             raise ValueError(
                 f"device={device!r} is not supported: OLPOMDP updates its network after every env step, "
@@ -115,6 +145,14 @@ class OLPOMDP(BaseAlgorithm):
         self.beta = float(beta)
         self.trace_reset = trace_reset
         self.closed_form = closed_form
+        self.baseline = baseline
+        self.baseline_rate = baseline_rate
+        self.step_rule = step_rule
+        self.step_rule_kwargs = step_rule_kwargs
+        #: The reward baseline b (OLGARB) and the number of steps averaged into it
+        self.baseline_value = 0.0
+        self._baseline_count = 0
+        self._step_rule: StepRule | None = None
         #: Eligibility traces ``z``, one row per env, laid out like the flat parameter vector
         self.traces: np.ndarray | None = None
         self._rng: np.random.Generator | None = None
@@ -142,6 +180,8 @@ class OLPOMDP(BaseAlgorithm):
             self.traces = None
         if self.traces is None:
             self.traces = np.zeros(shape, dtype=np.float32)  # Table 1, line 2: z_0 = 0
+        if self._step_rule is None or self._step_rule.n_params != n_params:
+            self._step_rule = make_step_rule(self.step_rule, n_params, self.step_rule_kwargs)
 
     def set_random_seed(self, seed: int | None = None) -> None:
         """Seed Python, NumPy, PyTorch, the action space, and the generator OLPOMDP draws its actions from."""
@@ -205,7 +245,10 @@ class OLPOMDP(BaseAlgorithm):
         env, beta, n_envs = self.env, np.float32(self.beta), self.n_envs
         constant_lr = isinstance(self.learning_rate, (int, float))
         alpha = float(self.lr_schedule(self._current_progress_remaining))
-        step_delta = np.empty_like(theta)
+        step_rule = self._step_rule
+        assert step_rule is not None
+        direction = np.empty_like(theta)
+        use_baseline = self.baseline is not None
         self.policy.set_training_mode(False)
         callback.on_rollout_start()
         while self.num_timesteps < total_timesteps:
@@ -223,8 +266,12 @@ class OLPOMDP(BaseAlgorithm):
             traces *= beta
             traces += score.grad
             # Line 8: theta_{t+1} = theta_t + alpha r(i_{t+1}) z_{t+1}, summed over envs  (eq. 7)
-            np.dot(rewards.astype(np.float32, copy=False), traces, out=step_delta)
-            step_delta *= alpha
+            signal = rewards.astype(np.float32, copy=False)
+            if use_baseline:  # OLGARB: r - b, then b takes in this step's rewards
+                signal = signal - np.float32(self.baseline_value)
+                self._update_baseline(rewards)
+            np.dot(signal, traces, out=direction)
+            step_delta = step_rule.delta(direction, alpha)
             if not math.isfinite(float(step_delta.sum())):  # checked before applying: theta stays usable
                 self._raise_non_finite(rewards, alpha)
             theta += step_delta
@@ -255,6 +302,12 @@ class OLPOMDP(BaseAlgorithm):
                 self.dump_logs()
         self._n_updates += self._n_steps_since_dump
         callback.on_rollout_end()
+
+    def _update_baseline(self, rewards: np.ndarray) -> None:
+        """b <- b + w (mean reward - b), with w = 1/t (running mean) or the exponential rate."""
+        self._baseline_count += 1
+        rate = self.baseline_rate if self.baseline_rate is not None else 1.0 / self._baseline_count
+        self.baseline_value += rate * (float(rewards.mean()) - self.baseline_value)
 
     def _raise_non_finite(self, rewards: np.ndarray, alpha: float) -> None:
         """Name what broke: a non-finite reward, or the update itself overflowing."""
@@ -288,6 +341,8 @@ class OLPOMDP(BaseAlgorithm):
         self.logger.record("time/total_timesteps", self.num_timesteps, exclude="tensorboard")
         self.logger.record("train/learning_rate", self._last_alpha)
         self.logger.record("train/beta", self.beta)
+        if self.baseline is not None:
+            self.logger.record("train/reward_baseline", self.baseline_value)
         assert self.traces is not None
         self.logger.record("train/trace_norm", float(np.linalg.norm(self.traces, axis=1).mean()))
         params = th.cat([p.detach().reshape(-1) for p in self.policy.parameters()])

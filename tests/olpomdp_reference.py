@@ -27,14 +27,32 @@ class RecordSteps(BaseCallback):
         return True
 
 
-def table1(policy, steps, alpha: float, beta: float, trace_reset: bool = False, dtype=th.float32):
+def table1(
+    policy,
+    steps,
+    alpha: float,
+    beta: float,
+    trace_reset: bool = False,
+    baseline: str | None = None,
+    baseline_rate: float | None = None,
+    optimizer: str | None = None,
+    dtype=th.float32,
+):
     """
     Baxter & Bartlett's OLPOMDP (Table 1) step by step, one trace per env, gradients by autograd.
 
+    ``baseline="average"`` subtracts the running mean of the rewards seen before the step (OLGARB);
+    ``optimizer`` ("adam" / "rmsprop") applies torch.optim's rule to the ascent direction instead of line 8.
     Returns the final parameters (list of tensors in ``policy.parameters()`` order) and the traces.
     """
     policy = copy.deepcopy(policy).to(dtype)
     params = list(policy.parameters())
+    opt = None
+    if optimizer == "adam":
+        opt = th.optim.Adam(params, lr=alpha)
+    elif optimizer == "rmsprop":
+        opt = th.optim.RMSprop(params, lr=alpha, alpha=0.99)
+    b, seen = 0.0, 0
     n_envs = steps[0][0].shape[0]
     z = [[th.zeros_like(p) for p in params] for _ in range(n_envs)]  # line 2
     for obs, actions, rewards, dones in steps:
@@ -45,9 +63,19 @@ def table1(policy, steps, alpha: float, beta: float, trace_reset: bool = False, 
             grads.append(th.autograd.grad(log_mu.sum(), params))
         for i in range(n_envs):
             z[i] = [beta * zk + gk for zk, gk in zip(z[i], grads[i])]  # line 7
-        with th.no_grad():
-            for k, p in enumerate(params):  # line 8, summed over envs
-                p += alpha * sum(float(rewards[i]) * z[i][k] for i in range(n_envs))
+        signal = [float(r) - b for r in rewards]
+        if baseline == "average":
+            seen += 1
+            b += (baseline_rate or 1.0 / seen) * (float(np.mean(rewards)) - b)
+        directions = [sum(signal[i] * z[i][k] for i in range(n_envs)) for k in range(len(params))]
+        if opt is not None:
+            for p, d in zip(params, directions):
+                p.grad = -d  # torch minimises; OLPOMDP ascends
+            opt.step()
+        else:
+            with th.no_grad():
+                for p, d in zip(params, directions):  # line 8, summed over envs
+                    p += alpha * d
         if trace_reset:
             for i in range(n_envs):
                 if dones[i]:

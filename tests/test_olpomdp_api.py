@@ -193,6 +193,10 @@ def test_learning_rate_schedule_is_followed():
         (dict(learning_rate=float("inf")), r"learning_rate=inf .*finite"),
         (dict(learning_rate=lambda p: -1.0), r"learning_rate schedule .*-1\.0"),
         (dict(device="cuda"), r"device='cuda'"),
+        (dict(baseline="median"), r"baseline='median' .*None, 'average'"),
+        (dict(baseline="average", baseline_rate=0.0), r"baseline_rate=0\.0 .*\(0, 1\]"),
+        (dict(step_rule="lbfgs"), r"step_rule='lbfgs' .*adam.*rmsprop.*sgd"),
+        (dict(step_rule="adam", step_rule_kwargs=dict(momentum=0.9)), r"step_rule_kwargs=.*momentum"),
         (dict(policy_kwargs=dict(net_arch=dict(pi=[3], vf=[3]))), r"net_arch=.*list of positive"),
     ],
 )
@@ -256,3 +260,12 @@ def test_diverging_parameters_stop_learning_naming_the_step():
     with pytest.raises(NonFiniteError, match=r"update at step 12 would make the policy parameters non-finite"):
         model.learn(100)
     assert np.isfinite(params_of(model)).all()
+
+
+def test_save_load_keeps_adaptive_step_and_baseline_state(tmp_path):
+    model = OLPOMDP("MlpPolicy", ENV, seed=0, step_rule="adam", baseline="average", **PAPER)
+    model.learn(600)
+    model.save(tmp_path / "adam.zip")
+    loaded = OLPOMDP.load(tmp_path / "adam.zip")
+    assert loaded._step_rule.t == 600 and np.array_equal(loaded._step_rule.v, model._step_rule.v)
+    assert loaded.baseline_value == model.baseline_value < 0

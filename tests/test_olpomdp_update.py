@@ -22,16 +22,28 @@ from sb3_olpomdp.score_function import AutogradScore, ClosedFormScore, make_scor
 PAPER_NET = dict(net_arch=[3])
 
 
-def run_and_compare(env_id, n_envs, policy_kwargs, steps=200, alpha=1e-3, beta=0.9, trace_reset=False, seed=1):
+def run_and_compare(
+    env_id, n_envs, policy_kwargs, steps=200, alpha=1e-3, beta=0.9, trace_reset=False, seed=1, **variant
+):
     env = make_vec_env(env_id, n_envs=n_envs, seed=seed)
     model = OLPOMDP(
-        "MlpPolicy", env, learning_rate=alpha, beta=beta, trace_reset=trace_reset, policy_kwargs=policy_kwargs, seed=seed
+        "MlpPolicy",
+        env,
+        learning_rate=alpha,
+        beta=beta,
+        trace_reset=trace_reset,
+        policy_kwargs=policy_kwargs,
+        seed=seed,
+        **variant,
     )
     initial = copy.deepcopy(model.policy)
     record = RecordSteps()
     model.learn(steps * n_envs, callback=record)
     assert len(record.steps) == steps
-    expected, expected_z = table1(initial, record.steps, alpha, beta, trace_reset=trace_reset)
+    reference_variant = dict(variant)
+    if "step_rule" in reference_variant:
+        reference_variant["optimizer"] = reference_variant.pop("step_rule")
+    expected, expected_z = table1(initial, record.steps, alpha, beta, trace_reset=trace_reset, **reference_variant)
     got = [p.detach().double() for p in model.policy.parameters()]
     moved = max(float((g - p0.detach().double()).abs().max()) for g, p0 in zip(got, initial.parameters()))
     assert moved > 1e-3, "the parameters did not move: the comparison would be vacuous"
@@ -109,3 +121,16 @@ def test_score_is_grad_log_mu():
         logp = model.policy.get_distribution(th.as_tensor(obs[i : i + 1])).log_prob(th.as_tensor(actions[i : i + 1]))
         grads = th.autograd.grad(logp.sum(), list(model.policy.parameters()))
         np.testing.assert_allclose(score.grad[i], th.cat([g.reshape(-1) for g in grads]).numpy(), atol=1e-6)
+
+
+@pytest.mark.parametrize("baseline_rate", [None, 0.05])
+def test_average_reward_baseline_matches_olgarb(baseline_rate):
+    model, _ = run_and_compare(
+        "URIS/TargetFollowing-v0", 3, PAPER_NET, steps=150, alpha=1e-2, baseline="average", baseline_rate=baseline_rate
+    )
+    assert model.baseline_value < 0
+
+
+@pytest.mark.parametrize("rule", ["adam", "rmsprop"])
+def test_adaptive_step_rules_match_torch_optim(rule):
+    run_and_compare("CartPole-v1", 2, PAPER_NET, steps=120, alpha=1e-3, step_rule=rule)

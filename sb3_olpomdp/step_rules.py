@@ -1,0 +1,113 @@
+"""How OLPOMDP turns its per-step ascent direction ``g_t = sum_i r_i z_i`` into a parameter change.
+
+Table 1, line 8 is plain stochastic gradient ascent, ``theta <- theta + alpha * g_t`` (:class:`SGD`, the
+default). The adaptive rules keep per-parameter statistics of ``g_t`` and scale each coordinate's step by
+them — the paper's stated future work is faster convergence, and a per-parameter step is one way to get
+it. All work in place on NumPy arrays (views of the torch parameters) with preallocated buffers, and
+return the change they applied so the caller can check it is finite *before* applying (see ``step``).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+
+class StepRule:
+    """Base class: ``delta(direction, alpha)`` computes the change; ``theta += delta`` applies it."""
+
+    name = "base"
+
+    def __init__(self, n_params: int):
+        self.n_params = n_params
+        self._delta = np.zeros(n_params, dtype=np.float32)
+
+    def delta(self, direction: np.ndarray, alpha: float) -> np.ndarray:
+        raise NotImplementedError
+
+
+class SGD(StepRule):
+    """Table 1, line 8 (eq. 7): ``delta = alpha * g_t``."""
+
+    name = "sgd"
+
+    def delta(self, direction: np.ndarray, alpha: float) -> np.ndarray:
+        np.multiply(direction, np.float32(alpha), out=self._delta)
+        return self._delta
+
+
+class Adam(StepRule):
+    """
+    Adam (Kingma & Ba, 2015) on the ascent direction: ``delta = alpha * m_hat / (sqrt(v_hat) + eps)``.
+
+    :param n_params: Number of parameters
+    :param beta1: Decay of the first-moment average
+    :param beta2: Decay of the second-moment average
+    :param eps: Added to the denominator for numerical stability
+    """
+
+    name = "adam"
+
+    def __init__(self, n_params: int, beta1: float = 0.9, beta2: float = 0.999, eps: float = 1e-8):
+        super().__init__(n_params)
+        self.beta1, self.beta2, self.eps = beta1, beta2, eps
+        self.m = np.zeros(n_params, dtype=np.float32)
+        self.v = np.zeros(n_params, dtype=np.float32)
+        self.t = 0
+        self._tmp = np.zeros(n_params, dtype=np.float32)
+
+    def delta(self, direction: np.ndarray, alpha: float) -> np.ndarray:
+        self.t += 1
+        self.m *= np.float32(self.beta1)
+        self.m += np.float32(1 - self.beta1) * direction
+        self.v *= np.float32(self.beta2)
+        np.multiply(direction, direction, out=self._tmp)
+        self._tmp *= np.float32(1 - self.beta2)
+        self.v += self._tmp
+        step = alpha * np.sqrt(1 - self.beta2**self.t) / (1 - self.beta1**self.t)
+        np.sqrt(self.v, out=self._tmp)
+        self._tmp += np.float32(self.eps * np.sqrt(1 - self.beta2**self.t))
+        np.divide(self.m, self._tmp, out=self._delta)
+        self._delta *= np.float32(step)
+        return self._delta
+
+
+class RMSprop(StepRule):
+    """
+    RMSprop (Tieleman & Hinton, 2012) on the ascent direction: ``delta = alpha * g / (sqrt(v) + eps)``.
+
+    :param n_params: Number of parameters
+    :param rho: Decay of the squared-direction average
+    :param eps: Added to the denominator for numerical stability
+    """
+
+    name = "rmsprop"
+
+    def __init__(self, n_params: int, rho: float = 0.99, eps: float = 1e-8):
+        super().__init__(n_params)
+        self.rho, self.eps = rho, eps
+        self.v = np.zeros(n_params, dtype=np.float32)
+        self._tmp = np.zeros(n_params, dtype=np.float32)
+
+    def delta(self, direction: np.ndarray, alpha: float) -> np.ndarray:
+        self.v *= np.float32(self.rho)
+        np.multiply(direction, direction, out=self._tmp)
+        self._tmp *= np.float32(1 - self.rho)
+        self.v += self._tmp
+        np.sqrt(self.v, out=self._tmp)
+        self._tmp += np.float32(self.eps)
+        np.divide(direction, self._tmp, out=self._delta)
+        self._delta *= np.float32(alpha)
+        return self._delta
+
+
+STEP_RULES: dict[str, type[StepRule]] = {rule.name: rule for rule in (SGD, Adam, RMSprop)}
+
+
+def make_step_rule(name: str, n_params: int, kwargs: dict | None = None) -> StepRule:
+    """The step rule called ``name`` (one of :data:`STEP_RULES`) for ``n_params`` parameters."""
+    if name not in STEP_RULES:
+        raise ValueError(f"step_rule={name!r} is not allowed: choose one of {sorted(STEP_RULES)}")
+    try:
+        return STEP_RULES[name](n_params, **(kwargs or {}))
+    except TypeError as err:
+        raise ValueError(f"step_rule_kwargs={kwargs!r} do not fit step_rule={name!r}: {err}") from None
