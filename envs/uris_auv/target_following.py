@@ -219,27 +219,32 @@ class URISTargetFollowingEnv(gym.Env[np.ndarray, Any]):
                     f"continuous action must be 2 finite floats (tau_x, tau_psi), got {action!r}"
                 )
             return float(a[0]), float(a[1])
-        index = int(np.asarray(action).reshape(()))
+        try:
+            index = int(action)
+        except TypeError:
+            index = int(np.asarray(action).reshape(()))
         if not 0 <= index < len(DISCRETE_THRUSTS):
             raise ValueError(f"action must be in 0..{len(DISCRETE_THRUSTS) - 1}, got {action!r}")
         return DISCRETE_THRUSTS[index]
 
     def _observation(self) -> tuple[np.ndarray, float]:
-        x, y, psi, vx, vpsi = (float(v) for v in self.state)
-        d, e, d_dot, e_dot = observe(x, y, psi, vx, vpsi, float(self.target[0]), float(self.target[1]))
-        obs = np.array([d, e, d_dot, e_dot], dtype=np.float32)
+        x, y, psi, vx, vpsi = self.state.tolist()
+        tx, ty = self.target.tolist()
+        d, e, d_dot, e_dot = observe(x, y, psi, vx, vpsi, tx, ty)
+        obs = np.array((d, e, d_dot, e_dot), dtype=np.float32)
         return obs, d
 
     def _info(self, distance: float) -> dict[str, float]:
-        x, y, psi, vx, vpsi = (float(v) for v in self.state)
+        x, y, psi, vx, vpsi = self.state.tolist()
+        tx, ty = self.target.tolist()
         return {
             "x": x,
             "y": y,
             "psi": psi,
             "v_x": vx,
             "v_psi": vpsi,
-            "target_x": float(self.target[0]),
-            "target_y": float(self.target[1]),
+            "target_x": tx,
+            "target_y": ty,
             "distance": float(distance),
         }
 
@@ -280,15 +285,14 @@ class URISTargetFollowingEnv(gym.Env[np.ndarray, Any]):
         if not self._has_state:
             raise gym.error.ResetNeeded("Call reset() before step().")
         tau_x, tau_psi = self._thrust(action)
-        x, y, psi, vx, vpsi = (float(v) for v in self.state)
-        self.state = np.array(
-            rk4_step(x, y, psi, vx, vpsi, tau_x, tau_psi, SAMPLE_TIME, *self._coef), dtype=np.float64
-        )
+        x, y, psi, vx, vpsi = self.state.tolist()
+        new_state = rk4_step(x, y, psi, vx, vpsi, tau_x, tau_psi, SAMPLE_TIME, *self._coef)
+        self.state = np.array(new_state, dtype=np.float64)
         self.steps += 1
         obs, d = self._observation()
         r = reward(d)  # r(i_{t+1}): on the distance after the step (Sec. 3.1)
         truncated = self.steps >= self.max_episode_steps  # the paper's 50-s reset period
-        self._trail.append((float(self.state[0]), float(self.state[1])))
+        self._trail.append((new_state[0], new_state[1]))
         if self.render_mode == "human":
             self.render()
         return obs, r, False, truncated, self._info(d)
