@@ -17,21 +17,43 @@ RUN_KEYS = ("n_timesteps", "n_envs", "policy")
 UNSUPPORTED_KEYS = ("normalize", "frame_stack", "env_wrapper", "vec_env_wrapper", "callback", "env_kwargs")
 
 
-def load_section(folder: Path, algo: str, env_id: str) -> dict[str, Any]:
-    """The ``env_id`` section (or ``default``) of ``folder/<algo>.yml``.
+def rl_zoo3_hyperparams_dir() -> Path | None:
+    """rl-zoo3's own tuned hyperparameter folder (``None`` if rl-zoo3 is not installed)."""
+    try:
+        import rl_zoo3
+    except ImportError:
+        return None
+    return Path(rl_zoo3.__file__).parent / "hyperparams"
+
+
+def load_section(folder: Path, algo: str, env_id: str, fallback: bool = True) -> dict[str, Any]:
+    """The ``env_id`` section (or ``default``) of ``folder/<algo>.yml``; with ``fallback``, then of
+    rl-zoo3's own ``hyperparams/<algo>.yml`` (so e.g. ppo on CartPole-v1 gets rl-zoo3's tuned values).
 
     :raises UsageError: no such file or section.
     """
-    path = Path(folder) / f"{algo}.yml"
-    if not path.is_file():
-        raise UsageError(f"no hyperparameter file {path} for algo {algo!r}")
-    with open(path) as f:
-        sections = yaml.safe_load(f) or {}
-    if env_id in sections:
-        return dict(sections[env_id])
-    if "default" in sections:
-        return dict(sections["default"])
-    raise UsageError(f"{path} has no section for env {env_id!r} (sections: {', '.join(map(str, sections))})")
+    folders = [Path(folder)]
+    zoo = rl_zoo3_hyperparams_dir() if fallback else None
+    if zoo is not None and zoo.resolve() != Path(folder).resolve():
+        folders.append(zoo)
+    tried = []
+    for d in folders:
+        path = d / f"{algo}.yml"
+        tried.append(str(path))
+        if not path.is_file():
+            continue
+        with open(path) as f:
+            sections = yaml.safe_load(f) or {}
+        if env_id in sections:
+            return dict(sections[env_id])
+    for d in folders:  # no exact section anywhere: a "default" section, if one exists
+        path = d / f"{algo}.yml"
+        if path.is_file():
+            with open(path) as f:
+                sections = yaml.safe_load(f) or {}
+            if "default" in sections:
+                return dict(sections["default"])
+    raise UsageError(f"no hyperparameters for algo {algo!r} on env {env_id!r} in {' or '.join(tried)}")
 
 
 def _linear(initial: float):  # noqa: ANN202 - an SB3 schedule

@@ -129,17 +129,16 @@ def parse_spec(raw: Any, base_dir: Path | None = None) -> ComparisonSpec:
     """Validate a spec already read from YAML (``base_dir`` resolves a relative ``hyperparams`` folder)."""
     import gymnasium as gym
 
-    from sb3_olpomdp.harness.zoo import register_olpomdp
+    import uris_auv
+
+    from sb3_olpomdp.harness.zoo import known_algos
 
     if not isinstance(raw, dict):
         raise UsageError(f"a spec must be a YAML mapping with keys {', '.join(TOP_KEYS_REQUIRED)}")
     _check_keys("", raw, TOP_KEYS_REQUIRED, TOP_KEYS_OPTIONAL)
     name = _check_type("name", raw["name"], str)
     env_id = _check_type("env", raw["env"], str)
-    algos_known = register_olpomdp()  # also registers the URIS ids
     if env_id not in gym.envs.registry:
-        import uris_auv
-
         raise UsageError(f"unknown env {env_id!r}; URIS ids: {', '.join(uris_auv.ENV_IDS)} (or any Gymnasium id)")
     env_kwargs = _check_type("env_kwargs", raw.get("env_kwargs") or {}, dict)
 
@@ -199,8 +198,8 @@ def parse_spec(raw: Any, base_dir: Path | None = None) -> ComparisonSpec:
     algo_specs = []
     for label, overrides in entries.items():
         algo = str(overrides.pop("algo", label))
-        if algo not in algos_known:
-            raise UsageError(f"unknown algo {algo!r} in 'algos'; allowed: {', '.join(sorted(algos_known))}")
+        if algo not in known_algos(algo):
+            raise UsageError(f"unknown algo {algo!r} in 'algos'; allowed: {', '.join(sorted(known_algos(algo)))}")
         if isinstance(n_raw, dict):
             if label not in n_raw:
                 raise UsageError(f"spec key 'n_timesteps' has no budget for {label!r}")

@@ -80,6 +80,13 @@ _LIGHT_ALGOS = {
 }
 
 
+def known_algos(name: str | None = None) -> list[str]:
+    """Algorithm names: the built-in table if it has ``name`` (fast), else all of rl-zoo3's plus olpomdp."""
+    if name is not None and name in _LIGHT_ALGOS:
+        return list(_LIGHT_ALGOS)
+    return sorted(set(_LIGHT_ALGOS) | set(register_olpomdp()))
+
+
 def algo_class(name: str) -> type:
     """The algorithm class rl-zoo3 (with olpomdp) knows as ``name``."""
     import importlib
