@@ -269,3 +269,9 @@ def test_save_load_keeps_adaptive_step_and_baseline_state(tmp_path):
     loaded = OLPOMDP.load(tmp_path / "adam.zip")
     assert loaded._step_rule.t == 600 and np.array_equal(loaded._step_rule.v, model._step_rule.v)
     assert loaded.baseline_value == model.baseline_value < 0
+
+
+def test_progress_bar(capsys):
+    model = OLPOMDP("MlpPolicy", ENV, seed=0)
+    model.learn(300, progress_bar=True)
+    assert model.num_timesteps == 300
