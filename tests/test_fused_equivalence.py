@@ -107,3 +107,33 @@ def test_replay_detects_a_different_draw(runs):
     uniforms[3] = 1.0 - uniforms[3]
     other = replay(theta0, uniforms, starts, ALPHA, BETA, net_arch=[3])
     assert np.abs(other["theta"] - theta_k).max() > 1e-6
+
+
+class _NearTarget(gym.Wrapper):
+    """Every episode starts 0.5 from the target, so the window mixes r = 0 and r = -1 steps."""
+
+    def reset(self, *, seed=None, options=None):
+        self._n = 0 if seed is not None else getattr(self, "_n", 0) + 1
+        psi = -3.0 + 0.7 * self._n
+        return self.env.reset(seed=seed, options={"robot_pose": (0.5, 0.0, psi), "target": (0.0, 0.0)})
+
+
+def test_parameters_equal_sb3_path_with_zero_rewards():
+    """Both branches of eq. (7) (r = 0 and r = -1) and the resets agree with the SB3 path."""
+    k = 1200
+    env = _NearTarget(URISTargetFollowingEnv(protocol="fixed"))
+    model = OLPOMDP("MlpPolicy", env, learning_rate=ALPHA, beta=BETA, policy_kwargs=dict(net_arch=[3]), seed=SEED)
+    theta0 = model.policy.flatten_parameters().numpy().copy()
+    rec = _Recorder()
+    model.learn(k, callback=rec)
+    theta_k = np.concatenate([p.detach().numpy().reshape(-1) for p in model.policy.parameters()])
+    rng = np.random.default_rng(SEED)
+    uniforms = np.array([rng.random((1, 1), dtype=np.float32)[0, 0] for _ in range(k)])
+    starts = np.array([[0.5, 0.0, -3.0 + 0.7 * n, 0.0, 0.0, 0.0, 0.0] for n in range(k // 500 + 1)])
+    fused = replay(theta0, uniforms, starts, ALPHA, BETA, net_arch=[3])
+    rewards = np.array(rec.rewards)
+    assert (rewards == 0).sum() > 20 and (rewards == -1).sum() > 20
+    np.testing.assert_array_equal(fused["actions"], np.array(rec.actions))
+    np.testing.assert_array_equal(fused["rewards"], rewards)
+    np.testing.assert_allclose(fused["states"], np.array(rec.states), rtol=0, atol=1e-12)
+    np.testing.assert_allclose(fused["theta"], theta_k, rtol=0, atol=1e-6)

@@ -292,3 +292,20 @@ def replay(
         int(episode_steps), states, actions, rewards,
     )  # fmt: skip
     return {"theta": th, "z": z, "states": states, "actions": actions, "rewards": rewards}
+
+
+def action_probabilities(theta: np.ndarray, net_arch: Sequence[int], obs: np.ndarray) -> np.ndarray:
+    """The soft-max policy mu(theta, y) of eq. (3) in NumPy float32 (for rollouts on the Gymnasium env).
+
+    :param theta: (K,) flat weights in the engine's (= ``OLPOMDPPolicy``'s) layout
+    :param obs: (4,) observation
+    """
+    net = net_layout(net_arch)
+    th = np.asarray(theta, dtype=np.float32).reshape(-1)
+    h = np.asarray(obs, dtype=np.float32).reshape(-1)
+    last = len(net.layout) - 1
+    for k, (w_off, b_off, n_in, n_out) in enumerate(net.layout):
+        o = th[w_off:b_off].reshape(n_out, n_in) @ h + th[b_off : b_off + n_out]
+        h = np.tanh(o) if k < last else o
+    e = np.exp(h - h.max())
+    return e / e.sum()

@@ -1,0 +1,133 @@
+"""``engine: fused`` for the comparison harness: one OLPOMDP learner on URIS trained by the fused engine.
+
+The harness calls :func:`train_fused` instead of SB3's ``OLPOMDP.learn`` and reads the same TensorBoard
+tags back, so wall-clock comparisons include the compiled engine.
+"""
+
+from __future__ import annotations
+
+import json
+import time
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+#: Gymnasium id -> start protocol of the engine (``uris_auv`` registrations, discrete actions only).
+ENV_PROTOCOLS: dict[str, str] = {
+    "URIS/TargetFollowing-v0": "random",
+    "URIS/TargetFollowingFixed-v0": "fixed",
+    "URIS/TargetFollowingChase-v0": "chase",
+}
+_HYPERPARAMS = {"learning_rate", "beta", "policy_kwargs", "policy", "n_timesteps", "trace_reset", "closed_form"}
+
+
+def _parse(env_id: str, env_kwargs: dict, hyperparams: dict) -> dict[str, Any]:
+    from uris_auv.dynamics import EPISODE_STEPS
+    from uris_auv.target_following import make_coefficients
+
+    if env_id not in ENV_PROTOCOLS:
+        raise ValueError(f"engine 'fused' runs only the URIS discrete envs {list(ENV_PROTOCOLS)}, got env {env_id!r}")
+    kwargs = dict(env_kwargs or {})
+    protocol = kwargs.pop("protocol", ENV_PROTOCOLS[env_id])
+    if kwargs.pop("continuous", False):
+        raise ValueError("engine 'fused' supports Discrete(4) actions only, got env_kwargs continuous=True")
+    episode_steps = int(kwargs.pop("max_episode_steps", EPISODE_STEPS))
+    coefficients = make_coefficients(kwargs.pop("coefficients", None), **kwargs)  # the rest: coefficient overrides
+    hp = dict(hyperparams or {})
+    unknown = sorted(set(hp) - _HYPERPARAMS)
+    if unknown:
+        raise ValueError(f"engine 'fused' does not know the hyperparameter(s) {unknown}; allowed: {sorted(_HYPERPARAMS)}")
+    if hp.get("policy", "MlpPolicy") != "MlpPolicy":
+        raise ValueError(f"engine 'fused' trains the softmax MlpPolicy only, got policy={hp['policy']!r}")
+    if hp.get("trace_reset", False):
+        raise ValueError("engine 'fused' keeps the trace across resets (the paper's continuing task); trace_reset=True")
+    policy_kwargs = dict(hp.get("policy_kwargs") or {})
+    net_arch = policy_kwargs.pop("net_arch", [64, 64])
+    extra = sorted(set(policy_kwargs) - {"ortho_init", "activation_fn"})
+    if extra or policy_kwargs.get("ortho_init", True) is not True:
+        raise ValueError(f"engine 'fused' supports policy_kwargs net_arch only (tanh, ortho init), got {hyperparams['policy_kwargs']!r}")
+    lr = hp.get("learning_rate", 1e-4)
+    if not isinstance(lr, (int, float)):
+        raise ValueError(f"engine 'fused' needs a constant learning_rate, got {lr!r}")
+    return dict(
+        protocol=protocol, episode_steps=episode_steps, coefficients=coefficients, net_arch=list(net_arch),
+        learning_rate=float(lr), beta=float(hp.get("beta", 0.99)),
+    )  # fmt: skip
+
+
+def train_fused(
+    env_id: str,
+    env_kwargs: dict,
+    hyperparams: dict,
+    seed: int,
+    n_timesteps: int,
+    eval_freq: int,
+    n_eval_episodes: int,
+    deterministic: bool,
+    log_dir: str,
+) -> dict:
+    """Train one OLPOMDP learner (Table 1) with the fused engine, evaluating every ``eval_freq`` env steps.
+
+    Every ``eval_freq`` steps the current weights play ``n_eval_episodes`` fresh episodes (their own
+    generator, no learning) and TensorBoard gets, at step = env steps so far, ``eval/mean_reward``,
+    ``eval/std_reward`` and ``eval/elapsed_seconds`` (wall clock since the start, training included),
+    plus ``rollout/ep_rew_mean`` (training episodes finished since the last evaluation).
+
+    :param env_id: a URIS discrete env id (its protocol); ``env_kwargs`` may set ``protocol``,
+        ``max_episode_steps``, ``coefficients`` and coefficient overrides
+    :param hyperparams: ``learning_rate`` (float), ``beta``, ``policy_kwargs.net_arch`` (default [64, 64],
+        like ``OLPOMDPPolicy``); other OLPOMDP options raise ``ValueError``
+    :param seed: seed of the learner (run 0 of ``SeedSequence(seed)``)
+    :param n_timesteps: env steps to train
+    :param eval_freq: env steps between evaluations
+    :param n_eval_episodes: episodes per evaluation
+    :param deterministic: greedy actions in the evaluation
+    :param log_dir: TensorBoard directory (also gets ``fused_theta.npy`` and ``fused_run.json``)
+    :return: ``{"final_mean_reward": mean of the last evaluation, "elapsed_seconds": wall clock}``
+    """
+    from torch.utils.tensorboard import SummaryWriter
+
+    from sb3_olpomdp.fused.engine import FusedOLPOMDP, evaluate
+
+    start = time.perf_counter()
+    cfg = _parse(env_id, env_kwargs, hyperparams)
+    if int(n_timesteps) < 1 or int(eval_freq) < 1 or int(n_eval_episodes) < 1:
+        raise ValueError(
+            f"n_timesteps={n_timesteps}, eval_freq={eval_freq}, n_eval_episodes={n_eval_episodes} must all be >= 1"
+        )
+    engine = FusedOLPOMDP(
+        n_runs=1, learning_rate=cfg["learning_rate"], beta=cfg["beta"], net_arch=cfg["net_arch"],
+        protocol=cfg["protocol"], seed=seed, coefficients=cfg["coefficients"], episode_steps=cfg["episode_steps"],
+    )  # fmt: skip
+    out = Path(log_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    final_mean = float("nan")
+    n_evals = 0
+    with SummaryWriter(str(out)) as writer:
+        steps = 0
+        while steps < n_timesteps:
+            n = min(int(eval_freq) - steps % int(eval_freq), int(n_timesteps) - steps)
+            returns, n_done = engine.learn_steps(n)
+            steps += n
+            if n_done[0]:
+                writer.add_scalar("rollout/ep_rew_mean", float(returns[0, : n_done[0]].mean()), steps)
+            if steps % int(eval_freq) == 0:
+                ev = evaluate(
+                    engine.theta[0], n_eval_episodes, cfg["net_arch"], cfg["protocol"],
+                    seed=int(seed) * 1_000_003 + n_evals, deterministic=deterministic,
+                    coefficients=cfg["coefficients"], episode_steps=cfg["episode_steps"],
+                )[0]  # fmt: skip
+                n_evals += 1
+                final_mean = float(ev.mean())
+                writer.add_scalar("eval/mean_reward", final_mean, steps)
+                writer.add_scalar("eval/std_reward", float(ev.std()), steps)
+                writer.add_scalar("eval/elapsed_seconds", time.perf_counter() - start, steps)
+    elapsed = time.perf_counter() - start
+    np.save(out / "fused_theta.npy", engine.theta[0])
+    (out / "fused_run.json").write_text(
+        json.dumps(dict(env_id=env_id, seed=int(seed), n_timesteps=int(n_timesteps), **{
+            k: v for k, v in cfg.items() if k != "coefficients"
+        }, coefficients=cfg["coefficients"].as_tuple(), final_mean_reward=final_mean, elapsed_seconds=elapsed), indent=1)
+    )  # fmt: skip
+    return {"final_mean_reward": final_mean, "elapsed_seconds": elapsed}

@@ -1,0 +1,282 @@
+"""``sb3-olpomdp reproduce``: the paper's Sec. 4 experiment on the fused engine (Figs. 6-9).
+
+For every (alpha, beta) pair: R independent OLPOMDP runs of E episodes (500 steps each) on the chosen
+start protocol, the 4-3-4 softmax network of Sec. 3.3 (``--net-arch`` to change it); per-episode returns
+averaged in bins of 50 episodes; mean and spread over runs.  Written under ``--out``:
+
+* ``settings/a<alpha>_b<beta>.npz`` -- per-run binned returns (R, E/50), final weights, the arguments;
+  a setting already there (same episodes, protocol, seed, bin, net, at least as many runs) is skipped,
+  so an interrupted reproduction resumes where it stopped;
+* ``curves.csv`` -- alpha, beta, runs, episode (last of the bin), mean, std, sem, q25, q75 over runs;
+* ``summary.csv`` / ``summary.md`` -- converged return (mean of the last 1000 episodes: mean, std over
+  runs), episodes until the binned mean curve first reaches -150 and -120;
+* ``tb/a<alpha>_b<beta>/`` -- TensorBoard scalars ``reproduce/mean_return``, ``reproduce/std_return``
+  at step = episode;
+* ``fig_alpha_<alpha>.png`` (Figs. 6-8) and ``fig9_trajectory.png`` (the best setting's best run rolled
+  out on ``uris_auv``'s chase protocol).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import shlex
+import sys
+import time
+from collections.abc import Sequence
+from pathlib import Path
+
+import numpy as np
+
+from sb3_olpomdp.errors import UsageError
+
+PAPER_ALPHAS = (1e-6, 1e-5, 1e-4)
+PAPER_BETAS = (0.999, 0.99, 0.97)
+THRESHOLDS = (-150.0, -120.0)
+CONVERGED_EPISODES = 1000
+
+
+class _Parser(argparse.ArgumentParser):
+    def error(self, message: str) -> None:  # argparse errors -> one line, exit 2
+        raise UsageError(message)
+
+
+def build_parser() -> argparse.ArgumentParser:
+    p = _Parser(prog="sb3-olpomdp reproduce", description=__doc__.split("\n\n")[0])
+    p.add_argument("--alpha", type=float, nargs="+", default=list(PAPER_ALPHAS), help="step sizes (Table 1 line 8)")
+    p.add_argument("--beta", type=float, nargs="+", default=list(PAPER_BETAS), help="trace discounts (line 7)")
+    p.add_argument("--runs", type=int, default=100, help="independent runs per setting (paper: 100)")
+    p.add_argument("--episodes", type=int, default=100_000, help="episodes per run (paper: 100,000)")
+    p.add_argument("--protocol", choices=["fixed", "random", "chase"], default="fixed", help="start protocol")
+    p.add_argument("--seed", type=int, default=0, help="master seed (run r uses SeedSequence(seed).spawn(R)[r])")
+    p.add_argument("--out", type=Path, default=Path("reproduce"), help="output directory")
+    p.add_argument("--bin", type=int, default=50, help="episodes per bin (paper: 50)")
+    p.add_argument("--net-arch", type=int, nargs="+", default=[3], help="hidden layer sizes (paper: 3)")
+    p.add_argument("--chunk", type=int, default=500, help="episodes per kernel call (progress granularity)")
+    p.add_argument("--threads", type=int, default=None, help="numba threads (default: all cores)")
+    p.add_argument("--no-progress", action="store_true", help="no progress bar")
+    p.add_argument("--no-figures", action="store_true", help="skip the PNG figures")
+    return p
+
+
+def setting_name(alpha: float, beta: float) -> str:
+    """File stem of one (alpha, beta) setting."""
+    return f"a{alpha:g}_b{beta:g}"
+
+
+def _check(args: argparse.Namespace) -> None:
+    for a in args.alpha:
+        if not (np.isfinite(a) and a > 0):
+            raise UsageError(f"--alpha {a:g} is not allowed: step sizes must be > 0")
+    for b in args.beta:
+        if not 0.0 <= b < 1.0:
+            raise UsageError(f"--beta {b:g} is not allowed: trace discounts must be in [0, 1)")
+    if args.runs < 1:
+        raise UsageError(f"--runs {args.runs} is not allowed: it must be >= 1")
+    if args.bin < 1 or args.episodes < args.bin or args.episodes % args.bin:
+        raise UsageError(f"--episodes {args.episodes} must be a positive multiple of --bin {args.bin}")
+    if any(n < 1 for n in args.net_arch):
+        raise UsageError(f"--net-arch {args.net_arch} is not allowed: hidden sizes must be >= 1")
+    if args.chunk < 1:
+        raise UsageError(f"--chunk {args.chunk} is not allowed: it must be >= 1")
+
+
+def _meta(args: argparse.Namespace, alpha: float, beta: float) -> dict:
+    return {
+        "alpha": alpha,
+        "beta": beta,
+        "runs": args.runs,
+        "episodes": args.episodes,
+        "protocol": args.protocol,
+        "seed": args.seed,
+        "bin": args.bin,
+        "net_arch": list(args.net_arch),
+    }
+
+
+def _load(path: Path) -> tuple[dict, np.ndarray, np.ndarray] | None:
+    if not path.exists():
+        return None
+    with np.load(path) as data:
+        return json.loads(str(data["meta"])), data["binned"], data["theta"]
+
+
+def _compatible(found: dict, wanted: dict) -> bool:
+    keys = ("alpha", "beta", "episodes", "protocol", "seed", "bin", "net_arch")
+    return all(found.get(k) == wanted[k] for k in keys) and found.get("runs", 0) >= wanted["runs"]
+
+
+def run_setting(args: argparse.Namespace, alpha: float, beta: float, bar=None) -> tuple[np.ndarray, np.ndarray, float]:
+    """Train ``args.runs`` learners for ``args.episodes`` episodes; return binned returns, weights, seconds."""
+    from sb3_olpomdp.fused.engine import FusedOLPOMDP
+
+    engine = FusedOLPOMDP(
+        n_runs=args.runs, learning_rate=alpha, beta=beta, net_arch=args.net_arch, protocol=args.protocol, seed=args.seed
+    )
+    n_bins = args.episodes // args.bin
+    binned = np.zeros((args.runs, n_bins), dtype=np.float32)
+    chunk = max(args.bin, (args.chunk // args.bin) * args.bin)
+    start, done = time.perf_counter(), 0
+    while done < args.episodes:
+        n = min(chunk, args.episodes - done)
+        returns = engine.learn_episodes(n, chunk_episodes=n)
+        b0 = done // args.bin
+        binned[:, b0 : b0 + n // args.bin] = returns.reshape(args.runs, -1, args.bin).mean(axis=2)
+        done += n
+        if bar is not None:
+            bar.update(n)
+    return binned, engine.theta, time.perf_counter() - start
+
+
+def _save(path: Path, meta: dict, binned: np.ndarray, theta: np.ndarray) -> None:
+    tmp = path.with_name(path.name + ".tmp.npz")
+    np.savez_compressed(tmp, meta=json.dumps(meta), binned=binned, theta=theta)
+    os.replace(tmp, path)  # atomic: a setting is either complete or absent
+
+
+def first_reach(episodes: np.ndarray, curve: np.ndarray, threshold: float) -> float:
+    """Episode (bin end) at which ``curve`` first reaches ``threshold``; NaN if never."""
+    hit = np.flatnonzero(curve >= threshold)
+    return float(episodes[hit[0]]) if hit.size else float("nan")
+
+
+def aggregate(out: Path, settings: Sequence[tuple[dict, np.ndarray, np.ndarray]], figures: bool = True) -> None:
+    """Write curves.csv, summary.csv/.md, TensorBoard scalars and the figures from saved settings."""
+    import pandas as pd
+
+    curves, rows = [], []
+    for meta, binned, _ in settings:
+        b = meta["bin"]
+        episodes = (np.arange(binned.shape[1]) + 1) * b
+        mean = binned.mean(axis=0)
+        std = binned.std(axis=0, ddof=1) if binned.shape[0] > 1 else np.zeros_like(mean)
+        q25, q75 = np.percentile(binned, [25, 75], axis=0)
+        curves.append(
+            pd.DataFrame(
+                dict(alpha=meta["alpha"], beta=meta["beta"], runs=binned.shape[0], episode=episodes, mean=mean,
+                     std=std, sem=std / np.sqrt(binned.shape[0]), q25=q25, q75=q75)
+            )
+        )  # fmt: skip
+        last = binned[:, -max(1, CONVERGED_EPISODES // b) :].mean(axis=1)
+        rows.append(
+            dict(
+                alpha=meta["alpha"],
+                beta=meta["beta"],
+                runs=binned.shape[0],
+                episodes=meta["episodes"],
+                converged_mean=float(last.mean()),
+                converged_std=float(last.std(ddof=1)) if last.size > 1 else 0.0,
+                converged_best=float(last.max()),
+                converged_worst=float(last.min()),
+                **{f"episodes_to_{int(-t)}": first_reach(episodes, mean, t) for t in THRESHOLDS},
+                seconds=meta.get("seconds", float("nan")),
+                command=meta.get("command", ""),
+            )
+        )
+    if not rows:
+        return
+    curves_df = pd.concat(curves, ignore_index=True)
+    curves_df.to_csv(out / "curves.csv", index=False, float_format="%.4f")
+    summary = pd.DataFrame(rows).sort_values(["alpha", "beta"], ascending=[True, False])
+    summary.to_csv(out / "summary.csv", index=False)
+    (out / "summary.md").write_text(summary_markdown(summary))
+    _tensorboard(out, curves_df)
+    if figures:
+        from sb3_olpomdp.fused.figures import plot_learning_curves, plot_trajectory
+
+        plot_learning_curves(curves_df, out)
+        best = max(range(len(rows)), key=lambda i: rows[i]["converged_mean"])
+        meta, binned, theta = settings[best]
+        run = int(np.argmax(binned[:, -max(1, CONVERGED_EPISODES // meta["bin"]) :].mean(axis=1)))
+        returns = plot_trajectory(
+            theta[run], meta["net_arch"], out / "fig9_trajectory.png", n_jumps=6, seed=0,
+            title=f"Fig. 9: run {run} of alpha={meta['alpha']:g}, beta={meta['beta']:g}; target jumps every 50 s",
+        )  # fmt: skip
+        (out / "fig9_trajectory.json").write_text(
+            json.dumps({"alpha": meta["alpha"], "beta": meta["beta"], "run": run, "returns": returns}, indent=1)
+        )
+
+
+def summary_markdown(summary) -> str:
+    """The Markdown table of converged performance and episodes to -150 / -120."""
+
+    def fmt_ep(v: float) -> str:
+        return "never" if not np.isfinite(v) else f"{int(v):,}"
+
+    lines = [
+        "| alpha | beta | runs | converged return (last 1000 ep.), mean ± std over runs | best / worst run "
+        "| episodes to -150 | episodes to -120 |",
+        "|---|---|---|---|---|---|---|",
+    ]
+    for r in summary.itertuples():
+        lines.append(
+            f"| {r.alpha:g} | {r.beta:g} | {r.runs} | {r.converged_mean:.1f} ± {r.converged_std:.1f} "
+            f"| {r.converged_best:.1f} / {r.converged_worst:.1f} | {fmt_ep(r.episodes_to_150)} "
+            f"| {fmt_ep(r.episodes_to_120)} |"
+        )
+    return "\n".join(lines) + "\n"
+
+
+def _tensorboard(out: Path, curves) -> None:
+    from torch.utils.tensorboard import SummaryWriter
+
+    for (alpha, beta), g in curves.groupby(["alpha", "beta"]):
+        log_dir = out / "tb" / setting_name(alpha, beta)
+        if log_dir.exists():
+            for f in log_dir.glob("events.out.tfevents.*"):
+                f.unlink()  # rewritten from the saved setting, never duplicated
+        with SummaryWriter(str(log_dir)) as writer:
+            for row in g.itertuples():
+                writer.add_scalar("reproduce/mean_return", row.mean, global_step=int(row.episode))
+                writer.add_scalar("reproduce/std_return", row.std, global_step=int(row.episode))
+
+
+def reproduce_main(argv: list[str]) -> int:
+    """Entry point of ``sb3-olpomdp reproduce`` (see the module docstring)."""
+    args = build_parser().parse_args(argv)
+    _check(args)
+    if args.threads is not None:
+        import numba
+
+        if not 1 <= args.threads <= numba.config.NUMBA_NUM_THREADS:
+            raise UsageError(f"--threads {args.threads}: allowed 1..{numba.config.NUMBA_NUM_THREADS}")
+        numba.set_num_threads(args.threads)
+    out: Path = args.out
+    (out / "settings").mkdir(parents=True, exist_ok=True)
+    command = "sb3-olpomdp reproduce " + " ".join(shlex.quote(a) for a in argv)
+    pairs = [(a, b) for a in args.alpha for b in args.beta]
+    todo = []
+    for alpha, beta in pairs:
+        found = _load(out / "settings" / f"{setting_name(alpha, beta)}.npz")
+        if found is not None and _compatible(found[0], _meta(args, alpha, beta)):
+            print(f"[reproduce] {setting_name(alpha, beta)}: already done ({found[0]['runs']} runs), skipped")
+        else:
+            todo.append((alpha, beta))
+    bar = None
+    if todo and not args.no_progress:
+        from tqdm.auto import tqdm
+
+        bar = tqdm(total=len(todo) * args.episodes, unit="ep", desc="reproduce", file=sys.stderr)
+    for alpha, beta in todo:
+        if bar is not None:
+            bar.set_postfix_str(f"alpha={alpha:g} beta={beta:g} runs={args.runs}")
+        binned, theta, seconds = run_setting(args, alpha, beta, bar)
+        meta = _meta(args, alpha, beta) | {
+            "seconds": round(seconds, 1),
+            "env_steps": args.runs * args.episodes * 500,
+            "command": command,
+        }
+        _save(out / "settings" / f"{setting_name(alpha, beta)}.npz", meta, binned, theta)
+        print(
+            f"[reproduce] {setting_name(alpha, beta)}: {args.runs} runs x {args.episodes} episodes in {seconds:.0f} s "
+            f"({meta['env_steps'] / seconds / 1e6:.2f}M env-steps/s); last-bin mean {binned[:, -1].mean():.1f}",
+            flush=True,
+        )
+    if bar is not None:
+        bar.close()
+    # aggregate everything in the directory (settings of earlier invocations too)
+    settings = [s for p in sorted((out / "settings").glob("*.npz")) if (s := _load(p)) is not None]
+    aggregate(out, settings, figures=not args.no_figures)
+    print(f"[reproduce] wrote {out}/curves.csv, summary.md, tb/, figures")
+    return 0
