@@ -153,3 +153,23 @@ def test_failed_run_isolated_and_resume_redoes_only_missing_or_failed(tmp_path: 
     before = {p: p.stat().st_mtime_ns for p in out.rglob("result.json")}
     assert compare_main([str(spec), "--out", str(out), "--resume", "--no-progress"]) == 0
     assert {p: p.stat().st_mtime_ns for p in out.rglob("result.json")} == before
+
+
+def test_fused_engine_run_logs_the_same_tags(tmp_path: Path) -> None:
+    from sb3_olpomdp.harness.spec import fused_available
+
+    if not fused_available():
+        pytest.skip("sb3_olpomdp.fused.comparison.train_fused not available in this checkout")
+    spec = {
+        **TINY,
+        "env": "URIS/TargetFollowing-v0",
+        "algos": ["olpomdp"],
+        "n_timesteps": 2000,
+        "eval": {"freq": 1000, "n_episodes": 1},
+        "engine": {"olpomdp": "fused"},
+    }
+    path = tmp_path / "s.yml"
+    path.write_text(yaml.safe_dump(spec))
+    assert compare_main([str(path), "--out", str(tmp_path / "out"), "--no-progress"]) == 0
+    ev = _read_events(tmp_path / "out" / "olpomdp" / "seed-0")
+    assert ev["step"].iloc[-1] == 2000 and ev["eval/elapsed_seconds"].is_monotonic_increasing

@@ -115,3 +115,25 @@ def test_shipped_specs_validate() -> None:
     full = load_spec(comparisons_dir() / "dps_vs_value.yml")
     assert len(full.seeds) >= 5
     assert {"olpomdp", "dqn", "ppo"} <= {a.label for a in full.algos}
+
+
+def test_fused_engine_needs_train_fused() -> None:
+    from sb3_olpomdp.harness.spec import fused_available
+
+    raw = _with(algos=["olpomdp"], engine={"olpomdp": "fused"})
+    if fused_available():
+        assert parse_spec(raw).algos[0].engine == "fused"
+    else:
+        with pytest.raises(UsageError, match="train_fused"):
+            parse_spec(raw)
+
+
+def test_report_of_missing_folder_is_one_line_exit_2(tmp_path: Path) -> None:
+    proc = subprocess.run(
+        [sys.executable, "-m", "sb3_olpomdp.cli", "report", str(tmp_path / "nothing")],
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
+    assert proc.returncode == 2 and "Traceback" not in proc.stderr
+    assert len(proc.stderr.strip().splitlines()) == 1 and "nothing" in proc.stderr

@@ -51,6 +51,16 @@ def test_train_writes_model_and_tensorboard(algo: str, tmp_path: Path) -> None:
     assert list((tmp_path / "tb").rglob("events.out.tfevents.*"))
     if algo == "olpomdp":  # the paper's settings came from zoo_configs/olpomdp.yml
         assert "- beta\n    - 0.999" in saved and "1.0e-05" in saved and "net_arch=[3]" in saved
+        # enjoy --gif renders the trained agent (rgb_array) into an animated GIF
+        from PIL import Image
+
+        from sb3_olpomdp.harness.zoo import enjoy_main
+
+        gif = tmp_path / "agent.gif"
+        argv = ["--algo", algo, "--env", "URIS/TargetFollowingFixed-v0", "-f", str(tmp_path / "logs"), "-n", "20"]
+        assert enjoy_main([*argv, "--gif", str(gif)]) == 0
+        with Image.open(gif) as im:
+            assert im.n_frames > 1 and im.size[0] > 100
 
 
 def test_train_unknown_algo_is_one_line_exit_2() -> None:

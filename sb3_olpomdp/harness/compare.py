@@ -43,6 +43,17 @@ def build_parser() -> argparse.ArgumentParser:
     return p
 
 
+def resolve_spec_path(name: str) -> Path:
+    """``name`` if it is a file, else a shipped spec: ``quick`` or ``quick.yml`` -> ``comparisons/quick.yml``."""
+    from sb3_olpomdp.harness.zoo import comparisons_dir
+
+    path = Path(name)
+    if path.is_file() or path.parent != Path("."):
+        return path
+    shipped = comparisons_dir() / (name if name.endswith((".yml", ".yaml")) else f"{name}.yml")
+    return shipped if shipped.is_file() else path
+
+
 def make_tasks(spec: ComparisonSpec, out: Path) -> list[RunTask]:
     """One task per (algo entry, seed), in spec order."""
     tasks = []
@@ -119,7 +130,7 @@ def compare_main(argv: Sequence[str]) -> int:
         raise UsageError(f"--jobs must be >= 1, got {args.jobs}")
     if args.ray_address and args.backend != "ray":
         raise UsageError("--ray-address needs --backend ray")
-    spec = load_spec(args.spec)
+    spec = load_spec(resolve_spec_path(args.spec))
     out = Path(args.out) if args.out else Path("runs") / spec.name
     results = run_compare(spec, out, args.jobs, args.backend, args.ray_address, args.resume, not args.no_progress)
     failed = [r for r in results if r.get("status") != "ok"]
