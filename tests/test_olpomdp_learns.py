@@ -43,3 +43,42 @@ def test_reaches_the_known_optimum():
         assert probs[best] > 0.95, (y, probs)
     mean, _ = evaluate_policy(model, MatchTheSign(), n_eval_episodes=10, deterministic=False)
     assert mean > -5.0  # per 100-step episode; uniform scores -50, optimum 0
+
+
+class NearStarts(gym.Wrapper):
+    """URIS with the robot started 2-6 units from a target at the origin (heading uniform).
+
+    The full task's starts are up to 57 units apart, and a policy that has not learned anything almost
+    never reaches the target from there, so within a test's budget there is no reward signal at all (the
+    paper needs ~10^4 episodes). From near starts the uniform policy reaches the target now and then,
+    which is what the gradient estimate needs.
+    """
+
+    def reset(self, *, seed=None, options=None):
+        if seed is not None or not hasattr(self, "_starts"):
+            self._starts = np.random.default_rng(seed)
+        angle, radius = self._starts.uniform(-np.pi, np.pi), self._starts.uniform(2.0, 6.0)
+        pose = (radius * np.cos(angle), radius * np.sin(angle), self._starts.uniform(-np.pi, np.pi))
+        return self.env.reset(seed=seed, options={"robot_pose": pose, "target": (0.0, 0.0)})
+
+
+def near_starts(n_envs, seed):
+    return make_vec_env("URIS/TargetFollowing-v0", n_envs=n_envs, seed=seed, wrapper_class=NearStarts)
+
+
+def test_beats_the_random_policy_on_uris():
+    model = OLPOMDP(
+        "MlpPolicy",
+        near_starts(8, seed=0),
+        learning_rate=1e-3,
+        beta=0.99,
+        baseline="average",
+        step_rule="adam",
+        policy_kwargs=dict(net_arch=[3]),
+        seed=0,
+    )
+    uniform, _ = evaluate_policy(model, near_starts(1, seed=123), n_eval_episodes=30, deterministic=False)
+    model.learn(96_000)
+    learned, _ = evaluate_policy(model, near_starts(1, seed=123), n_eval_episodes=30, deterministic=False)
+    # 100 more steps (10 s of the 50-s episode) inside the target circle than the untrained, uniform policy
+    assert learned > uniform + 100, (uniform, learned)
