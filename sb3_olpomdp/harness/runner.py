@@ -159,12 +159,16 @@ def _train_sb3(task: RunTask, t0: float) -> dict[str, Any]:
 
 def _train_fused(task: RunTask) -> dict[str, Any]:
     from sb3_olpomdp.fused.comparison import train_fused
+    from sb3_olpomdp.harness.hyperparams import to_model_kwargs
 
+    policy, n_envs, kwargs = to_model_kwargs(task.hyperparams)  # policy_kwargs strings -> dicts
+    if n_envs != 1:
+        raise ValueError(f"engine 'fused' trains one env per run, got n_envs={n_envs}")
     return dict(
         train_fused(
             task.env,
             task.env_kwargs,
-            task.hyperparams,
+            {"policy": policy, **kwargs},
             task.seed,
             task.n_timesteps,
             task.eval_freq,
