@@ -4,14 +4,14 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from uris_auv.dynamics import ARENA_HALF_WIDTH
 
 from sb3_olpomdp.fused import FusedOLPOMDP, evaluate, net_layout, replay
 from sb3_olpomdp.fused.engine import action_probabilities, init_weights
-from uris_auv.dynamics import ARENA_HALF_WIDTH
 
 
 def _engine(**kw) -> FusedOLPOMDP:
-    args = dict(n_runs=3, learning_rate=1e-4, beta=0.99, protocol="fixed", seed=3)
+    args = {"n_runs": 3, "learning_rate": 1e-4, "beta": 0.99, "protocol": "fixed", "seed": 3}
     return FusedOLPOMDP(**(args | kw))
 
 
@@ -104,7 +104,9 @@ def test_replay_learns_to_stay_at_the_target():
         psi = rng.uniform(-np.pi, np.pi, n_eps)
         zeros = np.zeros(n_eps)
         starts = np.c_[np.full(n_eps, 0.5), zeros, psi, zeros, zeros, zeros, zeros]
-        out = replay(theta0, rng.random(n_eps * length, dtype=np.float32), starts, 1e-3, 0.95, episode_steps=length)
+        out = replay(
+            theta0, rng.random(n_eps * length, dtype=np.float32), starts, 1e-3, 0.95, episode_steps=length
+        )
         returns = out["rewards"].reshape(n_eps, length).sum(axis=1)
         firsts.append(returns[:100].mean())
         finals.append(returns[-100:].mean())
@@ -124,11 +126,11 @@ def test_evaluate_shapes_and_greedy_policy():
 @pytest.mark.parametrize(
     "kwargs, match",
     [
-        (dict(beta=1.0), "beta"),
-        (dict(learning_rate=0.0), "learning_rate"),
-        (dict(protocol="spiral"), "protocol"),
-        (dict(n_runs=0), "n_runs"),
-        (dict(net_arch=[0]), "net_arch"),
+        ({"beta": 1.0}, "beta"),
+        ({"learning_rate": 0.0}, "learning_rate"),
+        ({"protocol": "spiral"}, "protocol"),
+        ({"n_runs": 0}, "n_runs"),
+        ({"net_arch": [0]}, "net_arch"),
     ],
 )
 def test_bad_arguments(kwargs, match):

@@ -10,12 +10,12 @@ from __future__ import annotations
 import gymnasium as gym
 import numpy as np
 import pytest
-from stable_baselines3.common.callbacks import BaseCallback
-
 import uris_auv  # noqa: F401  (registers the env ids)
+from stable_baselines3.common.callbacks import BaseCallback
+from uris_auv.target_following import URISTargetFollowingEnv
+
 from sb3_olpomdp import OLPOMDP
 from sb3_olpomdp.fused import replay
-from uris_auv.target_following import URISTargetFollowingEnv
 
 K_STEPS = 1200  # 2.4 episodes of 500 steps: two resets
 # The observations are unscaled (d ~ 28), so theta's sensitivity to its own past rounding grows like
@@ -55,7 +55,7 @@ def _episode_starts(env_id: str, seed: int, n: int) -> np.ndarray:
 
 def _sb3_run(env_id: str) -> tuple[np.ndarray, np.ndarray, _Recorder]:
     model = OLPOMDP(
-        "MlpPolicy", env_id, learning_rate=ALPHA, beta=BETA, policy_kwargs=dict(net_arch=[3]), seed=SEED
+        "MlpPolicy", env_id, learning_rate=ALPHA, beta=BETA, policy_kwargs={"net_arch": [3]}, seed=SEED
     )
     theta0 = model.policy.flatten_parameters().numpy().copy()
     rec = _Recorder()
@@ -101,7 +101,7 @@ def test_states_equal_uris_env(runs):
 
 def test_replay_detects_a_different_draw(runs):
     """The comparison can fail: one flipped early uniform changes the parameters beyond the tolerance."""
-    _, theta0, theta_k, rec, starts, fused = runs
+    _, theta0, theta_k, _rec, starts, _fused = runs
     rng = np.random.default_rng(SEED)
     uniforms = np.array([rng.random((1, 1), dtype=np.float32)[0, 0] for _ in range(K_STEPS)])
     uniforms[3] = 1.0 - uniforms[3]
@@ -122,7 +122,9 @@ def test_parameters_equal_sb3_path_with_zero_rewards():
     """Both branches of eq. (7) (r = 0 and r = -1) and the resets agree with the SB3 path."""
     k = 1200
     env = _NearTarget(URISTargetFollowingEnv(protocol="fixed"))
-    model = OLPOMDP("MlpPolicy", env, learning_rate=ALPHA, beta=BETA, policy_kwargs=dict(net_arch=[3]), seed=SEED)
+    model = OLPOMDP(
+        "MlpPolicy", env, learning_rate=ALPHA, beta=BETA, policy_kwargs={"net_arch": [3]}, seed=SEED
+    )
     theta0 = model.policy.flatten_parameters().numpy().copy()
     rec = _Recorder()
     model.learn(k, callback=rec)

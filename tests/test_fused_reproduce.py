@@ -15,7 +15,19 @@ from sb3_olpomdp.fused.reproduce import first_reach
 
 
 def test_reproduce_writes_every_output_and_resumes(tmp_path, capsys):
-    args = ["--alpha", "1e-4", "--beta", "0.99", "0.9", "--runs", "2", "--episodes", "100", "--out", str(tmp_path)]
+    args = [
+        "--alpha",
+        "1e-4",
+        "--beta",
+        "0.99",
+        "0.9",
+        "--runs",
+        "2",
+        "--episodes",
+        "100",
+        "--out",
+        str(tmp_path),
+    ]
     assert main(["reproduce", *args, "--no-progress"]) == 0
     for name in ("curves.csv", "summary.csv", "summary.md", "fig_alpha_0.0001.png", "fig9_trajectory.png"):
         assert (tmp_path / name).stat().st_size > 0, name
@@ -36,7 +48,14 @@ def test_reproduce_writes_every_output_and_resumes(tmp_path, capsys):
 
 @pytest.mark.parametrize(
     "args",
-    [["--beta", "1.0"], ["--alpha", "-1"], ["--episodes", "75"], ["--runs", "0"], ["--protocol", "spiral"], ["--nope"]],
+    [
+        ["--beta", "1.0"],
+        ["--alpha", "-1"],
+        ["--episodes", "75"],
+        ["--runs", "0"],
+        ["--protocol", "spiral"],
+        ["--nope"],
+    ],
 )
 def test_reproduce_usage_errors_exit_2(args, capsys):
     assert main(["reproduce", *args]) == 2

@@ -19,7 +19,15 @@ ENV_PROTOCOLS: dict[str, str] = {
     "URIS/TargetFollowingFixed-v0": "fixed",
     "URIS/TargetFollowingChase-v0": "chase",
 }
-_HYPERPARAMS = {"learning_rate", "beta", "policy_kwargs", "policy", "n_timesteps", "trace_reset", "closed_form"}
+_HYPERPARAMS = {
+    "learning_rate",
+    "beta",
+    "policy_kwargs",
+    "policy",
+    "n_timesteps",
+    "trace_reset",
+    "closed_form",
+}
 
 
 def _parse(env_id: str, env_kwargs: dict, hyperparams: dict) -> dict[str, Any]:
@@ -27,33 +35,45 @@ def _parse(env_id: str, env_kwargs: dict, hyperparams: dict) -> dict[str, Any]:
     from uris_auv.target_following import make_coefficients
 
     if env_id not in ENV_PROTOCOLS:
-        raise ValueError(f"engine 'fused' runs only the URIS discrete envs {list(ENV_PROTOCOLS)}, got env {env_id!r}")
+        raise ValueError(
+            f"engine 'fused' runs only the URIS discrete envs {list(ENV_PROTOCOLS)}, got env {env_id!r}"
+        )
     kwargs = dict(env_kwargs or {})
     protocol = kwargs.pop("protocol", ENV_PROTOCOLS[env_id])
     if kwargs.pop("continuous", False):
         raise ValueError("engine 'fused' supports Discrete(4) actions only, got env_kwargs continuous=True")
     episode_steps = int(kwargs.pop("max_episode_steps", EPISODE_STEPS))
-    coefficients = make_coefficients(kwargs.pop("coefficients", None), **kwargs)  # the rest: coefficient overrides
+    coefficients = make_coefficients(
+        kwargs.pop("coefficients", None), **kwargs
+    )  # the rest: coefficient overrides
     hp = dict(hyperparams or {})
     unknown = sorted(set(hp) - _HYPERPARAMS)
     if unknown:
-        raise ValueError(f"engine 'fused' does not know the hyperparameter(s) {unknown}; allowed: {sorted(_HYPERPARAMS)}")
+        raise ValueError(
+            f"engine 'fused' does not know the hyperparameter(s) {unknown}; allowed: {sorted(_HYPERPARAMS)}"
+        )
     if hp.get("policy", "MlpPolicy") != "MlpPolicy":
         raise ValueError(f"engine 'fused' trains the softmax MlpPolicy only, got policy={hp['policy']!r}")
     if hp.get("trace_reset", False):
-        raise ValueError("engine 'fused' keeps the trace across resets (the paper's continuing task); trace_reset=True")
+        raise ValueError(
+            "engine 'fused' keeps the trace across resets (the paper's continuing task); trace_reset=True"
+        )
     policy_kwargs = dict(hp.get("policy_kwargs") or {})
     net_arch = policy_kwargs.pop("net_arch", [64, 64])
     extra = sorted(set(policy_kwargs) - {"ortho_init", "activation_fn"})
     if extra or policy_kwargs.get("ortho_init", True) is not True:
-        raise ValueError(f"engine 'fused' supports policy_kwargs net_arch only (tanh, ortho init), got {hyperparams['policy_kwargs']!r}")
+        raise ValueError(
+            f"engine 'fused' supports policy_kwargs net_arch only (tanh, ortho init), got {hyperparams['policy_kwargs']!r}"
+        )
     lr = hp.get("learning_rate", 1e-4)
     if not isinstance(lr, (int, float)):
-        raise ValueError(f"engine 'fused' needs a constant learning_rate, got {lr!r}")
-    return dict(
-        protocol=protocol, episode_steps=episode_steps, coefficients=coefficients, net_arch=list(net_arch),
-        learning_rate=float(lr), beta=float(hp.get("beta", 0.99)),
-    )  # fmt: skip
+        raise ValueError(  # noqa: TRY004 (a bad config value, like the others)
+            f"engine 'fused' needs a constant learning_rate, got {lr!r}"
+        )
+    return {
+        "protocol": protocol, "episode_steps": episode_steps, "coefficients": coefficients, "net_arch": list(net_arch),
+        "learning_rate": float(lr), "beta": float(hp.get("beta", 0.99)),
+    }  # fmt: skip
 
 
 def train_fused(

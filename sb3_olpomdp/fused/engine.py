@@ -16,11 +16,11 @@ same learner whether 5 or 100 runs are trained.
 
 from __future__ import annotations
 
+import itertools
 from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
-
 from uris_auv import dynamics
 from uris_auv.dynamics import URISCoefficients
 
@@ -50,10 +50,12 @@ def net_layout(net_arch: Sequence[int], n_inputs: int = N_INPUTS, n_actions: int
     """
     arch = list(net_arch)
     if not all(isinstance(n, (int, np.integer)) and not isinstance(n, bool) and n > 0 for n in arch):
-        raise ValueError(f"net_arch={net_arch!r} is not allowed: it must be a list of positive hidden sizes, e.g. [3]")
+        raise ValueError(
+            f"net_arch={net_arch!r} is not allowed: it must be a list of positive hidden sizes, e.g. [3]"
+        )
     sizes = [n_inputs, *[int(n) for n in arch], n_actions]
     rows, offset = [], 0
-    for n_in, n_out in zip(sizes[:-1], sizes[1:]):
+    for n_in, n_out in itertools.pairwise(sizes):
         rows.append((offset, offset + n_in * n_out, n_in, n_out))
         offset += n_in * n_out + n_out
     return NetLayout(np.array(rows, dtype=np.int64), offset, max(sizes))
@@ -161,7 +163,9 @@ class FusedOLPOMDP:
                     f"initial_theta has shape {init.shape}; expected ({k},) or ({self.n_runs}, {k}) "
                     f"for net_arch={self.net_arch}"
                 )
-            self.theta = np.ascontiguousarray(np.broadcast_to(init, (self.n_runs, k)), dtype=np.float32).copy()
+            self.theta = np.ascontiguousarray(
+                np.broadcast_to(init, (self.n_runs, k)), dtype=np.float32
+            ).copy()
         self.z = np.zeros((self.n_runs, k), dtype=np.float32)  # Table 1, line 2: z_0 = 0
         self.state = np.zeros((self.n_runs, 5), dtype=np.float64)
         self.target = np.zeros((self.n_runs, 2), dtype=np.float64)
@@ -196,7 +200,9 @@ class FusedOLPOMDP:
             )
         return out, n_done
 
-    def learn_episodes(self, n_episodes: int, chunk_episodes: int = 1000, progress_bar: bool = False) -> np.ndarray:
+    def learn_episodes(
+        self, n_episodes: int, chunk_episodes: int = 1000, progress_bar: bool = False
+    ) -> np.ndarray:
         """Train every run for ``n_episodes`` whole episodes, in chunks (for the progress bar).
 
         Must start at an episode boundary (it does unless :meth:`learn_steps` stopped mid-episode).
@@ -244,7 +250,9 @@ def evaluate(
     net = net_layout(net_arch)
     th = np.atleast_2d(np.asarray(theta, dtype=np.float32))
     if th.shape[1] != net.n_params:
-        raise ValueError(f"theta has {th.shape[1]} parameters, net_arch={list(net_arch)} needs {net.n_params}")
+        raise ValueError(
+            f"theta has {th.shape[1]} parameters, net_arch={list(net_arch)} needs {net.n_params}"
+        )
     rng = _rng_states(run_seeds(seed, th.shape[0]), 1)
     out = np.zeros((th.shape[0], int(n_episodes)), dtype=np.float64)
     evaluate_runs(
@@ -277,7 +285,9 @@ def replay(
     net = net_layout(net_arch)
     th = np.array(theta, dtype=np.float32).reshape(-1).copy()
     if th.shape[0] != net.n_params:
-        raise ValueError(f"theta has {th.shape[0]} parameters, net_arch={list(net_arch)} needs {net.n_params}")
+        raise ValueError(
+            f"theta has {th.shape[0]} parameters, net_arch={list(net_arch)} needs {net.n_params}"
+        )
     u = np.ascontiguousarray(uniforms, dtype=np.float32).reshape(-1)
     st = np.ascontiguousarray(starts, dtype=np.float64).reshape(-1, 7)
     k = u.shape[0]

@@ -7,7 +7,6 @@ from pathlib import Path
 
 import numpy as np
 import pandas as pd
-
 from uris_auv.dynamics import TARGET_RADIUS
 
 
@@ -57,8 +56,9 @@ def chase_trajectory(
     :return: ``(path, targets, returns)``: (n_jumps * 500 + n_jumps, 2) positions, (n_jumps, 2) targets,
         per-episode returns
     """
-    from sb3_olpomdp.fused.engine import action_probabilities
     from uris_auv.target_following import URISTargetFollowingEnv
+
+    from sb3_olpomdp.fused.engine import action_probabilities
 
     env = URISTargetFollowingEnv(protocol="chase")
     rng = np.random.default_rng(seed)
@@ -72,7 +72,11 @@ def chase_trajectory(
         total, truncated = 0.0, False
         while not truncated:
             p = action_probabilities(theta, net_arch, obs)
-            a = int(np.argmax(p)) if deterministic else int(min((np.cumsum(p) <= rng.random()).sum(), len(p) - 1))
+            a = (
+                int(np.argmax(p))
+                if deterministic
+                else int(min((np.cumsum(p) <= rng.random()).sum(), len(p) - 1))
+            )
             obs, r, _, truncated, info = env.step(a)
             total += r
             path.append((info["x"], info["y"]))

@@ -34,15 +34,14 @@ import math
 import numba
 import numpy as np
 from numba import prange
-
 from uris_auv import dynamics
 
 #: The dynamics of ``uris_auv``, compiled (not copied): eq. (10)-(11) + kinematics, one RK4 step.
-rk4_step = numba.njit(inline="always")(dynamics.rk4_step)
+rk4_step = numba.njit(cache=True)(dynamics.rk4_step)
 #: The four network inputs of Sec. 3.3 from the state.
-observe = numba.njit(inline="always")(dynamics.observe)
+observe = numba.njit(cache=True)(dynamics.observe)
 #: r(i_{t+1}) of Sec. 3.1 from the distance after the step.
-reward = numba.njit(inline="always")(dynamics.reward)
+reward = numba.njit(cache=True)(dynamics.reward)
 
 #: Protocol codes used by the kernels (see ``uris_auv.protocols``).
 PROTOCOL_CODES: dict[str, int] = {"random": 0, "fixed": 1, "chase": 2}
@@ -57,7 +56,7 @@ _TAU = np.array(dynamics.DISCRETE_THRUSTS, dtype=np.float64)
 # ----------------------------------------------------------------------------------------------
 # Per-run random numbers: SplitMix64 (Steele, Lea & Flood 2014), one 64-bit state per run.
 # ----------------------------------------------------------------------------------------------
-@numba.njit(inline="always")
+@numba.njit(cache=True)
 def _next_u64(rng: np.ndarray, r: int) -> np.uint64:
     s = rng[r] + np.uint64(0x9E3779B97F4A7C15)
     rng[r] = s
@@ -66,20 +65,22 @@ def _next_u64(rng: np.ndarray, r: int) -> np.uint64:
     return s ^ (s >> np.uint64(31))
 
 
-@numba.njit(inline="always")
+@numba.njit(cache=True)
 def uniform_f32(rng: np.ndarray, r: int) -> np.float32:
     """A float32 uniform in [0, 1) from the top 24 bits (exactly representable)."""
     return np.float32(_next_u64(rng, r) >> np.uint64(40)) * np.float32(5.9604644775390625e-08)
 
 
-@numba.njit(inline="always")
+@numba.njit(cache=True)
 def uniform_f64(rng: np.ndarray, r: int) -> float:
     """A float64 uniform in [0, 1) from the top 53 bits."""
     return float(_next_u64(rng, r) >> np.uint64(11)) * 1.1102230246251565e-16
 
 
-@numba.njit(inline="always")
-def draw_start(protocol: int, rng: np.ndarray, r: int, state: np.ndarray, target: np.ndarray, first: bool) -> None:
+@numba.njit(cache=True)
+def draw_start(
+    protocol: int, rng: np.ndarray, r: int, state: np.ndarray, target: np.ndarray, first: bool
+) -> None:
     """Start state of an episode (``uris_auv.protocols``): random (Sec. 3.1), fixed (Sec. 4), chase (Fig. 9).
 
     Writes ``state[r]`` (x, y, psi, 0, 0) and ``target[r]``; a chase continuation keeps ``state[r]``.
@@ -104,7 +105,7 @@ def draw_start(protocol: int, rng: np.ndarray, r: int, state: np.ndarray, target
     state[r, 4] = 0.0
 
 
-@numba.njit(inline="always")
+@numba.njit(cache=True)
 def tanh32(a: np.float32) -> np.float32:
     """float32 ``tanh`` (eq. 12) via the float64 ``exp``: within 1 ulp of ``np.tanh`` on float32.
 
@@ -127,8 +128,10 @@ def tanh32(a: np.float32) -> np.float32:
 # The policy: forward + soft-max + draw (Table 1 line 5), and the update (lines 7-8).
 # ``layout[l] = (w_offset, b_offset, n_in, n_out)``; ``acts[l]`` holds the input of layer l.
 # ----------------------------------------------------------------------------------------------
-@numba.njit(inline="always")
-def act(theta: np.ndarray, layout: np.ndarray, acts: np.ndarray, delta: np.ndarray, u: np.float32, greedy: bool) -> int:
+@numba.njit(cache=True)
+def act(
+    theta: np.ndarray, layout: np.ndarray, acts: np.ndarray, delta: np.ndarray, u: np.float32, greedy: bool
+) -> int:
     """Forward pass of Fig. 1, soft-max (eq. 3) and the action drawn with uniform ``u`` (Table 1, line 5).
 
     ``acts[0, :n_in]`` must hold the observation.  Leaves every layer's input in ``acts`` and the
@@ -156,8 +159,7 @@ def act(theta: np.ndarray, layout: np.ndarray, acts: np.ndarray, delta: np.ndarr
     # soft-max, eq. (3), stabilised by the max like the SB3 path
     m = delta[last, 0]
     for j in range(1, n_act):
-        if delta[last, j] > m:
-            m = delta[last, j]
+        m = max(m, delta[last, j])
     total = np.float32(0.0)
     for j in range(n_act):
         e = np.exp(delta[last, j] - m)
@@ -180,13 +182,12 @@ def act(theta: np.ndarray, layout: np.ndarray, acts: np.ndarray, delta: np.ndarr
                 a_greedy = j
     if greedy:
         a = a_greedy
-    if a > n_act - 1:
-        a = n_act - 1
+    a = min(a, n_act - 1)
     delta[last, a] += np.float32(1.0)  # ... and d_j = 1 for the chosen action
     return a
 
 
-@numba.njit(inline="always")
+@numba.njit(cache=True)
 def update(
     theta: np.ndarray,
     z: np.ndarray,
@@ -228,7 +229,7 @@ def update(
             theta[k] += (r * zk) * alpha
 
 
-@numba.njit(inline="always")
+@numba.njit(cache=True)
 def env_step(state: np.ndarray, target: np.ndarray, r: int, a: int, coef: np.ndarray) -> float:
     """Apply action ``a`` for one sample (RK4 of eq. 10-11) to ``state[r]``; return the distance after it.
 
@@ -250,7 +251,7 @@ def env_step(state: np.ndarray, target: np.ndarray, r: int, a: int, coef: np.nda
     return np.sqrt(dx * dx + dy * dy)
 
 
-@numba.njit(inline="always")
+@numba.njit(cache=True)
 def load_obs(state: np.ndarray, target: np.ndarray, r: int, acts: np.ndarray) -> None:
     """Table 1 line 4: ``y_t = float32(observe(state))`` into ``acts[0]``."""
     d, e, d_dot, e_dot = observe(
@@ -265,6 +266,80 @@ def load_obs(state: np.ndarray, target: np.ndarray, r: int, acts: np.ndarray) ->
 # ----------------------------------------------------------------------------------------------
 # Entry points
 # ----------------------------------------------------------------------------------------------
+@numba.njit(cache=True)
+def run_learner(
+    th: np.ndarray,
+    zr: np.ndarray,
+    st: np.ndarray,
+    tg: np.ndarray,
+    gen: np.ndarray,
+    counters: np.ndarray,
+    ret_acc: np.ndarray,
+    layout: np.ndarray,
+    width: int,
+    coef: np.ndarray,
+    a32: np.float32,
+    b32: np.float32,
+    protocol: int,
+    episode_steps: int,
+    n_steps: int,
+    returns_row: np.ndarray,
+) -> None:
+    """``n_steps`` steps of Table 1 for one learner (serial); the body of :func:`train_runs`.
+
+    :param th: (P,) float32 parameters; ``zr``: (P,) float32 trace (updated in place)
+    :param st: (1, 5) state; ``tg``: (1, 2) target; ``gen``: (1,) generator state
+    :param counters: int64 ``[steps in the episode, started (0/1), episodes finished]``
+    :param ret_acc: (1,) float64 return of the current episode so far
+    :param returns_row: (E,) float32 returns of the finished episodes (by ``counters[2]``, up to E)
+    """
+    n_layers = layout.shape[0]
+    acts = np.zeros((n_layers + 1, width), dtype=np.float32)
+    delta = np.zeros((n_layers, width), dtype=np.float32)
+    cap = returns_row.shape[0]
+    # the env state lives in registers during the loop (written back at episode starts and at the end)
+    x, y, psi, vx, vpsi = st[0, 0], st[0, 1], st[0, 2], st[0, 3], st[0, 4]
+    tx, ty = tg[0, 0], tg[0, 1]
+    es = counters[0]
+    ret = ret_acc[0]
+    for _ in range(n_steps):
+        if es == 0:
+            st[0, 0], st[0, 1], st[0, 2], st[0, 3], st[0, 4] = x, y, psi, vx, vpsi
+            draw_start(protocol, gen, 0, st, tg, counters[1] == 0)
+            counters[1] = 1
+            x, y, psi, vx, vpsi = st[0, 0], st[0, 1], st[0, 2], st[0, 3], st[0, 4]
+            tx, ty = tg[0, 0], tg[0, 1]
+            ret = 0.0
+        # line 4: y_t
+        d, e, d_dot, e_dot = observe(x, y, psi, vx, vpsi, tx, ty)
+        acts[0, 0] = np.float32(d)
+        acts[0, 1] = np.float32(e)
+        acts[0, 2] = np.float32(d_dot)
+        acts[0, 3] = np.float32(e_dot)
+        # line 5: u_t ~ mu(theta, y_t)
+        a = act(th, layout, acts, delta, uniform_f32(gen, 0), False)
+        # line 6: one RK4 sample of eq. (10)-(11); r(i_{t+1}) from the distance after it
+        x, y, psi, vx, vpsi = rk4_step(
+            x, y, psi, vx, vpsi, _TAU[a, 0], _TAU[a, 1], _DT,
+            coef[0], coef[1], coef[2], coef[3], coef[4], coef[5], coef[6], coef[7],
+        )  # fmt: skip
+        ddx = tx - x
+        ddy = ty - y
+        rew = reward(np.sqrt(ddx * ddx + ddy * ddy))
+        # lines 7-8
+        update(th, zr, layout, acts, delta, np.float32(rew), a32, b32)
+        ret += rew
+        es += 1
+        if es >= episode_steps:
+            es = 0
+            if counters[2] < cap:
+                returns_row[counters[2]] = ret
+            counters[2] += 1
+    st[0, 0], st[0, 1], st[0, 2], st[0, 3], st[0, 4] = x, y, psi, vx, vpsi
+    counters[0] = es
+    ret_acc[0] = ret
+
+
 @numba.njit(parallel=True, cache=True)
 def train_runs(
     theta: np.ndarray,
@@ -306,62 +381,29 @@ def train_runs(
         (ignored once ``n_done[r] == E``)
     :param n_done: (R,) int64 episodes finished so far into ``returns_out``
     """
-    n_runs = theta.shape[0]
-    n_layers = layout.shape[0]
     a32 = np.float32(alpha)
     b32 = np.float32(beta)
-    cap = returns_out.shape[1]
-    for r in prange(n_runs):
-        acts = np.zeros((n_layers + 1, width), dtype=np.float32)
-        delta = np.zeros((n_layers, width), dtype=np.float32)
-        # private copies of the run's rows (no false sharing of cache lines between threads)
+    for r in prange(theta.shape[0]):
+        # private copies of the run's rows: no false sharing of cache lines between threads
         th = theta[r].copy()
         zr = z[r].copy()
+        st = state[r : r + 1].copy()
+        tg = target[r : r + 1].copy()
         gen = rng[r : r + 1].copy()
-        # the run's env state lives in registers during the loop (written back at episode starts / the end)
-        x, y, psi, vx, vpsi = state[r, 0], state[r, 1], state[r, 2], state[r, 3], state[r, 4]
-        tx, ty = target[r, 0], target[r, 1]
-        es = ep_step[r]
-        ret = ep_return[r]
-        for _ in range(n_steps):
-            if es == 0:
-                state[r, 0], state[r, 1], state[r, 2], state[r, 3], state[r, 4] = x, y, psi, vx, vpsi
-                draw_start(protocol, gen, 0, state[r : r + 1], target[r : r + 1], not started[r])
-                started[r] = True
-                x, y, psi, vx, vpsi = state[r, 0], state[r, 1], state[r, 2], state[r, 3], state[r, 4]
-                tx, ty = target[r, 0], target[r, 1]
-                ret = 0.0
-            # line 4: y_t
-            d, e, d_dot, e_dot = observe(x, y, psi, vx, vpsi, tx, ty)
-            acts[0, 0] = np.float32(d)
-            acts[0, 1] = np.float32(e)
-            acts[0, 2] = np.float32(d_dot)
-            acts[0, 3] = np.float32(e_dot)
-            # line 5: u_t ~ mu(theta, y_t)
-            a = act(th, layout, acts, delta, uniform_f32(gen, 0), False)
-            # line 6: one RK4 sample of eq. (10)-(11), r(i_{t+1}) from the distance after it
-            x, y, psi, vx, vpsi = rk4_step(
-                x, y, psi, vx, vpsi, _TAU[a, 0], _TAU[a, 1], _DT,
-                coef[0], coef[1], coef[2], coef[3], coef[4], coef[5], coef[6], coef[7],
-            )  # fmt: skip
-            ddx = tx - x
-            ddy = ty - y
-            rew = reward(np.sqrt(ddx * ddx + ddy * ddy))
-            # lines 7-8
-            update(th, zr, layout, acts, delta, np.float32(rew), a32, b32)
-            ret += rew
-            es += 1
-            if es >= episode_steps:
-                es = 0
-                if n_done[r] < cap:
-                    returns_out[r, n_done[r]] = ret
-                n_done[r] += 1
-        state[r, 0], state[r, 1], state[r, 2], state[r, 3], state[r, 4] = x, y, psi, vx, vpsi
-        ep_step[r] = es
-        ep_return[r] = ret
+        counters = np.array([ep_step[r], 1 if started[r] else 0, n_done[r]], dtype=np.int64)
+        ret_acc = ep_return[r : r + 1].copy()
+        row = returns_out[r]
+        run_learner(th, zr, st, tg, gen, counters, ret_acc, layout, width, coef, a32, b32, protocol,
+                    episode_steps, n_steps, row)  # fmt: skip
         theta[r] = th
         z[r] = zr
+        state[r] = st[0]
+        target[r] = tg[0]
         rng[r] = gen[0]
+        ep_step[r] = counters[0]
+        started[r] = counters[1] == 1
+        n_done[r] = counters[2]
+        ep_return[r] = ret_acc[0]
 
 
 @numba.njit(cache=True)
@@ -413,7 +455,28 @@ def replay(
         rewards_out[t] = rew
 
 
-@numba.njit(parallel=True, cache=True)
+@numba.njit(cache=True)
+def evaluate_learner(
+    th: np.ndarray, gen: np.ndarray, layout: np.ndarray, width: int, coef: np.ndarray, protocol: int,
+    episode_steps: int, greedy: bool, returns_row: np.ndarray,
+) -> None:  # fmt: skip
+    """Returns of ``len(returns_row)`` fresh episodes of fixed weights ``th`` (no learning), generator ``gen``."""
+    n_layers = layout.shape[0]
+    acts = np.zeros((n_layers + 1, width), dtype=np.float32)
+    delta = np.zeros((n_layers, width), dtype=np.float32)
+    state = np.zeros((1, 5))
+    target = np.zeros((1, 2))
+    for e in range(returns_row.shape[0]):
+        draw_start(protocol, gen, 0, state, target, e == 0)
+        total = 0.0
+        for _ in range(episode_steps):
+            load_obs(state, target, 0, acts)
+            a = act(th, layout, acts, delta, uniform_f32(gen, 0), greedy)
+            total += reward(env_step(state, target, 0, a, coef))
+        returns_row[e] = total
+
+
+@numba.njit(cache=True)
 def evaluate_runs(
     theta: np.ndarray,
     rng: np.ndarray,
@@ -430,22 +493,8 @@ def evaluate_runs(
     :param theta: (R, P) float32 parameters; ``rng``: (R,) uint64 states of the evaluation generators
     :param greedy: take the most probable action instead of sampling
     """
-    n_runs = theta.shape[0]
-    n_layers = layout.shape[0]
-    n_eps = returns_out.shape[1]
-    for r in prange(n_runs):
-        acts = np.zeros((n_layers + 1, width), dtype=np.float32)
-        delta = np.zeros((n_layers, width), dtype=np.float32)
-        state = np.zeros((1, 5))
-        target = np.zeros((1, 2))
-        local_rng = rng[r : r + 1]
-        th = theta[r]
-        for e in range(n_eps):
-            draw_start(protocol, local_rng, 0, state, target, e == 0)
-            total = 0.0
-            for _ in range(episode_steps):
-                load_obs(state, target, 0, acts)
-                u = uniform_f32(local_rng, 0)
-                a = act(th, layout, acts, delta, u, greedy)
-                total += reward(env_step(state, target, 0, a, coef))
-            returns_out[r, e] = total
+    for r in range(theta.shape[0]):  # serial: evaluations are short, and a parfor costs ~10 s to compile
+        gen = rng[r : r + 1].copy()
+        evaluate_learner(
+            theta[r].copy(), gen, layout, width, coef, protocol, episode_steps, greedy, returns_out[r]
+        )

@@ -44,12 +44,18 @@ class _Parser(argparse.ArgumentParser):
 
 def build_parser() -> argparse.ArgumentParser:
     p = _Parser(prog="sb3-olpomdp reproduce", description=__doc__.split("\n\n")[0])
-    p.add_argument("--alpha", type=float, nargs="+", default=list(PAPER_ALPHAS), help="step sizes (Table 1 line 8)")
-    p.add_argument("--beta", type=float, nargs="+", default=list(PAPER_BETAS), help="trace discounts (line 7)")
+    p.add_argument(
+        "--alpha", type=float, nargs="+", default=list(PAPER_ALPHAS), help="step sizes (Table 1 line 8)"
+    )
+    p.add_argument(
+        "--beta", type=float, nargs="+", default=list(PAPER_BETAS), help="trace discounts (line 7)"
+    )
     p.add_argument("--runs", type=int, default=100, help="independent runs per setting (paper: 100)")
     p.add_argument("--episodes", type=int, default=100_000, help="episodes per run (paper: 100,000)")
     p.add_argument("--protocol", choices=["fixed", "random", "chase"], default="fixed", help="start protocol")
-    p.add_argument("--seed", type=int, default=0, help="master seed (run r uses SeedSequence(seed).spawn(R)[r])")
+    p.add_argument(
+        "--seed", type=int, default=0, help="master seed (run r uses SeedSequence(seed).spawn(R)[r])"
+    )
     p.add_argument("--out", type=Path, default=Path("reproduce"), help="output directory")
     p.add_argument("--bin", type=int, default=50, help="episodes per bin (paper: 50)")
     p.add_argument("--net-arch", type=int, nargs="+", default=[3], help="hidden layer sizes (paper: 3)")
@@ -107,12 +113,19 @@ def _compatible(found: dict, wanted: dict) -> bool:
     return all(found.get(k) == wanted[k] for k in keys) and found.get("runs", 0) >= wanted["runs"]
 
 
-def run_setting(args: argparse.Namespace, alpha: float, beta: float, bar=None) -> tuple[np.ndarray, np.ndarray, float]:
+def run_setting(
+    args: argparse.Namespace, alpha: float, beta: float, bar=None
+) -> tuple[np.ndarray, np.ndarray, float]:
     """Train ``args.runs`` learners for ``args.episodes`` episodes; return binned returns, weights, seconds."""
     from sb3_olpomdp.fused.engine import FusedOLPOMDP
 
     engine = FusedOLPOMDP(
-        n_runs=args.runs, learning_rate=alpha, beta=beta, net_arch=args.net_arch, protocol=args.protocol, seed=args.seed
+        n_runs=args.runs,
+        learning_rate=alpha,
+        beta=beta,
+        net_arch=args.net_arch,
+        protocol=args.protocol,
+        seed=args.seed,
     )
     n_bins = args.episodes // args.bin
     binned = np.zeros((args.runs, n_bins), dtype=np.float32)
@@ -141,7 +154,9 @@ def first_reach(episodes: np.ndarray, curve: np.ndarray, threshold: float) -> fl
     return float(episodes[hit[0]]) if hit.size else float("nan")
 
 
-def aggregate(out: Path, settings: Sequence[tuple[dict, np.ndarray, np.ndarray]], figures: bool = True) -> None:
+def aggregate(
+    out: Path, settings: Sequence[tuple[dict, np.ndarray, np.ndarray]], figures: bool = True
+) -> None:
     """Write curves.csv, summary.csv/.md, TensorBoard scalars and the figures from saved settings."""
     import pandas as pd
 
@@ -154,8 +169,8 @@ def aggregate(out: Path, settings: Sequence[tuple[dict, np.ndarray, np.ndarray]]
         q25, q75 = np.percentile(binned, [25, 75], axis=0)
         curves.append(
             pd.DataFrame(
-                dict(alpha=meta["alpha"], beta=meta["beta"], runs=binned.shape[0], episode=episodes, mean=mean,
-                     std=std, sem=std / np.sqrt(binned.shape[0]), q25=q25, q75=q75)
+                {"alpha": meta["alpha"], "beta": meta["beta"], "runs": binned.shape[0], "episode": episodes, "mean": mean,
+                     "std": std, "sem": std / np.sqrt(binned.shape[0]), "q25": q25, "q75": q75}
             )
         )  # fmt: skip
         last = binned[:, -max(1, CONVERGED_EPISODES // b) :].mean(axis=1)
@@ -194,7 +209,9 @@ def aggregate(out: Path, settings: Sequence[tuple[dict, np.ndarray, np.ndarray]]
             title=f"Fig. 9: run {run} of alpha={meta['alpha']:g}, beta={meta['beta']:g}; target jumps every 50 s",
         )  # fmt: skip
         (out / "fig9_trajectory.json").write_text(
-            json.dumps({"alpha": meta["alpha"], "beta": meta["beta"], "run": run, "returns": returns}, indent=1)
+            json.dumps(
+                {"alpha": meta["alpha"], "beta": meta["beta"], "run": run, "returns": returns}, indent=1
+            )
         )
 
 
@@ -205,8 +222,10 @@ def summary_markdown(summary) -> str:
         return "never" if not np.isfinite(v) else f"{int(v):,}"
 
     lines = [
-        "| alpha | beta | runs | converged return (last 1000 ep.), mean ± std over runs | best / worst run "
-        "| episodes to -150 | episodes to -120 |",
+        (
+            "| alpha | beta | runs | converged return (last 1000 ep.), mean ± std over runs | best / worst run "
+            "| episodes to -150 | episodes to -120 |"
+        ),
         "|---|---|---|---|---|---|---|",
     ]
     for r in summary.itertuples():
