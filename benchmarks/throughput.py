@@ -1,6 +1,6 @@
 """Env-steps/s of OLPOMDP, SB3 PPO and SB3 DQN learning on URIS, side by side in one process.
 
-    python benchmarks/throughput.py [--steps 20000] [--repeats 3]
+    python benchmarks/throughput.py [--steps 20000] [--repeats 3] [--threads 1]
 
 Each contender learns ``URIS/TargetFollowingFixed-v0`` for the same number of env steps; OLPOMDP with
 the paper's 4-3-4 network at n_envs = 1 and 8 (and the autograd path for reference), PPO and DQN with
@@ -13,6 +13,7 @@ from __future__ import annotations
 import argparse
 import time
 
+import torch as th
 import uris_auv  # noqa: F401
 from stable_baselines3 import DQN, PPO
 from stable_baselines3.common.env_util import make_vec_env
@@ -47,7 +48,10 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--steps", type=int, default=20_000)
     parser.add_argument("--repeats", type=int, default=3)
+    parser.add_argument("--threads", type=int, default=1, help="torch threads for every contender")
     args = parser.parse_args()
+    th.set_num_threads(args.threads)
+    print(f"{args.steps} env steps per contender, best of {args.repeats}, torch threads = {args.threads}")
     best: dict[str, float] = {}
     for _ in range(args.repeats):
         for name, make in contenders().items():
