@@ -47,18 +47,24 @@ def engine_throughput(n_runs: int, n_steps: int) -> tuple[float, float]:
     return n_runs * n_steps / wall, n_runs * n_steps / cpu
 
 
-def sb3_throughput(n_steps: int) -> float:
-    """Wall-clock env-steps/s of the SB3 path (OLPOMDP.learn, n_envs = 1, the paper's network)."""
+def sb3_throughput(n_steps: int) -> tuple[float, float]:
+    """(wall-clock env-steps/s, env-steps per CPU-second) of the SB3 path (OLPOMDP.learn, n_envs = 1)."""
     import uris_auv  # noqa: F401
 
     from sb3_olpomdp import OLPOMDP
 
-    model = OLPOMDP("MlpPolicy", "URIS/TargetFollowingFixed-v0", learning_rate=1e-5, beta=0.999,
-                    policy_kwargs={"net_arch": [3]}, seed=0)  # fmt: skip
+    model = OLPOMDP(
+        "MlpPolicy",
+        "URIS/TargetFollowingFixed-v0",
+        learning_rate=1e-5,
+        beta=0.999,
+        policy_kwargs={"net_arch": [3]},
+        seed=0,
+    )
     model.learn(1000)
-    start = time.perf_counter()
+    wall, cpu = time.perf_counter(), time.process_time()
     model.learn(n_steps, reset_num_timesteps=False)
-    return n_steps / (time.perf_counter() - start)
+    return n_steps / (time.perf_counter() - wall), n_steps / (time.process_time() - cpu)
 
 
 def main() -> None:
@@ -84,9 +90,11 @@ def main() -> None:
     wall, per_cpu = engine_throughput(args.runs, args.steps)
     print(f"fused engine: {wall / 1e6:.2f}M env-steps/s wall-clock ({per_cpu / 1e6:.2f}M per CPU-second), "
           f"{args.runs} runs x {args.steps} steps, 4-3-4 net")  # fmt: skip
-    sb3 = sb3_throughput(args.sb3_steps)
-    print(f"SB3 path (OLPOMDP.learn, n_envs=1): {sb3:,.0f} env-steps/s")
-    print(f"ratio engine / SB3 path: {wall / sb3:,.0f}x")
+    sb3, sb3_cpu = sb3_throughput(args.sb3_steps)
+    print(
+        f"SB3 path (OLPOMDP.learn, n_envs=1): {sb3:,.0f} env-steps/s wall-clock ({sb3_cpu:,.0f} per CPU-second)"
+    )
+    print(f"ratio engine / SB3 path: {wall / sb3:,.0f}x wall-clock, {per_cpu / sb3_cpu:,.0f}x per CPU-second")
 
 
 if __name__ == "__main__":
