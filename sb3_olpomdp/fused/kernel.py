@@ -22,6 +22,12 @@ Per environment step the kernels compute, for every run (one iteration of Table 
   (eq. 6); every weight's score is ``delta_j * y`` and ``z <- beta z + score``;
 * line 8 / eq. (7) -- ``theta <- theta + alpha (r z)``.
 
+Layout: array-of-runs, one independent scalar loop per run under ``prange`` (rows copied to private
+buffers, no false sharing).  A structure-of-arrays layout across runs was not used: without Intel SVML
+(``numba -s``: SVML off here) LLVM cannot vectorise the libm calls that dominate a step (4 ``sincos``
+of the RK4 stages, ``atan2``, ``exp``, ``fmod``), and a step measured ~200 ns of dynamics, ~170 ns of
+forward pass / sampling and ~90 ns of update per CPU core on this (shared) machine.
+
 The float32 operations are done in the same order as the SB3 path (``traces *= beta; traces += grad``,
 ``theta += alpha * (r * traces)``), so that from the same weights and the same uniforms both give the
 same parameters to float32 rounding.
