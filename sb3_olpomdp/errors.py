@@ -2,4 +2,7 @@
 
 
 class UsageError(Exception):
-    """A user error (missing file, bad spec, unknown algo or env): the message names what is wrong and what is allowed."""
+    """A user error (missing file, bad spec, unknown algo or env).
+
+    The message names what is wrong and what is allowed.
+    """

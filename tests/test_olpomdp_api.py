@@ -6,11 +6,11 @@ import pytest
 import torch as th
 import uris_auv  # noqa: F401
 from stable_baselines3.common.callbacks import BaseCallback
+from stable_baselines3.common.distributions import CategoricalDistribution, DiagGaussianDistribution
 from stable_baselines3.common.env_util import make_vec_env
 from stable_baselines3.common.vec_env import VecNormalize
 
 from sb3_olpomdp import OLPOMDP, OLPOMDPPolicy
-from stable_baselines3.common.distributions import CategoricalDistribution, DiagGaussianDistribution
 
 ENV = "URIS/TargetFollowingFixed-v0"
 PAPER = dict(learning_rate=1e-3, beta=0.99, policy_kwargs=dict(net_arch=[3]))
@@ -131,21 +131,27 @@ def test_vec_normalize_and_multi_env():
     assert np.abs(model._last_obs).max() < 10.0  # normalized observations reached the policy
 
 
+class TraceAtEpisodeEnd(BaseCallback):
+    """Records the total trace magnitude right after each episode end of env 0."""
+
+    def __init__(self) -> None:
+        super().__init__()
+        self.seen: list[float] = []
+
+    def _on_step(self) -> bool:
+        if self.locals["dones"][0]:
+            self.seen.append(float(np.abs(self.model.traces).sum()))
+        return True
+
+
 def test_trace_persists_across_episodes_unless_reset():
     for trace_reset in (False, True):
         env = make_vec_env("CartPole-v1", n_envs=1, seed=0)
         model = OLPOMDP("MlpPolicy", env, seed=0, trace_reset=trace_reset, learning_rate=1e-3)
-        seen = []
-
-        class Watch(BaseCallback):
-            def _on_step(self) -> bool:
-                if self.locals["dones"][0]:
-                    seen.append(float(np.abs(self.model.traces).sum()))
-                return True
-
-        model.learn(400, callback=Watch())
-        assert seen, "CartPole episodes should end within 400 steps"
-        assert (max(seen) == 0.0) == trace_reset
+        watch = TraceAtEpisodeEnd()
+        model.learn(400, callback=watch)
+        assert watch.seen, "CartPole episodes should end within 400 steps"
+        assert (max(watch.seen) == 0.0) == trace_reset
 
 
 def test_tensorboard_logs_standard_and_olpomdp_keys(tmp_path):

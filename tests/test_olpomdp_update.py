@@ -87,7 +87,13 @@ def test_closed_form_and_autograd_paths_agree():
     runs = []
     for closed_form in (True, False):
         model = OLPOMDP(
-            "MlpPolicy", "CartPole-v1", learning_rate=1e-2, beta=0.9, closed_form=closed_form, policy_kwargs=PAPER_NET, seed=3
+            "MlpPolicy",
+            "CartPole-v1",
+            learning_rate=1e-2,
+            beta=0.9,
+            closed_form=closed_form,
+            policy_kwargs=PAPER_NET,
+            seed=3,
         )
         model.learn(300)
         runs.append(model)

@@ -1,4 +1,6 @@
-"""Optuna search space for OLPOMDP, registered with rl-zoo3 so that ``sb3-olpomdp train --algo olpomdp -optimize`` works.
+"""Optuna search space for OLPOMDP, registered with rl-zoo3.
+
+With it, ``sb3-olpomdp train --algo olpomdp -optimize`` works.
 
 rl-zoo3 looks samplers and converters up by algorithm name in ``rl_zoo3.hyperparams_opt.HYPERPARAMS_SAMPLER``
 and ``HYPERPARAMS_CONVERTER``; :func:`register` adds ``"olpomdp"`` to both (rl-zoo3 has no plug-in hook).
@@ -19,7 +21,7 @@ def convert_olpomdp_params(sampled_params: dict[str, Any]) -> dict[str, Any]:
     """Turn Optuna's flat parameters into OLPOMDP keyword arguments (also used by rl-zoo3's ``--best`` loading)."""
     params = dict(sampled_params)
     params["beta"] = 1.0 - params.pop("one_minus_beta")
-    params["policy_kwargs"] = dict(net_arch=NET_ARCHS[params.pop("net_arch")])
+    params["policy_kwargs"] = {"net_arch": NET_ARCHS[params.pop("net_arch")]}
     if params.get("baseline") == "none":
         params["baseline"] = None
     return params

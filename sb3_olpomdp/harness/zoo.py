@@ -54,8 +54,10 @@ def register_olpomdp() -> dict[str, type]:
     import uris_auv  # noqa: F401  (registers URIS/* ids)
 
     from sb3_olpomdp import OLPOMDP
+    from sb3_olpomdp.harness import hyperparams_opt
 
     rl_zoo3.utils.ALGOS[ALGO_NAME] = OLPOMDP
+    hyperparams_opt.register()  # so that ``train --algo olpomdp -optimize`` has a search space
     # ``rl_zoo3.ALGOS`` is the same object; keep it so if some version copied it.
     if rl_zoo3.ALGOS is not rl_zoo3.utils.ALGOS:  # pragma: no cover - defensive
         rl_zoo3.ALGOS[ALGO_NAME] = OLPOMDP
