@@ -162,6 +162,16 @@ def rliable_tables(per_seed: pd.DataFrame) -> tuple[pd.DataFrame, pd.DataFrame]:
     from rliable import library as rly
     from rliable import metrics
 
+    # rliable/arch draw partly from NumPy's global generator: seed it (and restore it) so reports are reproducible.
+    saved_state = np.random.get_state()
+    np.random.seed(BOOT_SEED)
+    try:
+        return _rliable_tables(per_seed, rly, metrics)
+    finally:
+        np.random.set_state(saved_state)
+
+
+def _rliable_tables(per_seed: pd.DataFrame, rly: Any, metrics: Any) -> tuple[pd.DataFrame, pd.DataFrame]:
     scores = {
         algo: g.sort_values("seed")["final_mean_reward"].to_numpy(dtype=float)[:, None]
         for algo, g in per_seed.groupby("algo", sort=True)
