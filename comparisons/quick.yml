@@ -1,5 +1,5 @@
 # The README's main job: OLPOMDP (paper settings) vs DQN vs PPO on the URIS task, 3 seeds, small budgets.
-# About 10 minutes on 2 cores with --jobs 2:
+# Under 10 minutes on 2 cores with --jobs 2 (measured: see comparisons/results/dps_vs_value/README.md):
 #   sb3-olpomdp compare comparisons/quick.yml --out runs/quick --jobs 2 && sb3-olpomdp report runs/quick
 # Budgets are far too small for convergence (see dps_vs_value.yml for the full comparison).
 name: quick
@@ -8,5 +8,5 @@ env_kwargs: {}
 algos: [olpomdp, dqn, ppo]          # hyperparameters from zoo_configs/<algo>.yml
 seeds: 3
 n_timesteps: {olpomdp: 30000, dqn: 30000, ppo: 40960}
-eval: {freq: 5000, n_episodes: 5, deterministic: false}
+eval: {freq: 10000, n_episodes: 5, deterministic: false}
 threshold: -130                     # pursuit controller -84 minus a margin (see dps_vs_value.yml)
