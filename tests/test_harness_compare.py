@@ -17,7 +17,10 @@ from sb3_olpomdp.harness.report import write_report
 TINY = {
     "name": "tiny",
     "env": "CartPole-v1",
-    "algos": {"olpomdp": {"learning_rate": 1.0e-2}, "ppo": {"n_envs": 1, "n_steps": 256, "batch_size": 64, "n_epochs": 2}},
+    "algos": {
+        "olpomdp": {"learning_rate": 1.0e-2},
+        "ppo": {"n_envs": 1, "n_steps": 256, "batch_size": 64, "n_epochs": 2},
+    },
     "seeds": 2,
     "n_timesteps": 2048,
     "eval": {"freq": 512, "n_episodes": 2, "deterministic": False},
@@ -69,15 +72,24 @@ def test_every_run_logged_and_recorded(sweep: Path) -> None:
 
 def test_report_numbers_recomputed_from_event_files(sweep: Path) -> None:
     # Put the threshold in the middle of what was measured so that some seeds converge and some may not.
-    values = np.concatenate([_read_events(sweep / a / f"seed-{s}")["eval/mean_reward"] for a in ("olpomdp", "ppo") for s in (0, 1)])
+    runs = [sweep / a / f"seed-{s}" for a in ("olpomdp", "ppo") for s in (0, 1)]
+    values = np.concatenate([_read_events(run)["eval/mean_reward"] for run in runs])
     threshold = float(np.median(values))
     spec = yaml.safe_load((sweep / "spec.yml").read_text())
     spec["threshold"] = threshold
     (sweep / "spec.yml").write_text(yaml.safe_dump(spec))
 
     report = write_report(sweep)
-    for name in ("eval.csv", "convergence.csv", "convergence.md", "rliable.csv", "probability_of_improvement.csv",
-                 "learning_curves_steps.png", "learning_curves_seconds.png", "report.md"):
+    for name in (
+        "eval.csv",
+        "convergence.csv",
+        "convergence.md",
+        "rliable.csv",
+        "probability_of_improvement.csv",
+        "learning_curves_steps.png",
+        "learning_curves_seconds.png",
+        "report.md",
+    ):
         assert (report / name).is_file() and (report / name).stat().st_size > 0, name
     conv = pd.read_csv(report / "convergence.csv").set_index("algo")
     tidy = pd.read_csv(report / "eval.csv")

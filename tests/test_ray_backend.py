@@ -21,7 +21,10 @@ def test_tiny_compare_on_local_ray(tmp_path: Path) -> None:
     spec = {
         "name": "tiny-ray",
         "env": "CartPole-v1",
-        "algos": {"olpomdp": {"learning_rate": 1.0e-2}, "ppo": {"n_envs": 1, "n_steps": 256, "batch_size": 64, "n_epochs": 2}},
+        "algos": {
+            "olpomdp": {"learning_rate": 1.0e-2},
+            "ppo": {"n_envs": 1, "n_steps": 256, "batch_size": 64, "n_epochs": 2},
+        },
         "seeds": [0, 1],
         "n_timesteps": 1024,
         "eval": {"freq": 512, "n_episodes": 2, "deterministic": False},
@@ -44,6 +47,9 @@ def test_tiny_compare_on_local_ray(tmp_path: Path) -> None:
     report = write_report(out)
     tidy = pd.read_csv(report / "eval.csv")
     assert sorted(tidy.groupby(["algo", "seed"]).size().index.tolist()) == [
-        ("olpomdp", 0), ("olpomdp", 1), ("ppo", 0), ("ppo", 1)
+        ("olpomdp", 0),
+        ("olpomdp", 1),
+        ("ppo", 0),
+        ("ppo", 1),
     ]
     assert set(tidy["step"]) == {0, 512, 1024}

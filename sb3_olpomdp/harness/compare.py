@@ -135,7 +135,8 @@ def compare_main(argv: Sequence[str]) -> int:
     results = run_compare(spec, out, args.jobs, args.backend, args.ray_address, args.resume, not args.no_progress)
     failed = [r for r in results if r.get("status") != "ok"]
     n = len(results)
-    print(f"{n - len(failed)}/{n} runs ok in {out}" + (f"; report with: sb3-olpomdp report {out}" if not failed else ""))
+    hint = f"; report with: sb3-olpomdp report {out}" if not failed else ""
+    print(f"{n - len(failed)}/{n} runs ok in {out}{hint}")
     for r in failed:
         print(f"  failed: {r.get('label')} seed {r.get('seed')}: {r.get('error') or r.get('status')}")
     if failed:

@@ -32,7 +32,11 @@ from sb3_olpomdp.errors import UsageError
 from sb3_olpomdp.harness.runner import read_result
 
 REPORT_DIR = "report"
-EVAL_TAGS = {"eval/mean_reward": "mean_reward", "eval/std_reward": "std_reward", "eval/elapsed_seconds": "elapsed_seconds"}
+EVAL_TAGS = {
+    "eval/mean_reward": "mean_reward",
+    "eval/std_reward": "std_reward",
+    "eval/elapsed_seconds": "elapsed_seconds",
+}
 N_BOOT = 2000
 BOOT_SEED = 0
 

@@ -138,10 +138,10 @@ def _make_eval_callback(eval_env: Any, task: RunTask, t0: float):  # noqa: ANN20
 def _train_sb3(task: RunTask, t0: float) -> dict[str, Any]:
     import gymnasium as gym
     import torch as th
+    import uris_auv  # noqa: F401
     from stable_baselines3.common.env_util import make_vec_env
     from stable_baselines3.common.monitor import Monitor
 
-    import uris_auv  # noqa: F401
     from sb3_olpomdp.harness.hyperparams import to_model_kwargs
     from sb3_olpomdp.harness.zoo import algo_class
 
@@ -150,7 +150,8 @@ def _train_sb3(task: RunTask, t0: float) -> dict[str, Any]:
     env = make_vec_env(task.env, n_envs=n_envs, seed=task.seed, env_kwargs=task.env_kwargs)
     eval_env = Monitor(gym.make(task.env, **task.env_kwargs))
     eval_env.reset(seed=task.seed + 10_000)
-    model = algo_class(task.algo)(policy, env, seed=task.seed, tensorboard_log=task.run_dir, verbose=0, device="cpu", **kwargs)
+    cls = algo_class(task.algo)
+    model = cls(policy, env, seed=task.seed, tensorboard_log=task.run_dir, verbose=0, device="cpu", **kwargs)
     callback = _make_eval_callback(eval_env, task, t0)
     model.learn(task.n_timesteps, callback=callback, tb_log_name="tb", progress_bar=False)
     model.save(Path(task.run_dir) / "model.zip")

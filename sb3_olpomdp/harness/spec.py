@@ -128,7 +128,6 @@ def default_hyperparams_dir() -> Path:
 def parse_spec(raw: Any, base_dir: Path | None = None) -> ComparisonSpec:
     """Validate a spec already read from YAML (``base_dir`` resolves a relative ``hyperparams`` folder)."""
     import gymnasium as gym
-
     import uris_auv
 
     from sb3_olpomdp.harness.zoo import known_algos
@@ -193,7 +192,9 @@ def parse_spec(raw: Any, base_dir: Path | None = None) -> ComparisonSpec:
     if isinstance(n_raw, dict):
         for label in n_raw:
             if label not in entries:
-                raise UsageError(f"spec key 'n_timesteps' names {label!r}, which is not in 'algos' ({', '.join(entries)})")
+                raise UsageError(
+                    f"spec key 'n_timesteps' names {label!r}, which is not in 'algos' ({', '.join(entries)})"
+                )
 
     algo_specs = []
     for label, overrides in entries.items():
