@@ -1,6 +1,6 @@
 # The README's main job: OLPOMDP (paper settings) vs DQN vs PPO on the URIS task, 3 seeds, small budgets.
 # Under 10 minutes on 2 cores with --jobs 2 (measured: 4 min 31 s for compare + report on 2 shared cores;
-# 10 min 10 s when the cores were also running other heavy work):
+# an earlier version evaluating every 5k steps took 10 min 10 s while the cores also ran other heavy work):
 #   sb3-olpomdp compare comparisons/quick.yml --out runs/quick --jobs 2 && sb3-olpomdp report runs/quick
 # Budgets are far too small for convergence (see dps_vs_value.yml for the full comparison).
 name: quick
