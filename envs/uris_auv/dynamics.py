@@ -4,7 +4,8 @@ Everything the simulator computes per sample lives here, written *once* as plain
 functions on Python floats (``math`` and arithmetic only, tuples out, no numpy, no
 objects, no keyword-only arguments, no globals other than module-level float
 constants, and no calls between them -- each kernel is self-contained, which is why
-``rk4_step`` and ``observe`` spell out eq. (10)-(11) and the angle wrap inline).  That restriction is deliberate: the very same functions can be
+``rk4_step`` and ``observe`` spell out eq. (10)-(11) and the angle wrap inline).
+That restriction is deliberate: the very same functions can be
 wrapped with ``numba.njit`` by a fused multi-run engine, so the Gymnasium env and
 the fused engine integrate exactly the same ODE with exactly the same step.
 

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import math
 from collections import deque
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 from typing import Any, ClassVar
 
 import gymnasium as gym
@@ -227,15 +227,15 @@ class URISTargetFollowingEnv(gym.Env[np.ndarray, Any]):
             raise ValueError(f"action must be in 0..{len(DISCRETE_THRUSTS) - 1}, got {action!r}")
         return DISCRETE_THRUSTS[index]
 
-    def _observation(self) -> tuple[np.ndarray, float]:
-        x, y, psi, vx, vpsi = self.state.tolist()
+    def _observation(self, state: Sequence[float]) -> tuple[np.ndarray, float]:
+        x, y, psi, vx, vpsi = state
         tx, ty = self.target.tolist()
         d, e, d_dot, e_dot = observe(x, y, psi, vx, vpsi, tx, ty)
         obs = np.array((d, e, d_dot, e_dot), dtype=np.float32)
         return obs, d
 
-    def _info(self, distance: float) -> dict[str, float]:
-        x, y, psi, vx, vpsi = self.state.tolist()
+    def _info(self, state: Sequence[float], distance: float) -> dict[str, float]:
+        x, y, psi, vx, vpsi = state
         tx, ty = self.target.tolist()
         return {
             "x": x,
@@ -274,12 +274,12 @@ class URISTargetFollowingEnv(gym.Env[np.ndarray, Any]):
         self.steps = 0
         self._has_state = True
 
-        obs, d = self._observation()
+        obs, d = self._observation(self.state.tolist())
         self._trail.clear()
         self._trail.append((float(state[0]), float(state[1])))
         if self.render_mode == "human":
             self.render()
-        return obs, self._info(d)
+        return obs, self._info(self.state.tolist(), d)
 
     def step(self, action: Any) -> tuple[np.ndarray, float, bool, bool, dict[str, float]]:
         if not self._has_state:
@@ -289,13 +289,13 @@ class URISTargetFollowingEnv(gym.Env[np.ndarray, Any]):
         new_state = rk4_step(x, y, psi, vx, vpsi, tau_x, tau_psi, SAMPLE_TIME, *self._coef)
         self.state = np.array(new_state, dtype=np.float64)
         self.steps += 1
-        obs, d = self._observation()
+        obs, d = self._observation(new_state)
         r = reward(d)  # r(i_{t+1}): on the distance after the step (Sec. 3.1)
         truncated = self.steps >= self.max_episode_steps  # the paper's 50-s reset period
         self._trail.append((new_state[0], new_state[1]))
         if self.render_mode == "human":
             self.render()
-        return obs, r, False, truncated, self._info(d)
+        return obs, r, False, truncated, self._info(new_state, d)
 
     def render(self) -> np.ndarray | None:
         if self.render_mode is None:
