@@ -11,7 +11,7 @@ algos:
   dqn: {}                           # zoo_configs/dqn.yml (hand-tuned)
   ppo: {}                           # zoo_configs/ppo.yml (hand-tuned)
 seeds: 5
-n_timesteps: {olpomdp: 250000, dqn: 150000, ppo: 250880}   # ppo: a multiple of 8 envs x 128 steps
+n_timesteps: {olpomdp: 250000, dqn: 300000, ppo: 250880}   # ppo: a multiple of 8 envs x 128 steps
 eval: {freq: 10000, n_episodes: 10, deterministic: false}   # each policy as it acts (OLPOMDP's is stochastic)
 # Threshold from the reference pursuit controller (uris_auv.controllers.PursuitController): on this
 # protocol it scores -84 per episode (sd 34 over 100 episodes, so a 10-episode mean has SE ~11; its
