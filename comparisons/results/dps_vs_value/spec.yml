@@ -29,7 +29,7 @@ algos:
     exploration_fraction: 0.1
     exploration_final_eps: 0.01
     policy_kwargs: dict(net_arch=[64, 64])
-  n_timesteps: 150000
+  n_timesteps: 300000
   engine: sb3
 - label: ppo
   algo: ppo
