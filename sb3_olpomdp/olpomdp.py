@@ -300,8 +300,7 @@ class OLPOMDP(BaseAlgorithm):
                 break
             if log_interval is not None and self._episode_num - self._n_episodes_at_dump >= log_interval:
                 self.dump_logs()
-        self._n_updates += self._n_steps_since_dump
-        callback.on_rollout_end()
+        callback.on_rollout_end()  # learn() dumps the logs next, which counts the remaining updates
 
     def _update_baseline(self, rewards: np.ndarray) -> None:
         """b <- b + w (mean reward - b), with w = 1/t (running mean) or the exponential rate."""

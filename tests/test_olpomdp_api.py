@@ -40,8 +40,10 @@ def test_learn_stops_at_exactly_total_timesteps(n_envs):
     model = OLPOMDP("MlpPolicy", make_vec_env(ENV, n_envs=n_envs, seed=0), seed=0, **PAPER)
     model.learn(1000)
     assert model.num_timesteps == 1000
+    assert model._n_updates == 1000 // n_envs  # one update of theta per vectorised step
     model.learn(200, reset_num_timesteps=False)
     assert model.num_timesteps == 1200
+    assert model._n_updates == 1200 // n_envs
 
 
 def test_total_timesteps_must_be_multiple_of_n_envs():
