@@ -53,13 +53,14 @@ def _episode_starts(env_id: str, seed: int, n: int) -> np.ndarray:
     return np.array(starts)
 
 
-def _sb3_run(env_id: str) -> tuple[np.ndarray, np.ndarray, _Recorder]:
+def _sb3_run(env, k: int = K_STEPS) -> tuple[np.ndarray, np.ndarray, _Recorder]:
+    """Train the SB3 path for ``k`` steps on ``env`` (an id or an env); initial and final theta, the record."""
     model = OLPOMDP(
-        "MlpPolicy", env_id, learning_rate=ALPHA, beta=BETA, policy_kwargs={"net_arch": [3]}, seed=SEED
+        "MlpPolicy", env, learning_rate=ALPHA, beta=BETA, policy_kwargs={"net_arch": [3]}, seed=SEED
     )
     theta0 = model.policy.flatten_parameters().numpy().copy()
     rec = _Recorder()
-    model.learn(K_STEPS, callback=rec)
+    model.learn(k, callback=rec)
     theta_k = np.concatenate([p.detach().numpy().reshape(-1) for p in model.policy.parameters()])
     return theta0, theta_k, rec
 
@@ -121,14 +122,7 @@ class _NearTarget(gym.Wrapper):
 def test_parameters_equal_sb3_path_with_zero_rewards():
     """Both branches of eq. (7) (r = 0 and r = -1) and the resets agree with the SB3 path."""
     k = 1200
-    env = _NearTarget(URISTargetFollowingEnv(protocol="fixed"))
-    model = OLPOMDP(
-        "MlpPolicy", env, learning_rate=ALPHA, beta=BETA, policy_kwargs={"net_arch": [3]}, seed=SEED
-    )
-    theta0 = model.policy.flatten_parameters().numpy().copy()
-    rec = _Recorder()
-    model.learn(k, callback=rec)
-    theta_k = np.concatenate([p.detach().numpy().reshape(-1) for p in model.policy.parameters()])
+    theta0, theta_k, rec = _sb3_run(_NearTarget(URISTargetFollowingEnv(protocol="fixed")), k)
     rng = np.random.default_rng(SEED)
     uniforms = np.array([rng.random((1, 1), dtype=np.float32)[0, 0] for _ in range(k)])
     starts = np.array([[0.5, 0.0, -3.0 + 0.7 * n, 0.0, 0.0, 0.0, 0.0] for n in range(k // 500 + 1)])
