@@ -11,7 +11,7 @@ from tbparse import SummaryReader
 
 from sb3_olpomdp.cli import main
 from sb3_olpomdp.fused.comparison import train_fused
-from sb3_olpomdp.fused.reproduce import first_reach
+from sb3_olpomdp.fused.reproduce import build_parser, first_reach, partial_path, run_setting
 
 
 def test_reproduce_writes_every_output_and_resumes(tmp_path, capsys):
@@ -44,6 +44,26 @@ def test_reproduce_writes_every_output_and_resumes(tmp_path, capsys):
     capsys.readouterr()
     assert main(["reproduce", *args, "--no-progress", "--no-figures"]) == 0
     assert capsys.readouterr().out.count("skipped") == 2
+
+
+def test_an_interrupted_setting_resumes_from_its_checkpoint_with_the_same_numbers(tmp_path):
+    args = build_parser().parse_args(
+        ["--runs", "3", "--episodes", "200", "--bin", "50", "--chunk", "50", "--out", str(tmp_path)]
+    )
+    (tmp_path / "settings").mkdir()
+    whole_binned, whole_theta, _ = run_setting(args, 1e-3, 0.9)
+    ckpt = partial_path(tmp_path, 1e-3, 0.9)
+    # stopped after 2 of 4 chunks (a session ending), then started again
+    assert run_setting(args, 1e-3, 0.9, checkpoint=ckpt, checkpoint_seconds=1e9, max_chunks=2) is None
+    with np.load(ckpt) as data:
+        assert int(data["done"]) == 100 and not data["binned"][:, 2:].any() and data["binned"][:, :2].all()
+    binned, theta, _ = run_setting(args, 1e-3, 0.9, checkpoint=ckpt)
+    np.testing.assert_array_equal(binned, whole_binned)
+    np.testing.assert_array_equal(theta, whole_theta)
+    # a checkpoint of other settings is not resumed
+    other = build_parser().parse_args(["--runs", "3", "--episodes", "200", "--seed", "1", "--out", str(tmp_path)])
+    binned_other, _, _ = run_setting(other, 1e-3, 0.9, checkpoint=partial_path(tmp_path, 1e-3, 0.9))
+    assert not np.array_equal(binned_other, whole_binned)
 
 
 @pytest.mark.parametrize(

@@ -50,9 +50,7 @@ def net_layout(net_arch: Sequence[int], n_inputs: int = N_INPUTS, n_actions: int
     """
     arch = list(net_arch)
     if not all(isinstance(n, (int, np.integer)) and not isinstance(n, bool) and n > 0 for n in arch):
-        raise ValueError(
-            f"net_arch={net_arch!r} is not allowed: it must be a list of positive hidden sizes, e.g. [3]"
-        )
+        raise ValueError(f"net_arch={net_arch!r} is not allowed: it must be a list of positive hidden sizes, e.g. [3]")
     sizes = [n_inputs, *[int(n) for n in arch], n_actions]
     rows, offset = [], 0
     for n_in, n_out in itertools.pairwise(sizes):
@@ -163,9 +161,7 @@ class FusedOLPOMDP:
                     f"initial_theta has shape {init.shape}; expected ({k},) or ({self.n_runs}, {k}) "
                     f"for net_arch={self.net_arch}"
                 )
-            self.theta = np.ascontiguousarray(
-                np.broadcast_to(init, (self.n_runs, k)), dtype=np.float32
-            ).copy()
+            self.theta = np.ascontiguousarray(np.broadcast_to(init, (self.n_runs, k)), dtype=np.float32).copy()
         self.z = np.zeros((self.n_runs, k), dtype=np.float32)  # Table 1, line 2: z_0 = 0
         self.state = np.zeros((self.n_runs, 5), dtype=np.float64)
         self.target = np.zeros((self.n_runs, 2), dtype=np.float64)
@@ -174,6 +170,32 @@ class FusedOLPOMDP:
         self.started = np.zeros(self.n_runs, dtype=np.bool_)
         self.rng = _rng_states(seqs, 0)
         self.num_timesteps = 0  # per run
+
+    #: The arrays that, with ``num_timesteps``, make up a learner's whole state (see :meth:`state_dict`).
+    STATE_ARRAYS = ("theta", "z", "state", "target", "ep_step", "ep_return", "started", "rng")
+
+    def state_dict(self) -> dict[str, np.ndarray]:
+        """Copies of everything that evolves during training: weights, traces, env states, generators.
+
+        Loading it into an engine built with the same arguments (:meth:`load_state_dict`) continues
+        exactly where this one is, so a checkpointed run gives bit-identical results to an uninterrupted one.
+        """
+        out = {name: getattr(self, name).copy() for name in self.STATE_ARRAYS}
+        out["num_timesteps"] = np.array(self.num_timesteps, dtype=np.int64)
+        return out
+
+    def load_state_dict(self, state: dict[str, np.ndarray]) -> None:
+        """Restore :meth:`state_dict` output; shapes and dtypes must match this engine's."""
+        for name in self.STATE_ARRAYS:
+            mine = getattr(self, name)
+            value = np.asarray(state[name])
+            if value.shape != mine.shape or value.dtype != mine.dtype:
+                raise ValueError(
+                    f"state[{name!r}] has shape {value.shape} and dtype {value.dtype}; this engine needs "
+                    f"{mine.shape} {mine.dtype} (n_runs={self.n_runs}, net_arch={self.net_arch})"
+                )
+            setattr(self, name, np.ascontiguousarray(value).copy())
+        self.num_timesteps = int(state["num_timesteps"])
 
     def learn_steps(self, n_steps: int, max_episodes: int | None = None) -> tuple[np.ndarray, np.ndarray]:
         """Advance every run by ``n_steps`` env steps.
@@ -200,9 +222,7 @@ class FusedOLPOMDP:
             )
         return out, n_done
 
-    def learn_episodes(
-        self, n_episodes: int, chunk_episodes: int = 1000, progress_bar: bool = False
-    ) -> np.ndarray:
+    def learn_episodes(self, n_episodes: int, chunk_episodes: int = 1000, progress_bar: bool = False) -> np.ndarray:
         """Train every run for ``n_episodes`` whole episodes, in chunks (for the progress bar).
 
         Must start at an episode boundary (it does unless :meth:`learn_steps` stopped mid-episode).
@@ -250,9 +270,7 @@ def evaluate(
     net = net_layout(net_arch)
     th = np.atleast_2d(np.asarray(theta, dtype=np.float32))
     if th.shape[1] != net.n_params:
-        raise ValueError(
-            f"theta has {th.shape[1]} parameters, net_arch={list(net_arch)} needs {net.n_params}"
-        )
+        raise ValueError(f"theta has {th.shape[1]} parameters, net_arch={list(net_arch)} needs {net.n_params}")
     rng = _rng_states(run_seeds(seed, th.shape[0]), 1)
     out = np.zeros((th.shape[0], int(n_episodes)), dtype=np.float64)
     evaluate_runs(
@@ -285,9 +303,7 @@ def replay(
     net = net_layout(net_arch)
     th = np.array(theta, dtype=np.float32).reshape(-1).copy()
     if th.shape[0] != net.n_params:
-        raise ValueError(
-            f"theta has {th.shape[0]} parameters, net_arch={list(net_arch)} needs {net.n_params}"
-        )
+        raise ValueError(f"theta has {th.shape[0]} parameters, net_arch={list(net_arch)} needs {net.n_params}")
     u = np.ascontiguousarray(uniforms, dtype=np.float32).reshape(-1)
     st = np.ascontiguousarray(starts, dtype=np.float64).reshape(-1, 7)
     k = u.shape[0]

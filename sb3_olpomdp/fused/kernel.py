@@ -57,6 +57,8 @@ _HALF = dynamics.ARENA_HALF_WIDTH
 _PI = np.pi
 _N_ACTIONS = len(dynamics.DISCRETE_THRUSTS)
 _TAU = np.array(dynamics.DISCRETE_THRUSTS, dtype=np.float64)
+#: Trace entries and soft-max numerators below this magnitude are set to 0 (see :func:`update`).
+SUBNORMAL_FLUSH = np.float32(1e-30)
 
 
 # ----------------------------------------------------------------------------------------------
@@ -169,6 +171,8 @@ def act(
     total = np.float32(0.0)
     for j in range(n_act):
         e = np.exp(delta[last, j] - m)
+        if e < SUBNORMAL_FLUSH:  # a probability below 1e-30 is never drawn; keep it out of the subnormals
+            e = np.float32(0.0)
         delta[last, j] = e
         total += e
     # inverse CDF: count of cumsum(probs) <= u, clipped to n-1 (sample_categorical)
@@ -207,6 +211,13 @@ def update(
     """Table 1 lines 7-8: back-propagate the local gradients (eq. 5-6), ``z <- beta z + delta y`` (eq. 2),
     ``theta <- theta + alpha (r z)`` (eq. 7).  Layers go output to input; the hidden local gradient of
     eq. (6) is computed with the weights *before* this step's update, as the score is taken at theta_t.
+
+    A trace entry whose score stays 0 (a saturated tanh unit, a soft-max probability of 0) decays as
+    ``beta^t`` into float32's subnormal range (below 1.2e-38, after ~9e4 steps at beta = 0.999) and then
+    sticks there, because ``beta * z`` rounds back to the same subnormal.  Arithmetic on subnormals costs
+    ~100 cycles on x86, which made long runs 5x slower than short ones.  Entries below
+    :data:`SUBNORMAL_FLUSH` (1e-30) are therefore set to 0: their contribution ``alpha r z`` to theta is
+    below 1e-30 alpha, under float32 resolution of any parameter larger than ~1e-23.
     """
     n_layers = layout.shape[0]
     for layer in range(n_layers - 1, -1, -1):
@@ -227,10 +238,14 @@ def update(
             for i in range(n_in):
                 k = row + i
                 zk = z[k] * beta + dj * acts[layer, i]  # eq. (2): z <- beta z + delta_j y_i
+                if abs(zk) < SUBNORMAL_FLUSH:
+                    zk = np.float32(0.0)
                 z[k] = zk
                 theta[k] += (r * zk) * alpha  # eq. (7)
             k = b_off + j
             zk = z[k] * beta + dj
+            if abs(zk) < SUBNORMAL_FLUSH:
+                zk = np.float32(0.0)
             z[k] = zk
             theta[k] += (r * zk) * alpha
 

@@ -5,8 +5,9 @@ start protocol, the 4-3-4 softmax network of Sec. 3.3 (``--net-arch`` to change 
 averaged in bins of 50 episodes; mean and spread over runs.  Written under ``--out``:
 
 * ``settings/a<alpha>_b<beta>.npz`` -- per-run binned returns (R, E/50), final weights, the arguments;
-  a setting already there (same episodes, protocol, seed, bin, net, at least as many runs) is skipped,
-  so an interrupted reproduction resumes where it stopped;
+  a setting already there (same episodes, protocol, seed, bin, net, at least as many runs) is skipped;
+  a setting still being trained is checkpointed every minute to ``settings/a<alpha>_b<beta>.partial.npz``,
+  so an interrupted reproduction resumes where it stopped, with the same numbers as an uninterrupted one;
 * ``curves.csv`` -- alpha, beta, runs, episode (last of the bin), mean, std, sem, q25, q75 over runs;
 * ``summary.csv`` / ``summary.md`` -- converged return (mean of the last 1000 episodes: mean, std over
   runs), episodes until the binned mean curve first reaches -150 and -120;
@@ -44,18 +45,12 @@ class _Parser(argparse.ArgumentParser):
 
 def build_parser() -> argparse.ArgumentParser:
     p = _Parser(prog="sb3-olpomdp reproduce", description=__doc__.split("\n\n")[0])
-    p.add_argument(
-        "--alpha", type=float, nargs="+", default=list(PAPER_ALPHAS), help="step sizes (Table 1 line 8)"
-    )
-    p.add_argument(
-        "--beta", type=float, nargs="+", default=list(PAPER_BETAS), help="trace discounts (line 7)"
-    )
+    p.add_argument("--alpha", type=float, nargs="+", default=list(PAPER_ALPHAS), help="step sizes (Table 1 line 8)")
+    p.add_argument("--beta", type=float, nargs="+", default=list(PAPER_BETAS), help="trace discounts (line 7)")
     p.add_argument("--runs", type=int, default=100, help="independent runs per setting (paper: 100)")
     p.add_argument("--episodes", type=int, default=100_000, help="episodes per run (paper: 100,000)")
     p.add_argument("--protocol", choices=["fixed", "random", "chase"], default="fixed", help="start protocol")
-    p.add_argument(
-        "--seed", type=int, default=0, help="master seed (run r uses SeedSequence(seed).spawn(R)[r])"
-    )
+    p.add_argument("--seed", type=int, default=0, help="master seed (run r uses SeedSequence(seed).spawn(R)[r])")
     p.add_argument("--out", type=Path, default=Path("reproduce"), help="output directory")
     p.add_argument("--bin", type=int, default=50, help="episodes per bin (paper: 50)")
     p.add_argument("--net-arch", type=int, nargs="+", default=[3], help="hidden layer sizes (paper: 3)")
@@ -113,10 +108,27 @@ def _compatible(found: dict, wanted: dict) -> bool:
     return all(found.get(k) == wanted[k] for k in keys) and found.get("runs", 0) >= wanted["runs"]
 
 
+def partial_path(out: Path, alpha: float, beta: float) -> Path:
+    """Checkpoint of a setting still being trained (removed when the setting is saved)."""
+    return out / "settings" / f"{setting_name(alpha, beta)}.partial.npz"
+
+
 def run_setting(
-    args: argparse.Namespace, alpha: float, beta: float, bar=None
-) -> tuple[np.ndarray, np.ndarray, float]:
-    """Train ``args.runs`` learners for ``args.episodes`` episodes; return binned returns, weights, seconds."""
+    args: argparse.Namespace,
+    alpha: float,
+    beta: float,
+    bar=None,
+    checkpoint: Path | None = None,
+    checkpoint_seconds: float = 60.0,
+    max_chunks: int | None = None,
+) -> tuple[np.ndarray, np.ndarray, float] | None:
+    """Train ``args.runs`` learners for ``args.episodes`` episodes; return binned returns, weights, seconds.
+
+    With ``checkpoint``, the engine's whole state and the bins so far are written there (atomically) at
+    most every ``checkpoint_seconds`` and after the last chunk, and a compatible checkpoint found there is
+    resumed: an interrupted setting continues from its last checkpoint and ends with the same numbers as an
+    uninterrupted one.  ``max_chunks`` stops after that many chunks and returns None (for tests).
+    """
     from sb3_olpomdp.fused.engine import FusedOLPOMDP
 
     engine = FusedOLPOMDP(
@@ -127,19 +139,48 @@ def run_setting(
         protocol=args.protocol,
         seed=args.seed,
     )
+    meta = _meta(args, alpha, beta)
     n_bins = args.episodes // args.bin
     binned = np.zeros((args.runs, n_bins), dtype=np.float32)
     chunk = max(args.bin, (args.chunk // args.bin) * args.bin)
-    start, done = time.perf_counter(), 0
+    done, seconds_before = 0, 0.0
+    if checkpoint is not None and checkpoint.exists():
+        with np.load(checkpoint) as data:
+            if json.loads(str(data["meta"])) == meta:
+                engine.load_state_dict({k[len("engine_") :]: data[k] for k in data.files if k.startswith("engine_")})
+                binned[:] = data["binned"]
+                done = int(data["done"])
+                seconds_before = float(data["seconds"])
+                print(f"[reproduce] {setting_name(alpha, beta)}: resumed at episode {done:,}", flush=True)
+                if bar is not None:
+                    bar.update(done)
+    start = time.perf_counter()
+    last_save, chunks = start, 0
     while done < args.episodes:
         n = min(chunk, args.episodes - done)
         returns = engine.learn_episodes(n, chunk_episodes=n)
         b0 = done // args.bin
         binned[:, b0 : b0 + n // args.bin] = returns.reshape(args.runs, -1, args.bin).mean(axis=2)
         done += n
+        chunks += 1
         if bar is not None:
             bar.update(n)
-    return binned, engine.theta, time.perf_counter() - start
+        now = time.perf_counter()
+        if checkpoint is not None and (now - last_save >= checkpoint_seconds or done >= args.episodes):
+            _save_partial(checkpoint, meta, engine, binned, done, seconds_before + now - start)
+            last_save = now
+        if max_chunks is not None and chunks >= max_chunks and done < args.episodes:
+            if checkpoint is not None:
+                _save_partial(checkpoint, meta, engine, binned, done, seconds_before + now - start)
+            return None
+    return binned, engine.theta, seconds_before + time.perf_counter() - start
+
+
+def _save_partial(path: Path, meta: dict, engine, binned: np.ndarray, done: int, seconds: float) -> None:
+    tmp = path.with_name(path.name + ".tmp.npz")
+    arrays = {f"engine_{k}": v for k, v in engine.state_dict().items()}
+    np.savez(tmp, meta=json.dumps(meta), binned=binned, done=done, seconds=seconds, **arrays)
+    os.replace(tmp, path)
 
 
 def _save(path: Path, meta: dict, binned: np.ndarray, theta: np.ndarray) -> None:
@@ -154,9 +195,7 @@ def first_reach(episodes: np.ndarray, curve: np.ndarray, threshold: float) -> fl
     return float(episodes[hit[0]]) if hit.size else float("nan")
 
 
-def aggregate(
-    out: Path, settings: Sequence[tuple[dict, np.ndarray, np.ndarray]], figures: bool = True
-) -> None:
+def aggregate(out: Path, settings: Sequence[tuple[dict, np.ndarray, np.ndarray]], figures: bool = True) -> None:
     """Write curves.csv, summary.csv/.md, TensorBoard scalars and the figures from saved settings."""
     import pandas as pd
 
@@ -209,9 +248,7 @@ def aggregate(
             title=f"Fig. 9: run {run} of alpha={meta['alpha']:g}, beta={meta['beta']:g}; target jumps every 50 s",
         )  # fmt: skip
         (out / "fig9_trajectory.json").write_text(
-            json.dumps(
-                {"alpha": meta["alpha"], "beta": meta["beta"], "run": run, "returns": returns}, indent=1
-            )
+            json.dumps({"alpha": meta["alpha"], "beta": meta["beta"], "run": run, "returns": returns}, indent=1)
         )
 
 
@@ -280,13 +317,15 @@ def reproduce_main(argv: list[str]) -> int:
     for alpha, beta in todo:
         if bar is not None:
             bar.set_postfix_str(f"alpha={alpha:g} beta={beta:g} runs={args.runs}")
-        binned, theta, seconds = run_setting(args, alpha, beta, bar)
+        partial = partial_path(out, alpha, beta)
+        binned, theta, seconds = run_setting(args, alpha, beta, bar, checkpoint=partial)
         meta = _meta(args, alpha, beta) | {
             "seconds": round(seconds, 1),
             "env_steps": args.runs * args.episodes * 500,
             "command": command,
         }
         _save(out / "settings" / f"{setting_name(alpha, beta)}.npz", meta, binned, theta)
+        partial.unlink(missing_ok=True)
         print(
             f"[reproduce] {setting_name(alpha, beta)}: {args.runs} runs x {args.episodes} episodes in {seconds:.0f} s "
             f"({meta['env_steps'] / seconds / 1e6:.2f}M env-steps/s); last-bin mean {binned[:, -1].mean():.1f}",
@@ -295,7 +334,11 @@ def reproduce_main(argv: list[str]) -> int:
     if bar is not None:
         bar.close()
     # aggregate everything in the directory (settings of earlier invocations too)
-    settings = [s for p in sorted((out / "settings").glob("*.npz")) if (s := _load(p)) is not None]
+    settings = [
+        s
+        for p in sorted((out / "settings").glob("*.npz"))
+        if ".partial" not in p.name and ".tmp" not in p.name and (s := _load(p)) is not None
+    ]
     aggregate(out, settings, figures=not args.no_figures)
     print(f"[reproduce] wrote {out}/curves.csv, summary.md, tb/, figures")
     return 0
