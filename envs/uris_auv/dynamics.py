@@ -1,13 +1,26 @@
 """Dynamics of the two-DOF URIS model (paper Sec. 3.1-3.3, eq. (10)-(11)).
 
 Everything the simulator computes per sample lives here, written *once* as plain
-functions on Python floats (``math`` and arithmetic only, tuples out, no numpy, no
-objects, no keyword-only arguments, no globals other than module-level float
-constants, and no calls between them -- each kernel is self-contained, which is why
-``rk4_step`` and ``observe`` spell out eq. (10)-(11) and the angle wrap inline).
-That restriction is deliberate: the very same functions can be
-wrapped with ``numba.njit`` by a fused multi-run engine, so the Gymnasium env and
-the fused engine integrate exactly the same ODE with exactly the same step.
+functions in ``math`` and arithmetic only (tuples out, no numpy, no objects, no
+keyword-only arguments, no globals other than module-level float constants, no
+``if`` on the data, and no calls between them -- each kernel is self-contained, which is
+why ``rk4_step`` and ``observe`` spell out eq. (10)-(11) and the angle wrap inline).
+That restriction is deliberate, and it buys three users of one source:
+
+* the Gymnasium env calls them on Python floats (``math.cos`` on a float is several
+  times faster than ``np.cos``);
+* the fused multi-run engine wraps the very same functions with ``numba.njit``;
+* the vector env (:mod:`uris_auv.vector`) calls :func:`rk4_step_array` and
+  :func:`observe_array`, which are *the same code objects* run with ``math`` bound to a
+  NumPy namespace (``np.cos``, ``np.sin``, ``np.sqrt``, ``np.arctan2``) and ``max`` to
+  ``np.maximum`` (:func:`as_array_function`), so they take arrays of N vehicles.  Being
+  branch-free (the angle wrap is ``w - 2 pi [w >= pi]``, the reward an arithmetic
+  expression), :func:`reward`, :func:`accelerations` and :func:`wrap_angle` work on
+  arrays as they are.
+
+So the Gymnasium env, the vector env and the fused engine integrate exactly the same ODE
+with exactly the same step; ``tests/test_vector_env.py`` checks the array versions
+against the scalar ones element by element.
 
 State: ``(x, y, psi, v_x, v_psi)`` -- planar position, heading, surge velocity and
 yaw rate.  Control: normalised thrust ``(tau_x, tau_psi)`` held constant over one
@@ -18,7 +31,12 @@ from __future__ import annotations
 
 import dataclasses
 import math
+import types
+from collections.abc import Callable
 from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
 
 #: Sample time of the simulator in seconds (Sec. 3.1: "The sample time is set to 0.1 seconds").
 SAMPLE_TIME: float = 0.1
@@ -81,9 +99,7 @@ class URISCoefficients:
             try:
                 as_float = float(value)
             except (TypeError, ValueError):
-                raise ValueError(
-                    f"URISCoefficients.{field.name} must be a finite number, got {value!r}"
-                ) from None
+                raise ValueError(f"URISCoefficients.{field.name} must be a finite number, got {value!r}") from None
             if not math.isfinite(as_float):
                 raise ValueError(f"URISCoefficients.{field.name} must be finite, got {value!r}")
             object.__setattr__(self, field.name, as_float)
@@ -158,13 +174,11 @@ def accelerations(
 
 
 def wrap_angle(a: float) -> float:
-    """Wrap an angle to ``[-pi, pi)``."""
+    """Wrap an angle to ``[-pi, pi)`` (branch-free, so it also takes arrays)."""
     w = (a + _PI) % _TWO_PI - _PI
-    # Floating-point modulo may land exactly on +pi for inputs just below -pi.
-    if w >= _PI:
-        w -= _TWO_PI
-    w = max(w, -_PI)
-    return w
+    # Python's (and NumPy's) float % returns r in [0, 2 pi], so w = r - pi >= -pi already; r lands
+    # exactly on 2 pi when a is just below -pi (the sum rounds), and that w = +pi is mapped to -pi.
+    return w - _TWO_PI * (w >= _PI)
 
 
 def rk4_step(
@@ -237,9 +251,7 @@ def rk4_step(
     vp_new = vpsi + s * (k1vp + 2.0 * k2vp + 2.0 * k3vp + k4vp)
     # wrap psi to [-pi, pi) -- same arithmetic as wrap_angle(), inlined
     psi_new = (psi_new + _PI) % _TWO_PI - _PI
-    if psi_new >= _PI:
-        psi_new -= _TWO_PI
-    psi_new = max(psi_new, -_PI)
+    psi_new = psi_new - _TWO_PI * (psi_new >= _PI)
     return x_new, y_new, psi_new, vx_new, vp_new
 
 
@@ -259,9 +271,7 @@ def observe(
     d = math.sqrt(ddx * ddx + ddy * ddy)
     # e = wrap_angle(atan2 - psi), inlined so that numba.njit(observe) compiles on its own
     e = (math.atan2(ddy, ddx) - psi + _PI) % _TWO_PI - _PI
-    if e >= _PI:
-        e -= _TWO_PI
-    e = max(e, -_PI)
+    e = e - _TWO_PI * (e >= _PI)
     d_dot = -vx * math.cos(e)
     e_dot = vx * math.sin(e) / max(d, MIN_DISTANCE) - vpsi
     return d, e, d_dot, e_dot
@@ -270,8 +280,42 @@ def observe(
 def reward(d: float) -> float:
     """``r(i_{t+1})`` (Sec. 3.1): 0 inside the target circle, -1 elsewhere.
 
-    Computed on the distance *after* the step.
+    Computed on the distance *after* the step.  Written as ``[d < 1] - 1`` (a bool minus a
+    float is a float), so it also takes an array of distances.
     """
-    if d < TARGET_RADIUS:
-        return 0.0
-    return -1.0
+    return (d < TARGET_RADIUS) - 1.0
+
+
+# --------------------------------------------------------------------------------------
+# The same kernels on NumPy arrays (one element per vehicle), for the vector env.
+# --------------------------------------------------------------------------------------
+
+#: What ``math`` means inside an array kernel: the NumPy ufuncs of the ``math`` functions the
+#: kernels call.  Every ``math.<name>`` a kernel uses must be here (an omission is an AttributeError).
+NUMPY_MATH = types.SimpleNamespace(cos=np.cos, sin=np.sin, sqrt=np.sqrt, atan2=np.arctan2, pi=math.pi)
+
+
+def as_array_function(kernel: Callable[..., Any]) -> Callable[..., Any]:
+    """The kernel's own code object run with ``math`` -> :data:`NUMPY_MATH` and ``max`` -> ``np.maximum``.
+
+    Nothing is rewritten or copied: the result executes the very bytecode of ``kernel`` (so one source
+    serves floats, numba and arrays), only its global names ``math`` and ``max`` resolve to array-safe
+    equivalents.  Arguments may then be NumPy arrays of any common shape (mixed with floats); the
+    results are arrays.  For floats it gives what ``kernel`` gives, as NumPy scalars.  Module-level
+    constants (``_PI``, ``MIN_DISTANCE``, ...) are read when this is called, i.e. at import.
+    """
+    namespace = dict(kernel.__globals__)
+    namespace.update(math=NUMPY_MATH, max=np.maximum)
+    array_kernel = types.FunctionType(
+        kernel.__code__, namespace, kernel.__name__, kernel.__defaults__, kernel.__closure__
+    )
+    array_kernel.__qualname__ = f"{kernel.__qualname__}_array"
+    array_kernel.__doc__ = f"Array version of :func:`{kernel.__name__}` (see :func:`as_array_function`)."
+    array_kernel.__module__ = kernel.__module__
+    return array_kernel
+
+
+#: :func:`rk4_step` on arrays of vehicles: one RK4 step of eq. (10)-(11) + kinematics for all of them.
+rk4_step_array = as_array_function(rk4_step)
+#: :func:`observe` on arrays of vehicles: the four network inputs of Sec. 3.3.
+observe_array = as_array_function(observe)
