@@ -233,6 +233,16 @@ def test_wrap_angle_range() -> None:
         assert abs(k - round(k)) < 1e-9
     assert wrap_angle(math.pi) == -math.pi
     assert wrap_angle(0.5) == 0.5
+    # exact (no rounding) for angles already inside, and in range at every edge, scalars and arrays alike
+    rng = np.random.default_rng(0)
+    inside = rng.uniform(-math.pi, math.pi, 1000)
+    assert all(wrap_angle(float(a)) == a for a in inside)
+    edges = [m * math.pi for m in (-5, -3, -1, 1, 3, 5)]
+    near = np.array([np.nextafter(e, d) for e in edges for d in (-np.inf, np.inf)] + edges)
+    for a in np.concatenate([near, rng.uniform(-40, 40, 1000)]):
+        w = wrap_angle(float(a))
+        assert -math.pi <= w < math.pi, a
+        assert abs(math.remainder(float(a) - w, 2 * math.pi)) < 1e-12, a
 
 
 # ----------------------------------------------------------------------------------- dynamics

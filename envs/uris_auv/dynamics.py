@@ -175,10 +175,11 @@ def accelerations(
 
 def wrap_angle(a: float) -> float:
     """Wrap an angle to ``[-pi, pi)`` (branch-free, so it also takes arrays)."""
-    w = (a + _PI) % _TWO_PI - _PI
-    # Python's (and NumPy's) float % returns r in [0, 2 pi], so w = r - pi >= -pi already; r lands
-    # exactly on 2 pi when a is just below -pi (the sum rounds), and that w = +pi is mapped to -pi.
-    return w - _TWO_PI * (w >= _PI)
+    # w = a - 2 pi k, k = floor((a + pi) / 2 pi): exact (k = 0) when a is already in [-pi, pi), and no
+    # libm call (a float ``%`` is an fmod: 10% of a fused-engine step).  Near the edges the rounded
+    # quotient may give w = +pi or just below -pi; the two comparisons map those back inside.
+    w = a - _TWO_PI * math.floor((a + _PI) / _TWO_PI)
+    return w - _TWO_PI * (w >= _PI) + _TWO_PI * (w < -_PI)
 
 
 def rk4_step(
@@ -250,8 +251,8 @@ def rk4_step(
     vx_new = vx + s * (k1vx + 2.0 * k2vx + 2.0 * k3vx + k4vx)
     vp_new = vpsi + s * (k1vp + 2.0 * k2vp + 2.0 * k3vp + k4vp)
     # wrap psi to [-pi, pi) -- same arithmetic as wrap_angle(), inlined
-    psi_new = (psi_new + _PI) % _TWO_PI - _PI
-    psi_new = psi_new - _TWO_PI * (psi_new >= _PI)
+    psi_new = psi_new - _TWO_PI * math.floor((psi_new + _PI) / _TWO_PI)
+    psi_new = psi_new - _TWO_PI * (psi_new >= _PI) + _TWO_PI * (psi_new < -_PI)
     return x_new, y_new, psi_new, vx_new, vp_new
 
 
@@ -270,8 +271,9 @@ def observe(
     ddy = ty - y
     d = math.sqrt(ddx * ddx + ddy * ddy)
     # e = wrap_angle(atan2 - psi), inlined so that numba.njit(observe) compiles on its own
-    e = (math.atan2(ddy, ddx) - psi + _PI) % _TWO_PI - _PI
-    e = e - _TWO_PI * (e >= _PI)
+    e = math.atan2(ddy, ddx) - psi
+    e = e - _TWO_PI * math.floor((e + _PI) / _TWO_PI)
+    e = e - _TWO_PI * (e >= _PI) + _TWO_PI * (e < -_PI)
     d_dot = -vx * math.cos(e)
     e_dot = vx * math.sin(e) / max(d, MIN_DISTANCE) - vpsi
     return d, e, d_dot, e_dot
@@ -292,7 +294,7 @@ def reward(d: float) -> float:
 
 #: What ``math`` means inside an array kernel: the NumPy ufuncs of the ``math`` functions the
 #: kernels call.  Every ``math.<name>`` a kernel uses must be here (an omission is an AttributeError).
-NUMPY_MATH = types.SimpleNamespace(cos=np.cos, sin=np.sin, sqrt=np.sqrt, atan2=np.arctan2, pi=math.pi)
+NUMPY_MATH = types.SimpleNamespace(cos=np.cos, sin=np.sin, sqrt=np.sqrt, atan2=np.arctan2, floor=np.floor, pi=math.pi)
 
 
 def as_array_function(kernel: Callable[..., Any]) -> Callable[..., Any]:
