@@ -53,6 +53,24 @@ def test_chunks_and_mid_episode_stops_do_not_change_the_result():
     np.testing.assert_array_equal(a.state, c.state)
 
 
+@pytest.mark.parametrize("protocol, net_arch", [("fixed", [3]), ("chase", [5, 2]), ("random", [3])])
+def test_lock_step_blocks_are_bit_identical_to_one_loop_per_run(protocol, net_arch):
+    """The structure-of-arrays block kernel changes the memory layout, never a number (7 runs: uneven blocks)."""
+    engines = [
+        FusedOLPOMDP(n_runs=7, learning_rate=1e-3, beta=0.99, net_arch=net_arch, protocol=protocol, seed=4, block=b)
+        for b in (1, 3, 16)
+    ]
+    for n_steps in (730, 270, 1000):  # the first call stops mid-episode: blocks resume mid-episode too
+        results = [e.learn_steps(n_steps) for e in engines]
+        for e, (returns, n_done) in zip(engines[1:], results[1:]):
+            np.testing.assert_array_equal(returns, results[0][0])
+            np.testing.assert_array_equal(n_done, results[0][1])
+            for name in e.STATE_ARRAYS:
+                np.testing.assert_array_equal(getattr(e, name), getattr(engines[0], name), err_msg=name)
+    assert np.abs(engines[0].theta - engines[0].state_dict()["theta"]).max() == 0
+    assert (engines[0].z != 0).any()
+
+
 def test_given_initial_weights_are_used():
     theta0 = init_weights(net_layout([3]), np.random.default_rng(0))
     a, b = _engine(initial_theta=theta0), _engine(initial_theta=np.stack([theta0] * 3))
@@ -104,9 +122,7 @@ def test_replay_learns_to_stay_at_the_target():
         psi = rng.uniform(-np.pi, np.pi, n_eps)
         zeros = np.zeros(n_eps)
         starts = np.c_[np.full(n_eps, 0.5), zeros, psi, zeros, zeros, zeros, zeros]
-        out = replay(
-            theta0, rng.random(n_eps * length, dtype=np.float32), starts, 1e-3, 0.95, episode_steps=length
-        )
+        out = replay(theta0, rng.random(n_eps * length, dtype=np.float32), starts, 1e-3, 0.95, episode_steps=length)
         returns = out["rewards"].reshape(n_eps, length).sum(axis=1)
         firsts.append(returns[:100].mean())
         finals.append(returns[-100:].mean())
@@ -131,6 +147,7 @@ def test_evaluate_shapes_and_greedy_policy():
         ({"protocol": "spiral"}, "protocol"),
         ({"n_runs": 0}, "n_runs"),
         ({"net_arch": [0]}, "net_arch"),
+        ({"block": 0}, "block"),
     ],
 )
 def test_bad_arguments(kwargs, match):

@@ -120,6 +120,8 @@ class FusedOLPOMDP:
     :param initial_theta: optional start weights, (K,) for all runs or (R, K); default: SB3-style init
     :param coefficients: model coefficients of eq. (10)-(11) (the assumed defaults if None)
     :param episode_steps: reset period in steps (500 = 50 s, Sec. 3.1)
+    :param block: runs advanced in lock-step by one thread (structure of arrays, so the compiler vectorises
+        the network across them; 1 = one scalar loop per run).  The results do not depend on it.
     """
 
     def __init__(
@@ -133,6 +135,7 @@ class FusedOLPOMDP:
         initial_theta: np.ndarray | None = None,
         coefficients: URISCoefficients | None = None,
         episode_steps: int = dynamics.EPISODE_STEPS,
+        block: int = 16,
     ) -> None:
         if not (isinstance(n_runs, (int, np.integer)) and n_runs >= 1):
             raise ValueError(f"n_runs={n_runs!r} is not allowed: it must be an integer >= 1")
@@ -140,6 +143,9 @@ class FusedOLPOMDP:
             raise ValueError(f"learning_rate={learning_rate!r} is not allowed: it must be a number > 0")
         if not 0.0 <= beta < 1.0:
             raise ValueError(f"beta={beta!r} is not allowed: the trace discount must be in [0, 1)")
+        if not (isinstance(block, (int, np.integer)) and block >= 1):
+            raise ValueError(f"block={block!r} is not allowed: it must be an integer >= 1")
+        self.block = int(block)
         self.n_runs = int(n_runs)
         self.learning_rate = float(learning_rate)
         self.beta = float(beta)
@@ -197,22 +203,35 @@ class FusedOLPOMDP:
             setattr(self, name, np.ascontiguousarray(value).copy())
         self.num_timesteps = int(state["num_timesteps"])
 
+    def _balanced_block(self) -> int:
+        """At most ``block`` runs per block, with the number of blocks a multiple of the numba threads."""
+        import numba
+
+        threads = numba.get_num_threads()
+        n_blocks = -(-self.n_runs // self.block)
+        n_blocks = -(-n_blocks // threads) * threads
+        return max(1, -(-self.n_runs // n_blocks))
+
     def learn_steps(self, n_steps: int, max_episodes: int | None = None) -> tuple[np.ndarray, np.ndarray]:
         """Advance every run by ``n_steps`` env steps.
 
         :return: ``(returns, n_finished)``: (R, cap) float32 returns of the episodes finished in this call
             (``cap = max_episodes`` or ``n_steps // episode_steps + 1``) and (R,) how many finished
         """
-        from sb3_olpomdp.fused.kernel import train_runs
+        from sb3_olpomdp.fused.kernel import train_blocks, train_runs
 
         cap = int(max_episodes if max_episodes is not None else n_steps // self.episode_steps + 1)
         out = np.zeros((self.n_runs, cap), dtype=np.float32)
         n_done = np.zeros(self.n_runs, dtype=np.int64)
-        train_runs(
+        args = (
             self.theta, self.z, self.state, self.target, self.ep_step, self.ep_return, self.started,
             self.rng, self.net.layout, self.net.width, self.coef, self.learning_rate, self.beta,
             self._protocol, self.episode_steps, int(n_steps), out, n_done,
         )  # fmt: skip
+        if self.block > 1 and np.all(self.ep_step == self.ep_step[0]):
+            train_blocks(*args, self._balanced_block())  # lock-step blocks (bit-identical to train_runs)
+        else:
+            train_runs(*args)
         self.num_timesteps += int(n_steps)
         if not np.isfinite(self.theta).all():
             bad = np.flatnonzero(~np.isfinite(self.theta).all(axis=1)).tolist()

@@ -22,11 +22,13 @@ Per environment step the kernels compute, for every run (one iteration of Table 
   (eq. 6); every weight's score is ``delta_j * y`` and ``z <- beta z + score``;
 * line 8 / eq. (7) -- ``theta <- theta + alpha (r z)``.
 
-Layout: array-of-runs, one independent scalar loop per run under ``prange`` (rows copied to private
-buffers, no false sharing).  A structure-of-arrays layout across runs was not used: without Intel SVML
-(``numba -s``: SVML off here) LLVM cannot vectorise the libm calls that dominate a step (4 ``sincos``
-of the RK4 stages, ``atan2``, ``exp``, ``fmod``), and a step measured ~200 ns of dynamics, ~170 ns of
-forward pass / sampling and ~90 ns of update per CPU core on this (shared) machine.
+Layout: :func:`train_blocks` (what the engine uses) cuts the runs into blocks of up to 16, one block per
+``prange`` iteration, and advances a block in lock-step with a structure-of-arrays layout (parameters and
+traces ``(K, B)``, one lane per run): every loop over lanes is independent, so LLVM vectorises the forward
+pass, the soft-max and the update across runs, and the libm calls of the dynamics (4 ``sincos`` of the RK4
+stages, ``atan2``, ``exp``) of different runs overlap in the pipeline.  Those libm calls stay scalar:
+numba's SVML path needs an SVML-patched llvmlite, which the PyPI wheels are not.  :func:`train_runs` is the
+one-scalar-loop-per-run layout; both give bit-identical results (pinned by a test).
 
 The float32 operations are done in the same order as the SB3 path (``traces *= beta; traces += grad``,
 ``theta += alpha * (r * traces)``), so that from the same weights and the same uniforms both give the
@@ -86,9 +88,7 @@ def uniform_f64(rng: np.ndarray, r: int) -> float:
 
 
 @numba.njit(cache=True)
-def draw_start(
-    protocol: int, rng: np.ndarray, r: int, state: np.ndarray, target: np.ndarray, first: bool
-) -> None:
+def draw_start(protocol: int, rng: np.ndarray, r: int, state: np.ndarray, target: np.ndarray, first: bool) -> None:
     """Start state of an episode (``uris_auv.protocols``): random (Sec. 3.1), fixed (Sec. 4), chase (Fig. 9).
 
     Writes ``state[r]`` (x, y, psi, 0, 0) and ``target[r]``; a chase continuation keeps ``state[r]``.
@@ -137,9 +137,7 @@ def tanh32(a: np.float32) -> np.float32:
 # ``layout[l] = (w_offset, b_offset, n_in, n_out)``; ``acts[l]`` holds the input of layer l.
 # ----------------------------------------------------------------------------------------------
 @numba.njit(cache=True)
-def act(
-    theta: np.ndarray, layout: np.ndarray, acts: np.ndarray, delta: np.ndarray, u: np.float32, greedy: bool
-) -> int:
+def act(theta: np.ndarray, layout: np.ndarray, acts: np.ndarray, delta: np.ndarray, u: np.float32, greedy: bool) -> int:
     """Forward pass of Fig. 1, soft-max (eq. 3) and the action drawn with uniform ``u`` (Table 1, line 5).
 
     ``acts[0, :n_in]`` must hold the observation.  Leaves every layer's input in ``acts`` and the
@@ -516,6 +514,236 @@ def evaluate_runs(
     """
     for r in range(theta.shape[0]):  # serial: evaluations are short, and a parfor costs ~10 s to compile
         gen = rng[r : r + 1].copy()
-        evaluate_learner(
-            theta[r].copy(), gen, layout, width, coef, protocol, episode_steps, greedy, returns_out[r]
-        )
+        evaluate_learner(theta[r].copy(), gen, layout, width, coef, protocol, episode_steps, greedy, returns_out[r])
+
+
+# ----------------------------------------------------------------------------------------------
+# Lock-step blocks: B learners advanced together, laid out structure-of-arrays (lane = run).
+# ----------------------------------------------------------------------------------------------
+@numba.njit(cache=True)
+def run_block(
+    th: np.ndarray,
+    zr: np.ndarray,
+    st: np.ndarray,
+    tg: np.ndarray,
+    gen: np.ndarray,
+    started: np.ndarray,
+    n_done: np.ndarray,
+    ret: np.ndarray,
+    es0: int,
+    layout: np.ndarray,
+    width: int,
+    coef: np.ndarray,
+    a32: np.float32,
+    b32: np.float32,
+    protocol: int,
+    episode_steps: int,
+    n_steps: int,
+    returns_blk: np.ndarray,
+) -> int:
+    """``n_steps`` steps of Table 1 for a block of B learners in lock-step; same math as :func:`run_learner`.
+
+    The learners of a block are at the same step of their episodes (episodes all last ``episode_steps``),
+    so they reset together, and every per-learner quantity is a length-B lane array; each loop over
+    ``b`` is independent across lanes, which lets LLVM vectorise the forward pass and the update (the
+    float32 operations of one lane are those of :func:`act` / :func:`update`, in the same order, so a
+    block gives bit-identical results to B separate :func:`run_learner` calls).
+
+    :param th: (K, B) float32 parameters, one column per learner; ``zr``: (K, B) float32 traces
+    :param st: (B, 5) states; ``tg``: (B, 2) targets; ``gen``: (B,) generator states
+    :param started: (B,) int64 0/1; ``n_done``: (B,) int64 episodes finished; ``ret``: (B,) float64
+    :param es0: the block's step in the current episode
+    :param returns_blk: (B, E) float32 returns of finished episodes
+    :return: the block's step in the current episode after the call
+    """
+    n_b = th.shape[1]
+    n_layers = layout.shape[0]
+    last = n_layers - 1
+    n_act = layout[last, 3]
+    cap = returns_blk.shape[1]
+    acts = np.zeros((n_layers + 1, width, n_b), dtype=np.float32)
+    delta = np.zeros((n_layers, width, n_b), dtype=np.float32)
+    acc = np.zeros(n_b, dtype=np.float32)
+    mx = np.zeros(n_b, dtype=np.float32)
+    total = np.zeros(n_b, dtype=np.float32)
+    cum = np.zeros(n_b, dtype=np.float32)
+    u = np.zeros(n_b, dtype=np.float32)
+    rew = np.zeros(n_b, dtype=np.float32)
+    action = np.zeros(n_b, dtype=np.int64)
+    es = es0
+    for _ in range(n_steps):
+        if es == 0:
+            for b in range(n_b):
+                draw_start(protocol, gen, b, st, tg, started[b] == 0)
+                started[b] = 1
+                ret[b] = 0.0
+        # line 4: y_t (Sec. 3.3)
+        for b in range(n_b):
+            d, e, d_dot, e_dot = observe(st[b, 0], st[b, 1], st[b, 2], st[b, 3], st[b, 4], tg[b, 0], tg[b, 1])
+            acts[0, 0, b] = np.float32(d)
+            acts[0, 1, b] = np.float32(e)
+            acts[0, 2, b] = np.float32(d_dot)
+            acts[0, 3, b] = np.float32(e_dot)
+            u[b] = uniform_f32(gen, b)
+        # line 5: forward pass of Fig. 1 (tanh hidden layers, eq. 12; linear outputs)
+        for layer in range(n_layers):
+            w_off = layout[layer, 0]
+            b_off = layout[layer, 1]
+            n_in = layout[layer, 2]
+            n_out = layout[layer, 3]
+            for j in range(n_out):
+                row = w_off + j * n_in
+                for b in range(n_b):
+                    acc[b] = np.float32(0.0)
+                for i in range(n_in):
+                    for b in range(n_b):
+                        acc[b] += th[row + i, b] * acts[layer, i, b]
+                for b in range(n_b):
+                    acc[b] += th[b_off + j, b]
+                if layer < last:
+                    for b in range(n_b):
+                        acts[layer + 1, j, b] = tanh32(acc[b])
+                else:
+                    for b in range(n_b):
+                        delta[last, j, b] = acc[b]
+        # soft-max of eq. (3), stabilised by the max, and the inverse-CDF draw (as in :func:`act`)
+        for b in range(n_b):
+            mx[b] = delta[last, 0, b]
+            total[b] = np.float32(0.0)
+            cum[b] = np.float32(0.0)
+            action[b] = 0
+        for j in range(1, n_act):
+            for b in range(n_b):
+                mx[b] = max(mx[b], delta[last, j, b])
+        for j in range(n_act):
+            for b in range(n_b):
+                ex = np.exp(delta[last, j, b] - mx[b])
+                if ex < SUBNORMAL_FLUSH:
+                    ex = np.float32(0.0)
+                delta[last, j, b] = ex
+                total[b] += ex
+        for j in range(n_act):
+            for b in range(n_b):
+                p = delta[last, j, b] / total[b]
+                delta[last, j, b] = -p  # eq. (4), d_j = 0 ...
+                cum[b] += p
+                if cum[b] <= u[b]:
+                    action[b] += 1
+        # line 6: one RK4 sample of eq. (10)-(11), r(i_{t+1}) from the distance after it
+        for b in range(n_b):
+            a = min(action[b], n_act - 1)
+            delta[last, a, b] += np.float32(1.0)  # ... d_j = 1 for the chosen action
+            x, y, psi, vx, vpsi = rk4_step(
+                st[b, 0], st[b, 1], st[b, 2], st[b, 3], st[b, 4], _TAU[a, 0], _TAU[a, 1], _DT,
+                coef[0], coef[1], coef[2], coef[3], coef[4], coef[5], coef[6], coef[7],
+            )  # fmt: skip
+            st[b, 0] = x
+            st[b, 1] = y
+            st[b, 2] = psi
+            st[b, 3] = vx
+            st[b, 4] = vpsi
+            ddx = tg[b, 0] - x
+            ddy = tg[b, 1] - y
+            r = reward(np.sqrt(ddx * ddx + ddy * ddy))
+            rew[b] = np.float32(r)
+            ret[b] += r
+        # lines 7-8: eq. (5)-(6) back-propagation, eq. (2) trace, eq. (7) step (as in :func:`update`)
+        for layer in range(n_layers - 1, -1, -1):
+            w_off = layout[layer, 0]
+            b_off = layout[layer, 1]
+            n_in = layout[layer, 2]
+            n_out = layout[layer, 3]
+            if layer > 0:
+                for i in range(n_in):
+                    for b in range(n_b):
+                        acc[b] = np.float32(0.0)
+                    for j in range(n_out):
+                        k = w_off + j * n_in + i
+                        for b in range(n_b):
+                            acc[b] += delta[layer, j, b] * th[k, b]
+                    for b in range(n_b):
+                        h = acts[layer, i, b]
+                        delta[layer - 1, i, b] = (np.float32(1.0) - h * h) * acc[b]
+            for j in range(n_out):
+                row = w_off + j * n_in
+                for i in range(n_in):
+                    k = row + i
+                    for b in range(n_b):
+                        zk = zr[k, b] * b32 + delta[layer, j, b] * acts[layer, i, b]
+                        if abs(zk) < SUBNORMAL_FLUSH:
+                            zk = np.float32(0.0)
+                        zr[k, b] = zk
+                        th[k, b] += (rew[b] * zk) * a32
+                k = b_off + j
+                for b in range(n_b):
+                    zk = zr[k, b] * b32 + delta[layer, j, b]
+                    if abs(zk) < SUBNORMAL_FLUSH:
+                        zk = np.float32(0.0)
+                    zr[k, b] = zk
+                    th[k, b] += (rew[b] * zk) * a32
+        es += 1
+        if es >= episode_steps:
+            es = 0
+            for b in range(n_b):
+                if n_done[b] < cap:
+                    returns_blk[b, n_done[b]] = ret[b]
+                n_done[b] += 1
+    return es
+
+
+@numba.njit(parallel=True, cache=True)
+def train_blocks(
+    theta: np.ndarray,
+    z: np.ndarray,
+    state: np.ndarray,
+    target: np.ndarray,
+    ep_step: np.ndarray,
+    ep_return: np.ndarray,
+    started: np.ndarray,
+    rng: np.ndarray,
+    layout: np.ndarray,
+    width: int,
+    coef: np.ndarray,
+    alpha: float,
+    beta: float,
+    protocol: int,
+    episode_steps: int,
+    n_steps: int,
+    returns_out: np.ndarray,
+    n_done: np.ndarray,
+    block: int,
+) -> None:
+    """:func:`train_runs` with the runs cut into lock-step blocks of up to ``block`` learners (parallel over
+    blocks); the arguments are those of :func:`train_runs`, and every run must be at the same ``ep_step``.
+    """
+    a32 = np.float32(alpha)
+    b32 = np.float32(beta)
+    n_runs = theta.shape[0]
+    n_blocks = (n_runs + block - 1) // block
+    for blk in prange(n_blocks):
+        lo = blk * block
+        hi = min(n_runs, lo + block)
+        th = np.ascontiguousarray(theta[lo:hi].T)
+        zr = np.ascontiguousarray(z[lo:hi].T)
+        st = state[lo:hi].copy()
+        tg = target[lo:hi].copy()
+        gen = rng[lo:hi].copy()
+        stb = np.zeros(hi - lo, dtype=np.int64)
+        for b in range(hi - lo):
+            stb[b] = 1 if started[lo + b] else 0
+        nd = n_done[lo:hi].copy()
+        ret = ep_return[lo:hi].copy()
+        rows = returns_out[lo:hi].copy()
+        es = run_block(th, zr, st, tg, gen, stb, nd, ret, ep_step[lo], layout, width, coef, a32, b32,
+                       protocol, episode_steps, n_steps, rows)  # fmt: skip
+        theta[lo:hi] = th.T
+        z[lo:hi] = zr.T
+        state[lo:hi] = st
+        target[lo:hi] = tg
+        rng[lo:hi] = gen
+        for b in range(hi - lo):
+            started[lo + b] = stb[b] == 1
+            ep_step[lo + b] = es
+        n_done[lo:hi] = nd
+        ep_return[lo:hi] = ret
+        returns_out[lo:hi] = rows
