@@ -210,12 +210,16 @@ def rk4_step(
     # that ``numba.njit(rk4_step)`` compiles on its own; the accelerations are exactly
     # ``accelerations(...)``, i.e. eq. (10)-(11), evaluated at each stage.
     h = 0.5 * dt
+    # the thrust terms gamma tau of eq. (10)-(11): the control is held over the sample, so they are the
+    # same at every stage (computed once; the sums below add them in the same order as written out)
+    fx = gx * tau_x
+    fp = gp * tau_psi
     # k1: start of the sample
     k1x = vx * math.cos(psi)
     k1y = vx * math.sin(psi)
     k1p = vpsi
-    k1vx = ax * vx + bx * vx * abs(vx) + gx * tau_x + dx  # eq. (10)
-    k1vp = ap * vpsi + bp * vpsi * abs(vpsi) + gp * tau_psi + dp  # eq. (11)
+    k1vx = ax * vx + bx * vx * abs(vx) + fx + dx  # eq. (10)
+    k1vp = ap * vpsi + bp * vpsi * abs(vpsi) + fp + dp  # eq. (11)
     # k2: midpoint, using k1
     psi2 = psi + h * k1p
     vx2 = vx + h * k1vx
@@ -223,8 +227,8 @@ def rk4_step(
     k2x = vx2 * math.cos(psi2)
     k2y = vx2 * math.sin(psi2)
     k2p = vp2
-    k2vx = ax * vx2 + bx * vx2 * abs(vx2) + gx * tau_x + dx
-    k2vp = ap * vp2 + bp * vp2 * abs(vp2) + gp * tau_psi + dp
+    k2vx = ax * vx2 + bx * vx2 * abs(vx2) + fx + dx
+    k2vp = ap * vp2 + bp * vp2 * abs(vp2) + fp + dp
     # k3: midpoint, using k2
     psi3 = psi + h * k2p
     vx3 = vx + h * k2vx
@@ -232,8 +236,8 @@ def rk4_step(
     k3x = vx3 * math.cos(psi3)
     k3y = vx3 * math.sin(psi3)
     k3p = vp3
-    k3vx = ax * vx3 + bx * vx3 * abs(vx3) + gx * tau_x + dx
-    k3vp = ap * vp3 + bp * vp3 * abs(vp3) + gp * tau_psi + dp
+    k3vx = ax * vx3 + bx * vx3 * abs(vx3) + fx + dx
+    k3vp = ap * vp3 + bp * vp3 * abs(vp3) + fp + dp
     # k4: end of the sample, using k3
     psi4 = psi + dt * k3p
     vx4 = vx + dt * k3vx
@@ -241,8 +245,8 @@ def rk4_step(
     k4x = vx4 * math.cos(psi4)
     k4y = vx4 * math.sin(psi4)
     k4p = vp4
-    k4vx = ax * vx4 + bx * vx4 * abs(vx4) + gx * tau_x + dx
-    k4vp = ap * vp4 + bp * vp4 * abs(vp4) + gp * tau_psi + dp
+    k4vx = ax * vx4 + bx * vx4 * abs(vx4) + fx + dx
+    k4vp = ap * vp4 + bp * vp4 * abs(vp4) + fp + dp
 
     s = dt / 6.0
     x_new = x + s * (k1x + 2.0 * k2x + 2.0 * k3x + k4x)
