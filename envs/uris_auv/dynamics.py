@@ -12,11 +12,12 @@ That restriction is deliberate, and it buys three users of one source:
 * the fused multi-run engine wraps the very same functions with ``numba.njit``;
 * the vector env (:mod:`uris_auv.vector`) calls :func:`rk4_step_array` and
   :func:`observe_array`, which are *the same code objects* run with ``math`` bound to a
-  NumPy namespace (``np.cos``, ``np.sin``, ``np.sqrt``, ``np.arctan2``) and ``max`` to
-  ``np.maximum`` (:func:`as_array_function`), so they take arrays of N vehicles.  Being
-  branch-free (the angle wrap is ``w - 2 pi [w >= pi]``, the reward an arithmetic
-  expression), :func:`reward`, :func:`accelerations` and :func:`wrap_angle` work on
-  arrays as they are.
+  NumPy namespace (``np.cos``, ``np.sin``, ``np.sqrt``, ``np.arctan2``, ``np.floor``) and
+  ``max`` to ``np.maximum`` (:func:`as_array_function`), so they take arrays of N
+  vehicles.  That works because the kernels are branch-free: the angle wrap is
+  arithmetic on comparisons (``w - 2 pi [w >= pi] + 2 pi [w < -pi]``) and the reward
+  ``[d < 1] - 1``, so :func:`reward` and :func:`accelerations` take arrays as they are
+  (and :func:`wrap_angle_array` is :func:`wrap_angle` on arrays).
 
 So the Gymnasium env, the vector env and the fused engine integrate exactly the same ODE
 with exactly the same step; ``tests/test_vector_env.py`` checks the array versions
@@ -174,7 +175,7 @@ def accelerations(
 
 
 def wrap_angle(a: float) -> float:
-    """Wrap an angle to ``[-pi, pi)`` (branch-free, so it also takes arrays)."""
+    """Wrap an angle to ``[-pi, pi)`` (branch-free; :func:`wrap_angle_array` is the array version)."""
     # w = a - 2 pi k, k = floor((a + pi) / 2 pi): exact (k = 0) when a is already in [-pi, pi), and no
     # libm call (a float ``%`` is an fmod: 10% of a fused-engine step).  Near the edges the rounded
     # quotient may give w = +pi or just below -pi; the two comparisons map those back inside.
@@ -325,3 +326,5 @@ def as_array_function(kernel: Callable[..., Any]) -> Callable[..., Any]:
 rk4_step_array = as_array_function(rk4_step)
 #: :func:`observe` on arrays of vehicles: the four network inputs of Sec. 3.3.
 observe_array = as_array_function(observe)
+#: :func:`wrap_angle` on arrays.
+wrap_angle_array = as_array_function(wrap_angle)
