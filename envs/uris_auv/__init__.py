@@ -9,6 +9,13 @@ Importing this package registers:
 | ``URIS/TargetFollowingChase-v0``     | protocol ``"chase"`` (Fig. 9)                          |
 | ``URIS/TargetFollowingContinuous-v0``| ``continuous=True``, protocol ``"random"``             |
 
+Each id also has a ``vector_entry_point``, :class:`uris_auv.vector.URISTargetFollowingVectorEnv`,
+which simulates N vehicles with one vectorised RK4 step::
+
+    envs = gym.make_vec("URIS/TargetFollowingFixed-v0", num_envs=8, vectorization_mode="vector_entry_point")
+
+(``vectorization_mode="sync"`` still gives a ``SyncVectorEnv`` of scalar envs.)
+
 The package depends only on gymnasium and numpy (pygame lazily, for rendering).
 """
 
@@ -19,10 +26,12 @@ from gymnasium.envs.registration import register, registry
 from .controllers import PursuitController, evaluate
 from .dynamics import URISCoefficients
 from .target_following import URISTargetFollowingEnv
+from .vector import URISTargetFollowingVectorEnv
 
 __version__ = "0.1.0"
 
 _ENTRY_POINT = "uris_auv.target_following:URISTargetFollowingEnv"
+_VECTOR_ENTRY_POINT = "uris_auv.vector:URISTargetFollowingVectorEnv"
 
 #: env id -> default kwargs
 _ENV_KWARGS: dict[str, dict[str, object]] = {
@@ -40,7 +49,13 @@ def _register_envs() -> None:
         if env_id in registry:
             continue
         # The env truncates itself after 500 steps (50 s), so no TimeLimit wrapper.
-        register(id=env_id, entry_point=_ENTRY_POINT, kwargs=dict(kwargs), max_episode_steps=None)
+        register(
+            id=env_id,
+            entry_point=_ENTRY_POINT,
+            vector_entry_point=_VECTOR_ENTRY_POINT,
+            kwargs=dict(kwargs),
+            max_episode_steps=None,
+        )
 
 
 _register_envs()
@@ -50,6 +65,7 @@ __all__ = [
     "PursuitController",
     "URISCoefficients",
     "URISTargetFollowingEnv",
+    "URISTargetFollowingVectorEnv",
     "__version__",
     "evaluate",
 ]

@@ -44,9 +44,7 @@ def make_coefficients(
             raise TypeError(f"Unknown coefficient(s) {unknown}; allowed names are {list(allowed)}")
         base = URISCoefficients(**dict(coefficients))
     else:
-        raise TypeError(
-            f"coefficients must be a URISCoefficients, a dict or None, got {type(coefficients).__name__}"
-        )
+        raise TypeError(f"coefficients must be a URISCoefficients, a dict or None, got {type(coefficients).__name__}")
     unknown = sorted(set(overrides) - set(allowed))
     if unknown:
         raise TypeError(
@@ -54,6 +52,34 @@ def make_coefficients(
             f"coefficient overrides must be one of {list(allowed)}"
         )
     return base.replace(**overrides) if overrides else base
+
+
+def make_spaces(continuous: bool) -> tuple[spaces.Box, spaces.Discrete | spaces.Box]:
+    """``(observation_space, action_space)`` of one vehicle (shared by the scalar and the vector env).
+
+    Observation ``Box(4,)`` float32 ``(d, e, d_dot, e_dot)`` (Sec. 3.3); action ``Discrete(4)`` (Sec. 3.1),
+    or ``Box(-1, 1, (2,))`` thrust ``(tau_x, tau_psi)`` if ``continuous``.
+    """
+    if continuous:
+        action_space: spaces.Discrete | spaces.Box = spaces.Box(-1.0, 1.0, shape=(2,), dtype=np.float32)
+    else:
+        action_space = spaces.Discrete(len(DISCRETE_THRUSTS))
+    # e is wrapped to [-pi, pi); float32(pi) bounds stay inclusive-safe after rounding.
+    low = np.array([0.0, -math.pi, -np.inf, -np.inf], dtype=np.float32)
+    high = np.array([np.inf, math.pi, np.inf, np.inf], dtype=np.float32)
+    return spaces.Box(low, high, dtype=np.float32), action_space
+
+
+def check_max_episode_steps(max_episode_steps: Any) -> int:
+    """``max_episode_steps`` as an int, or ``ValueError`` unless it is a positive whole number."""
+    if (
+        isinstance(max_episode_steps, bool)
+        or not isinstance(max_episode_steps, (int, float, np.integer, np.floating))
+        or int(max_episode_steps) != max_episode_steps
+        or max_episode_steps < 1
+    ):
+        raise ValueError(f"max_episode_steps must be a positive integer, got {max_episode_steps!r}")
+    return int(max_episode_steps)
 
 
 class URISTargetFollowingEnv(gym.Env[np.ndarray, Any]):
@@ -184,23 +210,14 @@ class URISTargetFollowingEnv(gym.Env[np.ndarray, Any]):
         self.continuous = bool(continuous)
         self.coefficients = make_coefficients(coefficients, **coefficient_overrides)
         self._coef = self.coefficients.as_tuple()
-        if int(max_episode_steps) != max_episode_steps or max_episode_steps < 1:
-            raise ValueError(f"max_episode_steps must be a positive integer, got {max_episode_steps!r}")
-        self.max_episode_steps = int(max_episode_steps)
+        self.max_episode_steps = check_max_episode_steps(max_episode_steps)
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
             raise ValueError(
                 f"Unknown render_mode {render_mode!r}; allowed are {self.metadata['render_modes']} or None"
             )
         self.render_mode = render_mode
 
-        if self.continuous:
-            self.action_space = spaces.Box(-1.0, 1.0, shape=(2,), dtype=np.float32)
-        else:
-            self.action_space = spaces.Discrete(len(DISCRETE_THRUSTS))
-        # e is wrapped to [-pi, pi); float32(pi) bounds stay inclusive-safe after rounding.
-        low = np.array([0.0, -math.pi, -np.inf, -np.inf], dtype=np.float32)
-        high = np.array([np.inf, math.pi, np.inf, np.inf], dtype=np.float32)
-        self.observation_space = spaces.Box(low, high, dtype=np.float32)
+        self.observation_space, self.action_space = make_spaces(self.continuous)
 
         self.state: np.ndarray = np.zeros(5, dtype=np.float64)
         self.target: np.ndarray = np.zeros(2, dtype=np.float64)
@@ -215,9 +232,7 @@ class URISTargetFollowingEnv(gym.Env[np.ndarray, Any]):
         if self.continuous:
             a = np.clip(np.asarray(action, dtype=np.float64).reshape(-1), -1.0, 1.0)
             if a.shape != (2,) or not np.all(np.isfinite(a)):
-                raise ValueError(
-                    f"continuous action must be 2 finite floats (tau_x, tau_psi), got {action!r}"
-                )
+                raise ValueError(f"continuous action must be 2 finite floats (tau_x, tau_psi), got {action!r}")
             return float(a[0]), float(a[1])
         try:
             index = int(action)
