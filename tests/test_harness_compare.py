@@ -185,3 +185,24 @@ def test_fused_engine_run_logs_the_same_tags(tmp_path: Path) -> None:
     assert compare_main([str(path), "--out", str(tmp_path / "out"), "--no-progress"]) == 0
     ev = _read_events(tmp_path / "out" / "olpomdp" / "seed-0")
     assert ev["step"].iloc[-1] == 2000 and ev["eval/elapsed_seconds"].is_monotonic_increasing
+
+
+def test_normalize_trains_on_normalized_obs_and_evaluates_with_synced_statistics(tmp_path: Path) -> None:
+    """rl-zoo3's ``normalize`` (e.g. PPO's Acrobot-v1 section): VecNormalize on the training env, its
+    statistics saved with the model and copied to the evaluation env, whose rewards stay raw."""
+    import pickle
+
+    from sb3_olpomdp.harness.runner import RunTask, run_task
+
+    task = RunTask(
+        label="ppo", algo="ppo", seed=0, env="CartPole-v1", env_kwargs={},
+        hyperparams={"n_envs": 2, "n_steps": 64, "batch_size": 64, "n_epochs": 1, "gamma": 0.9,
+                     "normalize": "{'norm_obs': True, 'norm_reward': True}"},
+        n_timesteps=512, eval_freq=256, n_eval_episodes=2, deterministic=True, run_dir=str(tmp_path / "run"),
+    )  # fmt: skip
+    result = run_task(task)
+    assert result["status"] == "ok", result.get("error")
+    with open(tmp_path / "run" / "vecnormalize.pkl", "rb") as f:
+        stats = pickle.load(f)
+    assert stats.obs_rms.count > 512 and stats.gamma == 0.9  # gamma from the section, as in rl-zoo3
+    assert result["final_mean_reward"] >= 8  # raw CartPole returns (normalised rewards would be ~1)

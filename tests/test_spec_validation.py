@@ -95,7 +95,9 @@ def test_parse_good_spec_resolves_defaults() -> None:
         ({"seeds": [1, 1]}, "duplicates"),
         ({"threshold": "high"}, "threshold"),
         ({"hyperparams": "/no/such/folder"}, "hyperparams"),
-        ({"algos": {"x": {"algo": "olpomdp", "normalize": True}}}, "normalize"),
+        ({"algos": {"x": {"algo": "olpomdp", "normalize": 3}}}, "normalize"),
+        ({"algos": {"x": {"algo": "olpomdp", "normalize": "{'norm_obs': True, 'center': 1}"}}}, "normalize"),
+        ({"algos": {"x": {"algo": "olpomdp", "frame_stack": 4}}}, "frame_stack"),
     ],
 )
 def test_parse_rejects(changes: dict, word: str) -> None:

@@ -14,7 +14,9 @@ from sb3_olpomdp.errors import UsageError
 #: rl-zoo3 keys that are not constructor arguments and that ``compare`` handles itself
 RUN_KEYS = ("n_timesteps", "n_envs", "policy")
 #: rl-zoo3 keys ``compare`` does not support (they change the env, which must stay the same for all algos)
-UNSUPPORTED_KEYS = ("normalize", "frame_stack", "env_wrapper", "vec_env_wrapper", "callback", "env_kwargs")
+UNSUPPORTED_KEYS = ("frame_stack", "env_wrapper", "vec_env_wrapper", "callback", "env_kwargs")
+#: keyword arguments of ``VecNormalize`` that a ``normalize`` dict may set
+NORMALIZE_KEYS = ("norm_obs", "norm_reward", "clip_obs", "clip_reward", "gamma", "epsilon")
 
 
 def rl_zoo3_hyperparams_dir() -> Path | None:
@@ -73,16 +75,48 @@ def _eval_string(key: str, value: str) -> Any:
         raise UsageError(f"hyperparameter {key}: cannot evaluate {value!r} ({err})") from None
 
 
+def normalize_kwargs(hyperparams: dict[str, Any]) -> dict[str, Any] | None:
+    """rl-zoo3's ``normalize`` key as ``VecNormalize`` keyword arguments (``None``: no normalisation).
+
+    ``normalize: true`` normalises observations and rewards; a dict (or its Python-expression string, as
+    rl-zoo3 writes it, e.g. ``"{'norm_obs': True, 'norm_reward': False}"``) picks from
+    :data:`NORMALIZE_KEYS`. As in rl-zoo3, the reward discount defaults to the section's ``gamma``.
+    Only the training env's rewards are normalised; evaluation sees raw rewards and the training env's
+    observation statistics.
+
+    :raises UsageError: any other value or key.
+    """
+    value = hyperparams.get("normalize", False)
+    if isinstance(value, str):
+        value = _eval_string("normalize", value)
+    if value is False or value is None:
+        return None
+    if value is True:
+        value = {}
+    if not isinstance(value, dict) or set(value) - set(NORMALIZE_KEYS):
+        raise UsageError(
+            f"hyperparameter 'normalize' must be true, false or a dict of {', '.join(NORMALIZE_KEYS)}, "
+            f"got {hyperparams['normalize']!r}"
+        )
+    out = dict(value)
+    if "gamma" in hyperparams and "gamma" not in out:
+        out["gamma"] = float(hyperparams["gamma"])
+    return out
+
+
 def to_model_kwargs(hyperparams: dict[str, Any]) -> tuple[str, int, dict[str, Any]]:
     """Split an rl-zoo3 section into ``(policy, n_envs, constructor kwargs)``.
 
     ``policy_kwargs``/``replay_buffer_kwargs`` strings are evaluated as in rl-zoo3, ``lin_<x>``
-    learning rates and clip ranges become linear schedules.
+    learning rates and clip ranges become linear schedules; ``normalize`` is validated and removed (see
+    :func:`normalize_kwargs`, which the runner applies to the env).
     """
     hp = dict(hyperparams)
     for key in UNSUPPORTED_KEYS:
         if key in hp:
             raise UsageError(f"hyperparameter {key!r} is not supported by compare (all algos share one env)")
+    normalize_kwargs(hp)
+    hp.pop("normalize", None)
     policy = hp.pop("policy", "MlpPolicy")
     n_envs = int(hp.pop("n_envs", 1))
     hp.pop("n_timesteps", None)

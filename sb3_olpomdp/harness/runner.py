@@ -91,6 +91,7 @@ def read_result(run_dir: Path) -> dict[str, Any] | None:
 def _make_eval_callback(eval_env: Any, task: RunTask, t0: float):  # noqa: ANN202
     from stable_baselines3.common.callbacks import BaseCallback
     from stable_baselines3.common.evaluation import evaluate_policy
+    from stable_baselines3.common.vec_env import sync_envs_normalization
 
     class TimedEvalCallback(BaseCallback):
         """Evaluate every ``eval_freq`` env steps (and at 0 and at the end), logging ``eval/*`` scalars."""
@@ -103,6 +104,8 @@ def _make_eval_callback(eval_env: Any, task: RunTask, t0: float):  # noqa: ANN20
 
         def _evaluate(self) -> None:
             t = time.perf_counter()
+            if self.model.get_vec_normalize_env() is not None:  # evaluate with the current obs statistics
+                sync_envs_normalization(self.training_env, eval_env)
             mean, std = evaluate_policy(
                 self.model,
                 eval_env,
@@ -141,20 +144,28 @@ def _train_sb3(task: RunTask, t0: float) -> dict[str, Any]:
     import uris_auv  # noqa: F401
     from stable_baselines3.common.env_util import make_vec_env
     from stable_baselines3.common.monitor import Monitor
+    from stable_baselines3.common.vec_env import DummyVecEnv, VecNormalize
 
-    from sb3_olpomdp.harness.hyperparams import to_model_kwargs
+    from sb3_olpomdp.harness.hyperparams import normalize_kwargs, to_model_kwargs
     from sb3_olpomdp.harness.zoo import algo_class
 
     th.set_num_threads(1)
     policy, n_envs, kwargs = to_model_kwargs(task.hyperparams)
+    normalize = normalize_kwargs(task.hyperparams)
     env = make_vec_env(task.env, n_envs=n_envs, seed=task.seed, env_kwargs=task.env_kwargs)
     eval_env = Monitor(gym.make(task.env, **task.env_kwargs))
     eval_env.reset(seed=task.seed + 10_000)
+    if normalize is not None:  # rl-zoo3's `normalize`: VecNormalize on the training env, synced to eval
+        env = VecNormalize(env, **normalize)
+        eval_env = VecNormalize(DummyVecEnv([lambda: eval_env]), training=False, norm_reward=False)
+        eval_env.seed(task.seed + 10_000)
     cls = algo_class(task.algo)
     model = cls(policy, env, seed=task.seed, tensorboard_log=task.run_dir, verbose=0, device="cpu", **kwargs)
     callback = _make_eval_callback(eval_env, task, t0)
     model.learn(task.n_timesteps, callback=callback, tb_log_name="tb", progress_bar=False)
     model.save(Path(task.run_dir) / "model.zip")
+    if normalize is not None:
+        env.save(str(Path(task.run_dir) / "vecnormalize.pkl"))
     return {"final_mean_reward": callback.last_mean, "eval_seconds": callback.eval_seconds}
 
 
@@ -163,6 +174,8 @@ def _train_fused(task: RunTask) -> dict[str, Any]:
     from sb3_olpomdp.harness.hyperparams import to_model_kwargs
 
     policy, n_envs, kwargs = to_model_kwargs(task.hyperparams)  # policy_kwargs strings -> dicts
+    if task.hyperparams.get("normalize"):
+        raise ValueError("engine 'fused' feeds the paper's raw observations; it cannot run 'normalize'")
     if n_envs != 1:
         raise ValueError(f"engine 'fused' trains one env per run, got n_envs={n_envs}")
     return dict(

@@ -221,6 +221,8 @@ def parse_spec(raw: Any, base_dir: Path | None = None) -> ComparisonSpec:
         hp = load_section(hp_dir, algo, env_id)
         hp.update(overrides)
         _policy, n_envs, _kwargs = to_model_kwargs(hp)  # validates the section
+        if engine == "fused" and hp.get("normalize"):
+            raise UsageError(f"engine 'fused' cannot run 'normalize' (entry {label!r}); use engine 'sb3'")
         if algo == "olpomdp" and n_timesteps % n_envs:
             raise UsageError(f"n_timesteps for {label!r} ({n_timesteps}) must be a multiple of n_envs ({n_envs})")
         algo_specs.append(AlgoSpec(label=label, algo=algo, hyperparams=hp, n_timesteps=n_timesteps, engine=engine))
