@@ -153,3 +153,158 @@ def test_evaluate_shapes_and_greedy_policy():
 def test_bad_arguments(kwargs, match):
     with pytest.raises(ValueError, match=match):
         _engine(**kwargs)
+
+
+# ----------------------------------------------------------------------------------------------
+# Variants (issue 5): OLGARB's baseline, trace reset, Adam / RMSprop; the default init of nn.Linear
+# ----------------------------------------------------------------------------------------------
+VARIANTS = {
+    "olgarb": {"baseline": "average"},
+    "olgarb-exponential": {"baseline": "average", "baseline_rate": 0.05},
+    "trace-reset": {"trace_reset": True},
+    "adam": {"step_rule": "adam"},
+    "rmsprop": {"step_rule": "rmsprop", "step_rule_kwargs": {"rho": 0.9}},
+    "all": {"baseline": "average", "trace_reset": True, "step_rule": "adam", "step_rule_kwargs": {"beta1": 0.8}},
+}
+
+
+def _near_target(engine: FusedOLPOMDP) -> FusedOLPOMDP:
+    """Start every run mid-episode 0.5 from its target, so rewards mix 0 and -1 (the baseline has work to do)."""
+    rng = np.random.default_rng(engine.seed)
+    engine.target[:] = rng.uniform(-10, 10, engine.target.shape)
+    engine.state[:] = 0.0
+    engine.state[:, :2] = engine.target + [0.5, 0.0]
+    engine.state[:, 2] = rng.uniform(-np.pi, np.pi, engine.n_runs)
+    engine.ep_step[:] = 1
+    engine.started[:] = True
+    return engine
+
+
+def _variant_engine(variant: str, **kw) -> FusedOLPOMDP:
+    args = {"n_runs": 7, "learning_rate": 1e-3, "beta": 0.99, "protocol": "random", "seed": 4} | VARIANTS[variant]
+    return _near_target(FusedOLPOMDP(**(args | kw)))
+
+
+@pytest.mark.parametrize("variant", VARIANTS)
+def test_variant_blocks_are_bit_identical_to_one_loop_per_run(variant):
+    engines = [_variant_engine(variant, block=b) for b in (1, 3, 16)]
+    for n_steps in (730, 270, 1000):  # episode ends at 499, 999, 1499, 1999
+        results = [e.learn_steps(n_steps) for e in engines]
+        for e, (returns, n_done) in zip(engines[1:], results[1:]):
+            np.testing.assert_array_equal(returns, results[0][0])
+            np.testing.assert_array_equal(n_done, results[0][1])
+            for name in e.state_names:
+                np.testing.assert_array_equal(getattr(e, name), getattr(engines[0], name), err_msg=name)
+    e = engines[0]
+    assert len(e.state_names) > len(e.STATE_ARRAYS) or variant == "trace-reset"
+    if e.baseline is not None:  # the baseline saw r = 0 and r = -1
+        assert np.all((e.baseline_value > -1) & (e.baseline_value < 0))
+    if e.step_rule == "adam":
+        assert np.abs(e.adam_m).max() > 0 and e.adam_v.min() >= 0 and e.adam_v.max() > 0
+    if e.step_rule == "rmsprop":
+        assert e.rmsprop_v.max() > 0
+
+
+def test_trace_reset_zeroes_the_trace_at_episode_ends_only():
+    e = _engine(trace_reset=True)
+    e.learn_steps(500)
+    np.testing.assert_array_equal(e.z, 0.0)
+    e.learn_steps(1)
+    assert np.all(np.abs(e.z).max(axis=1) > 0)
+    plain = _engine()
+    plain.learn_steps(500)
+    assert np.all(np.abs(plain.z).max(axis=1) > 0)
+
+
+def test_variants_change_the_numbers_and_the_defaults_do_not():
+    ref = _engine()
+    ref.learn_steps(600)
+    same = _engine(baseline=None, baseline_rate=None, trace_reset=False, step_rule="sgd", init="ortho")
+    same.learn_steps(600)
+    np.testing.assert_array_equal(same.theta, ref.theta)
+    assert set(same.state_dict()) == {*FusedOLPOMDP.STATE_ARRAYS, "num_timesteps"}  # as before the variants
+    for variant in VARIANTS:
+        e = _engine(**VARIANTS[variant])
+        e.learn_steps(600)
+        assert not np.array_equal(e.theta, ref.theta), variant
+
+
+@pytest.mark.parametrize("variant", ["all", "rmsprop", "olgarb-exponential"])
+def test_variant_state_dict_resumes_bit_identically(variant, tmp_path):
+    a = _variant_engine(variant)
+    a.learn_steps(1200)  # stops mid-episode
+    np.savez(tmp_path / "ckpt.npz", **a.state_dict())
+    with np.load(tmp_path / "ckpt.npz") as data:
+        state = dict(data)
+    b = FusedOLPOMDP(n_runs=7, learning_rate=1e-3, beta=0.99, protocol="random", seed=4, **VARIANTS[variant])
+    b.load_state_dict(state)
+    ra, rb = a.learn_steps(900), b.learn_steps(900)
+    np.testing.assert_array_equal(ra[0], rb[0])
+    for name in a.state_names:
+        np.testing.assert_array_equal(getattr(a, name), getattr(b, name), err_msg=name)
+    # a state of another variant is refused, naming what differs
+    with pytest.raises(ValueError, match="variant arrays"):
+        _engine(n_runs=7).load_state_dict(state)
+    with pytest.raises(ValueError, match="misses"):
+        b.load_state_dict(_engine(n_runs=7).state_dict())
+
+
+@pytest.mark.parametrize(
+    "kwargs, match",
+    [
+        ({"baseline": "mean"}, r"baseline='mean' is not allowed: choose one of \[None, 'average'\]"),
+        ({"baseline": "average", "baseline_rate": 0.0}, r"baseline_rate=0.0 .*None .* \(0, 1\]"),
+        ({"baseline_rate": 1.5}, "baseline_rate=1.5"),
+        ({"trace_reset": "yes"}, "trace_reset='yes' is not allowed: use True or False"),
+        ({"step_rule": "sgdm"}, r"step_rule='sgdm' is not allowed: choose one of \['sgd', 'adam', 'rmsprop'\]"),
+        ({"step_rule": "adam", "step_rule_kwargs": {"rho": 0.9}}, "step_rule_kwargs"),
+        ({"step_rule_kwargs": {"eps": 1e-8}}, "step_rule_kwargs"),
+        ({"step_rule": "adam", "step_rule_kwargs": {"beta1": 1.0}}, r"beta1 must be a number in \[0, 1\)"),
+        ({"step_rule": "rmsprop", "step_rule_kwargs": {"eps": 0.0}}, "eps must be a number > 0"),
+        ({"init": "xavier"}, r"init='xavier' is not allowed: choose one of \['ortho', 'default'\]"),
+    ],
+)
+def test_bad_variant_arguments(kwargs, match):
+    with pytest.raises(ValueError, match=match):
+        _engine(**kwargs)
+
+
+def test_replay_rejects_bad_variants():
+    theta0 = init_weights(net_layout([3]), np.random.default_rng(0))
+    with pytest.raises(ValueError, match="step_rule"):
+        replay(theta0, np.zeros(10, dtype=np.float32), np.zeros((1, 7)), 1e-3, 0.9, step_rule="nesterov")
+
+
+@pytest.mark.parametrize("net_arch", [[3], [5, 2]])
+def test_default_init_is_pytorch_linear_init(net_arch):
+    """init="default": every entry of a layer with n_in inputs is U(-1/sqrt(n_in), 1/sqrt(n_in)), as nn.Linear's."""
+    import torch as th
+    from gymnasium import spaces
+
+    from sb3_olpomdp.policies import OLPOMDPPolicy
+
+    n_runs = 400
+    theta = FusedOLPOMDP(n_runs=n_runs, net_arch=net_arch, init="default", seed=1).theta
+    obs_space, act_space = spaces.Box(-np.inf, np.inf, (4,), np.float32), spaces.Discrete(4)
+    torch_theta = []
+    for i in range(100):
+        th.manual_seed(i)
+        policy = OLPOMDPPolicy(obs_space, act_space, net_arch=net_arch, ortho_init=False)
+        torch_theta.append(policy.flatten_parameters())
+    torch_theta = th.stack(torch_theta).numpy()
+    net = net_layout(net_arch)
+    for w_off, b_off, n_in, n_out in net.layout:
+        bound = 1 / np.sqrt(n_in)
+        for lo, hi in ((w_off, b_off), (b_off, b_off + n_out)):
+            ours, theirs = theta[:, lo:hi].ravel(), torch_theta[:, lo:hi].ravel()
+            assert np.abs(ours).max() <= np.float32(bound) and np.abs(theirs).max() <= np.float32(bound)
+            assert np.abs(ours).max() > 0.95 * bound  # the whole range is used
+            # U(-b, b): mean 0, variance b^2 / 3 (400 runs: standard errors of 2-5%)
+            n = ours.size
+            assert abs(ours.mean()) < 4 * bound / np.sqrt(3 * n)
+            assert ours.var() == pytest.approx(bound**2 / 3, rel=0.1)
+            assert theirs.var() == pytest.approx(bound**2 / 3, rel=0.3)
+    assert np.unique(theta[:, 0]).size == n_runs  # every run draws its own
+    np.testing.assert_array_equal(theta, FusedOLPOMDP(n_runs=n_runs, net_arch=net_arch, init="default", seed=1).theta)
+    ortho = FusedOLPOMDP(n_runs=2, net_arch=net_arch, seed=1).theta
+    assert not np.any(ortho[:, net.layout[0, 1] : net.layout[0, 1] + net.layout[0, 3]])  # ortho: zero biases

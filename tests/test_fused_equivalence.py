@@ -53,16 +53,27 @@ def _episode_starts(env_id: str, seed: int, n: int) -> np.ndarray:
     return np.array(starts)
 
 
-def _sb3_run(env, k: int = K_STEPS) -> tuple[np.ndarray, np.ndarray, _Recorder]:
-    """Train the SB3 path for ``k`` steps on ``env`` (an id or an env); initial and final theta, the record."""
+def _sb3_model(env, k: int = K_STEPS, **variant) -> tuple[OLPOMDP, np.ndarray, np.ndarray, _Recorder]:
+    """Train ``OLPOMDP(..., **variant)`` for ``k`` steps on ``env``; the model, initial and final theta, the record."""
     model = OLPOMDP(
-        "MlpPolicy", env, learning_rate=ALPHA, beta=BETA, policy_kwargs={"net_arch": [3]}, seed=SEED
+        "MlpPolicy", env, learning_rate=ALPHA, beta=BETA, policy_kwargs={"net_arch": [3]}, seed=SEED, **variant
     )
     theta0 = model.policy.flatten_parameters().numpy().copy()
     rec = _Recorder()
     model.learn(k, callback=rec)
     theta_k = np.concatenate([p.detach().numpy().reshape(-1) for p in model.policy.parameters()])
-    return theta0, theta_k, rec
+    return model, theta0, theta_k, rec
+
+
+def _sb3_run(env, k: int = K_STEPS) -> tuple[np.ndarray, np.ndarray, _Recorder]:
+    """Train the SB3 path for ``k`` steps on ``env`` (an id or an env); initial and final theta, the record."""
+    return _sb3_model(env, k)[1:]
+
+
+def _sb3_uniforms(k: int = K_STEPS) -> np.ndarray:
+    """The action uniforms the SB3 path draws (one (1, 1) float32 draw per step)."""
+    rng = np.random.default_rng(SEED)
+    return np.array([rng.random((1, 1), dtype=np.float32)[0, 0] for _ in range(k)])
 
 
 @pytest.fixture(scope="module", params=["URIS/TargetFollowingFixed-v0", "URIS/TargetFollowing-v0"])
@@ -133,3 +144,55 @@ def test_parameters_equal_sb3_path_with_zero_rewards():
     np.testing.assert_array_equal(fused["rewards"], rewards)
     np.testing.assert_allclose(fused["states"], np.array(rec.states), rtol=0, atol=1e-12)
     np.testing.assert_allclose(fused["theta"], theta_k, rtol=0, atol=1e-6)
+
+
+# ----------------------------------------------------------------------------------------------
+# The variants (issue 5): the fused engine runs OLPOMDP(..., baseline=, trace_reset=, step_rule=) too
+# ----------------------------------------------------------------------------------------------
+VARIANTS = {
+    "olgarb": {"baseline": "average"},
+    "olgarb-exponential": {"baseline": "average", "baseline_rate": 0.05},
+    "trace-reset": {"trace_reset": True},
+    "adam": {"step_rule": "adam"},
+    "rmsprop": {"step_rule": "rmsprop"},
+    "all": {
+        "baseline": "average",
+        "trace_reset": True,
+        "step_rule": "adam",
+        "step_rule_kwargs": {"beta1": 0.8, "eps": 1e-6},
+    },
+}
+# Near the target every variant has a signal (rewards 0 and -1; from the fixed protocol's corners every
+# reward is -1, so OLGARB's r - b is 0 after the first step); far from it the inputs are large (d ~ 28).
+CASES = [(v, "near") for v in VARIANTS] + [(v, "fixed") for v in ("trace-reset", "adam", "rmsprop")]
+
+
+@pytest.mark.parametrize("variant, where", CASES, ids=[f"{v}-{w}" for v, w in CASES])
+def test_variant_parameters_equal_sb3_path(variant, where):
+    kw = VARIANTS[variant]
+    if where == "near":
+        env = _NearTarget(URISTargetFollowingEnv(protocol="fixed"))
+        starts = np.array([[0.5, 0.0, -3.0 + 0.7 * n, 0.0, 0.0, 0.0, 0.0] for n in range(K_STEPS // 500 + 1)])
+    else:
+        env = "URIS/TargetFollowingFixed-v0"
+        starts = _episode_starts(env, SEED, K_STEPS // 500 + 1)
+    model, theta0, theta_k, rec = _sb3_model(env, **kw)
+    fused = replay(theta0, _sb3_uniforms(), starts, ALPHA, BETA, net_arch=[3], **kw)
+    assert np.abs(theta_k - theta0).max() > 5e-3, "the SB3 path must have learnt something to compare"
+    np.testing.assert_array_equal(fused["actions"], np.array(rec.actions))
+    np.testing.assert_array_equal(fused["rewards"], np.array(rec.rewards))
+    np.testing.assert_allclose(fused["theta"], theta_k, rtol=0, atol=1e-6)
+    np.testing.assert_allclose(fused["z"], model.traces[0], rtol=0, atol=1e-5)  # |z| ~ 5
+    if kw.get("trace_reset"):  # the trace holds the last 200 steps only
+        assert np.abs(fused["z"]).max() > 0
+    if "baseline" in kw:
+        assert fused["baseline_value"] == model.baseline_value and -1 < model.baseline_value < 0
+    rule = model._step_rule
+    if rule.name == "adam":
+        assert rule.t == K_STEPS
+        np.testing.assert_allclose(fused["adam_m"], rule.m, rtol=0, atol=1e-5)
+        np.testing.assert_allclose(fused["adam_v"], rule.v, rtol=1e-4, atol=1e-9)
+    if rule.name == "rmsprop":
+        np.testing.assert_allclose(fused["rmsprop_v"], rule.v, rtol=1e-4, atol=1e-9)
+    plain = replay(theta0, _sb3_uniforms(), starts, ALPHA, BETA, net_arch=[3])
+    assert np.abs(plain["theta"] - fused["theta"]).max() > 1e-4, "the variant must change the numbers"

@@ -12,13 +12,22 @@ chunked training with an optional progress bar.  Example::
 Each run ``r`` of seed ``S`` draws everything (initial weights, start states, actions) from
 ``numpy.random.SeedSequence(S).spawn(R)[r]``, which does not depend on ``R``: run 3 of seed 0 is the
 same learner whether 5 or 100 runs are trained.
+
+The variants of ``sb3_olpomdp.OLPOMDP`` are options here too, with its semantics and defaults (Table 1 as
+printed): ``baseline="average"`` (OLGARB, + ``baseline_rate``), ``trace_reset=True`` and
+``step_rule="adam" | "rmsprop"`` (+ ``step_rule_kwargs``); ``init="default"`` starts from PyTorch's
+``nn.Linear`` initialisation instead of SB3's orthogonal one::
+
+    engine = FusedOLPOMDP(n_runs=20, learning_rate=1e-3, baseline="average", step_rule="adam", seed=0)
 """
 
 from __future__ import annotations
 
 import itertools
+import math
 from collections.abc import Sequence
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 from uris_auv import dynamics
@@ -27,6 +36,12 @@ from uris_auv.dynamics import URISCoefficients
 #: Observation size (Sec. 3.3: d, e, d_dot, e_dot) and number of actions (Sec. 3.1) of the URIS task.
 N_INPUTS = 4
 N_ACTIONS = len(dynamics.DISCRETE_THRUSTS)
+#: The options of the variants (as ``sb3_olpomdp.OLPOMDP``'s) and of the initial weights.
+BASELINES = (None, "average")
+STEP_RULES = ("sgd", "adam", "rmsprop")
+INITS = ("ortho", "default")
+#: The state arrays each variant adds to :meth:`FusedOLPOMDP.state_dict`.
+VARIANT_STATE = {"baseline_value": "baseline", "adam_m": "adam", "adam_v": "adam", "rmsprop_v": "rmsprop"}
 
 
 @dataclass(frozen=True)
@@ -71,18 +86,99 @@ def _orthogonal(rng: np.random.Generator, n_out: int, n_in: int, gain: float) ->
     return gain * q
 
 
-def init_weights(net: NetLayout, rng: np.random.Generator) -> np.ndarray:
-    """Initial ``theta_0`` (Table 1, line 1) as ``OLPOMDPPolicy(ortho_init=True)`` draws it.
+def linear_init_bounds(n_in: int) -> tuple[float, float]:
+    """Bounds ``(weights, biases)`` of PyTorch's default ``nn.Linear`` initialisation for ``n_in`` inputs.
 
-    Orthogonal weights with gain sqrt(2) on the hidden layers and 0.01 on the output layer, zero biases
-    (SB3's scheme, so the initial policy is nearly uniform); the numbers come from ``rng``, not torch.
+    ``nn.Linear.reset_parameters``: ``kaiming_uniform_(w, a=sqrt(5))``, i.e. ``U(-b, b)`` with
+    ``b = sqrt(3) gain / sqrt(fan_in)``, ``gain = sqrt(2 / (1 + a^2))`` (``= 1 / sqrt(fan_in)``), and biases
+    ``U(-1/sqrt(fan_in), 1/sqrt(fan_in))``; computed as torch computes them.
     """
+    gain = math.sqrt(2.0 / (1 + math.sqrt(5.0) ** 2))
+    return math.sqrt(3.0) * (gain / math.sqrt(n_in)), 1.0 / math.sqrt(n_in)
+
+
+def init_weights(net: NetLayout, rng: np.random.Generator, init: str = "ortho") -> np.ndarray:
+    """Initial ``theta_0`` (Table 1, line 1) as ``OLPOMDPPolicy`` draws it; the numbers come from ``rng``, not torch.
+
+    :param init: ``"ortho"`` (``ortho_init=True``, SB3's scheme): orthogonal weights with gain sqrt(2) on the
+        hidden layers and 0.01 on the output layer, zero biases, so the initial policy is nearly uniform.
+        ``"default"`` (``ortho_init=False``): PyTorch's default ``nn.Linear`` initialisation, every weight and
+        bias of a layer with ``n_in`` inputs uniform in about ``+-1/sqrt(n_in)`` (:func:`linear_init_bounds`),
+        per layer the weights (row-major) then the biases.
+    """
+    if init not in INITS:
+        raise ValueError(f"init={init!r} is not allowed: choose one of {list(INITS)}")
     theta = np.zeros(net.n_params, dtype=np.float32)
     last = len(net.layout) - 1
     for k, (w_off, b_off, n_in, n_out) in enumerate(net.layout):
-        gain = 0.01 if k == last else float(np.sqrt(2.0))
-        theta[w_off:b_off] = _orthogonal(rng, int(n_out), int(n_in), gain).reshape(-1)
+        if init == "default":
+            w_bound, b_bound = linear_init_bounds(int(n_in))
+            theta[w_off:b_off] = rng.uniform(-w_bound, w_bound, int(n_out) * int(n_in))
+            theta[b_off : b_off + n_out] = rng.uniform(-b_bound, b_bound, int(n_out))
+        else:
+            gain = 0.01 if k == last else float(np.sqrt(2.0))
+            theta[w_off:b_off] = _orthogonal(rng, int(n_out), int(n_in), gain).reshape(-1)
     return theta
+
+
+def _is_number(x: Any) -> bool:
+    return isinstance(x, (int, float, np.integer, np.floating)) and not isinstance(x, (bool, np.bool_))
+
+
+def check_variant(
+    baseline: str | None = None,
+    baseline_rate: float | None = None,
+    trace_reset: bool = False,
+    step_rule: str = "sgd",
+    step_rule_kwargs: dict | None = None,
+) -> dict[str, float]:
+    """Validate the variant options (as ``sb3_olpomdp.OLPOMDP`` does) and return the step rule's full kwargs.
+
+    :return: ``step_rule_kwargs`` with the defaults of ``sb3_olpomdp.step_rules`` filled in
+        (``{}`` for SGD; ``beta1, beta2, eps`` for Adam; ``rho, eps`` for RMSprop)
+    :raises ValueError: naming the argument and the allowed values
+    """
+    from sb3_olpomdp.step_rules import make_step_rule
+
+    if baseline not in BASELINES:
+        raise ValueError(f"baseline={baseline!r} is not allowed: choose one of {list(BASELINES)}")
+    if baseline_rate is not None and not (_is_number(baseline_rate) and 0.0 < baseline_rate <= 1.0):
+        raise ValueError(
+            f"baseline_rate={baseline_rate!r} is not allowed: use None (running mean) or a number in (0, 1]"
+        )
+    if not isinstance(trace_reset, (bool, np.bool_)):
+        raise ValueError(f"trace_reset={trace_reset!r} is not allowed: use True or False")
+    if step_rule not in STEP_RULES:
+        raise ValueError(f"step_rule={step_rule!r} is not allowed: choose one of {list(STEP_RULES)}")
+    if step_rule_kwargs is not None and not isinstance(step_rule_kwargs, dict):
+        raise ValueError(f"step_rule_kwargs={step_rule_kwargs!r} is not allowed: use None or a dict")
+    rule = make_step_rule(step_rule, 1, step_rule_kwargs)  # unknown keys -> ValueError naming step_rule_kwargs
+    names = {"sgd": (), "adam": ("beta1", "beta2", "eps"), "rmsprop": ("rho", "eps")}[step_rule]
+    resolved = {name: getattr(rule, name) for name in names}
+    for name, value in resolved.items():
+        ok = _is_number(value) and (0.0 < value < math.inf if name == "eps" else 0.0 <= value < 1.0)
+        if not ok:
+            allowed = "a number > 0" if name == "eps" else "a number in [0, 1)"
+            raise ValueError(
+                f"step_rule_kwargs={step_rule_kwargs!r} is not allowed for step_rule={step_rule!r}: "
+                f"{name} must be {allowed}"
+            )
+    return {name: float(value) for name, value in resolved.items()}
+
+
+def _kernel_variant(baseline, baseline_rate, trace_reset, step_rule, rule_kwargs):
+    """The kernel's :class:`sb3_olpomdp.fused.kernel.Variant` (exact Python types: one compiled specialisation)."""
+    from sb3_olpomdp.fused.kernel import STEP_RULE_CODES, Variant
+
+    return Variant(
+        step_rule=int(STEP_RULE_CODES[step_rule]),
+        baseline=baseline is not None,
+        baseline_rate=float(baseline_rate) if baseline_rate is not None else 0.0,
+        trace_reset=bool(trace_reset),
+        beta1=float(rule_kwargs.get("beta1", 0.9)),
+        beta2=float(rule_kwargs.get("beta2", rule_kwargs.get("rho", 0.999))),
+        eps=float(rule_kwargs.get("eps", 1e-8)),
+    )
 
 
 def run_seeds(seed: int, n_runs: int) -> list[np.random.SeedSequence]:
@@ -117,11 +213,28 @@ class FusedOLPOMDP:
     :param net_arch: hidden-layer sizes of the softmax MLP; the paper's is ``[3]``
     :param protocol: ``"fixed"`` (Sec. 4 plots), ``"random"`` (Sec. 3.1 training) or ``"chase"`` (Fig. 9)
     :param seed: master seed; run r uses ``SeedSequence(seed).spawn(n_runs)[r]``
-    :param initial_theta: optional start weights, (K,) for all runs or (R, K); default: SB3-style init
+    :param initial_theta: optional start weights, (K,) for all runs or (R, K); default: drawn as ``init`` says
     :param coefficients: model coefficients of eq. (10)-(11) (the assumed defaults if None)
     :param episode_steps: reset period in steps (500 = 50 s, Sec. 3.1)
     :param block: runs advanced in lock-step by one thread (structure of arrays, so the compiler vectorises
         the network across them; 1 = one scalar loop per run).  The results do not depend on it.
+    :param baseline: ``None`` (Table 1 as printed) or ``"average"``: OLGARB (Weaver & Tao 2001), line 8 with
+        ``r - b``, ``b`` the running average of the run's rewards, updated after its use in each step
+    :param baseline_rate: ``None``: ``b`` is the plain running mean (``b <- b + (r - b) / t``); a number in
+        (0, 1]: the exponential average ``b <- b + baseline_rate (r - b)``
+    :param trace_reset: zero a run's trace ``z`` at the end of each episode (after that step's update); the
+        paper's task is continuing and keeps it (the default)
+    :param step_rule: ``"sgd"`` (Table 1 line 8: ``alpha g``, ``g = (r - b) z``), ``"adam"`` (Kingma & Ba 2015)
+        or ``"rmsprop"``, per parameter and per run, as ``sb3_olpomdp.step_rules`` defines them
+    :param step_rule_kwargs: ``beta1``, ``beta2``, ``eps`` for Adam; ``rho``, ``eps`` for RMSprop (defaults as
+        in ``sb3_olpomdp.step_rules``)
+    :param init: initial weights when ``initial_theta`` is None: ``"ortho"`` (``OLPOMDPPolicy(ortho_init=True)``,
+        SB3's orthogonal scheme) or ``"default"`` (``ortho_init=False``: PyTorch's ``nn.Linear`` default,
+        uniform in about ``+-1/sqrt(fan_in)``), drawn from the run's generator (see :func:`init_weights`)
+
+    With every option at its default the engine is the paper's algorithm and gives the numbers it always gave;
+    the options cost nothing when off.  Adam's step count and the running mean's ``t`` are
+    :attr:`num_timesteps` (every run takes every step).
     """
 
     def __init__(
@@ -136,6 +249,12 @@ class FusedOLPOMDP:
         coefficients: URISCoefficients | None = None,
         episode_steps: int = dynamics.EPISODE_STEPS,
         block: int = 16,
+        baseline: str | None = None,
+        baseline_rate: float | None = None,
+        trace_reset: bool = False,
+        step_rule: str = "sgd",
+        step_rule_kwargs: dict | None = None,
+        init: str = "ortho",
     ) -> None:
         if not (isinstance(n_runs, (int, np.integer)) and n_runs >= 1):
             raise ValueError(f"n_runs={n_runs!r} is not allowed: it must be an integer >= 1")
@@ -145,6 +264,14 @@ class FusedOLPOMDP:
             raise ValueError(f"beta={beta!r} is not allowed: the trace discount must be in [0, 1)")
         if not (isinstance(block, (int, np.integer)) and block >= 1):
             raise ValueError(f"block={block!r} is not allowed: it must be an integer >= 1")
+        if init not in INITS:
+            raise ValueError(f"init={init!r} is not allowed: choose one of {list(INITS)}")
+        self.step_rule_kwargs = check_variant(baseline, baseline_rate, trace_reset, step_rule, step_rule_kwargs)
+        self.baseline = baseline
+        self.baseline_rate = None if baseline_rate is None else float(baseline_rate)
+        self.trace_reset = bool(trace_reset)
+        self.step_rule = step_rule
+        self.init = init
         self.block = int(block)
         self.n_runs = int(n_runs)
         self.learning_rate = float(learning_rate)
@@ -159,7 +286,7 @@ class FusedOLPOMDP:
         seqs = run_seeds(self.seed, self.n_runs)
         k = self.net.n_params
         if initial_theta is None:
-            self.theta = np.stack([init_weights(self.net, np.random.default_rng(s)) for s in seqs])
+            self.theta = np.stack([init_weights(self.net, np.random.default_rng(s), init) for s in seqs])
         else:
             init = np.asarray(initial_theta, dtype=np.float32)
             if init.shape not in ((k,), (self.n_runs, k)):
@@ -176,23 +303,47 @@ class FusedOLPOMDP:
         self.started = np.zeros(self.n_runs, dtype=np.bool_)
         self.rng = _rng_states(seqs, 0)
         self.num_timesteps = 0  # per run
+        # the variants' state: OLGARB's b, Adam's moments (m, v), RMSprop's v; (R, 0) when not used
+        self.baseline_value = np.zeros(self.n_runs, dtype=np.float64)
+        used = {"adam": ("adam_m", "adam_v"), "rmsprop": ("rmsprop_v",)}.get(step_rule, ())
+        for name in ("adam_m", "adam_v", "rmsprop_v"):
+            setattr(self, name, np.zeros((self.n_runs, k if name in used else 0), dtype=np.float32))
 
-    #: The arrays that, with ``num_timesteps``, make up a learner's whole state (see :meth:`state_dict`).
+    #: The arrays that, with ``num_timesteps``, make up a learner's whole state (see :meth:`state_dict`);
+    #: the variants add theirs (:attr:`state_names`).
     STATE_ARRAYS = ("theta", "z", "state", "target", "ep_step", "ep_return", "started", "rng")
 
+    @property
+    def state_names(self) -> tuple[str, ...]:
+        """:data:`STATE_ARRAYS` and the state of the variants switched on (keys of :data:`VARIANT_STATE`)."""
+        on = {"baseline": self.baseline is not None, "adam": self.step_rule == "adam"}
+        on["rmsprop"] = self.step_rule == "rmsprop"
+        return self.STATE_ARRAYS + tuple(name for name, variant in VARIANT_STATE.items() if on[variant])
+
     def state_dict(self) -> dict[str, np.ndarray]:
-        """Copies of everything that evolves during training: weights, traces, env states, generators.
+        """Copies of everything that evolves during training: weights, traces, env states, generators, and
+        the variants' state (OLGARB's baseline, the step rule's moments; only for the variants switched on,
+        so a default engine's state dict is what it always was).
 
         Loading it into an engine built with the same arguments (:meth:`load_state_dict`) continues
         exactly where this one is, so a checkpointed run gives bit-identical results to an uninterrupted one.
         """
-        out = {name: getattr(self, name).copy() for name in self.STATE_ARRAYS}
+        out = {name: getattr(self, name).copy() for name in self.state_names}
         out["num_timesteps"] = np.array(self.num_timesteps, dtype=np.int64)
         return out
 
     def load_state_dict(self, state: dict[str, np.ndarray]) -> None:
-        """Restore :meth:`state_dict` output; shapes and dtypes must match this engine's."""
-        for name in self.STATE_ARRAYS:
+        """Restore :meth:`state_dict` output; the keys, shapes and dtypes must match this engine's."""
+        names = self.state_names
+        foreign = sorted(set(state) & set(VARIANT_STATE) - set(names))
+        missing = sorted(set(names) - set(state))
+        if foreign or missing:
+            raise ValueError(
+                f"the state has {foreign or 'no'} variant arrays this engine does not use and misses "
+                f"{missing or 'none'}; it needs {list(names)} "
+                f"(baseline={self.baseline!r}, step_rule={self.step_rule!r})"
+            )
+        for name in names:
             mine = getattr(self, name)
             value = np.asarray(state[name])
             if value.shape != mine.shape or value.dtype != mine.dtype:
@@ -202,6 +353,12 @@ class FusedOLPOMDP:
                 )
             setattr(self, name, np.ascontiguousarray(value).copy())
         self.num_timesteps = int(state["num_timesteps"])
+
+    def _variant(self):
+        """The kernel's :class:`~sb3_olpomdp.fused.kernel.Variant` for this engine's options."""
+        return _kernel_variant(
+            self.baseline, self.baseline_rate, self.trace_reset, self.step_rule, self.step_rule_kwargs
+        )
 
     def _balanced_block(self) -> int:
         """At most ``block`` runs per block, with the number of blocks a multiple of the numba threads."""
@@ -228,10 +385,12 @@ class FusedOLPOMDP:
             self.rng, self.net.layout, self.net.width, self.coef, self.learning_rate, self.beta,
             self._protocol, self.episode_steps, int(n_steps), out, n_done,
         )  # fmt: skip
+        second = self.adam_v if self.step_rule == "adam" else self.rmsprop_v
+        variant = (self.adam_m, second, self.baseline_value, self._variant(), int(self.num_timesteps))
         if self.block > 1 and np.all(self.ep_step == self.ep_step[0]):
-            train_blocks(*args, self._balanced_block())  # lock-step blocks (bit-identical to train_runs)
+            train_blocks(*args, self._balanced_block(), *variant)  # lock-step blocks (bit-identical to train_runs)
         else:
-            train_runs(*args)
+            train_runs(*args, *variant)
         self.num_timesteps += int(n_steps)
         if not np.isfinite(self.theta).all():
             bad = np.flatnonzero(~np.isfinite(self.theta).all(axis=1)).tolist()
@@ -308,15 +467,24 @@ def replay(
     net_arch: Sequence[int] = (3,),
     coefficients: URISCoefficients | None = None,
     episode_steps: int = dynamics.EPISODE_STEPS,
+    baseline: str | None = None,
+    baseline_rate: float | None = None,
+    trace_reset: bool = False,
+    step_rule: str = "sgd",
+    step_rule_kwargs: dict | None = None,
 ) -> dict[str, np.ndarray]:
     """One learner driven by given draws: the kernel math of :class:`FusedOLPOMDP`, for equivalence tests.
 
     :param theta: (K,) initial weights
     :param uniforms: (k,) float32 action uniforms (one per step, used as in ``sample_categorical``)
     :param starts: (n_episodes, 7) start states ``(x, y, psi, v_x, v_psi, tx, ty)``, one per episode
+    :param baseline, baseline_rate, trace_reset, step_rule, step_rule_kwargs: the variant (see
+        :class:`FusedOLPOMDP`), from a fresh learner (``b = 0``, zero moments, update count 0)
     :return: dict with ``theta`` and ``z`` after k steps, ``states`` (k, 5) after each step,
-        ``actions`` (k,), ``rewards`` (k,)
+        ``actions`` (k,), ``rewards`` (k,), and the variant's state: ``baseline_value`` (float64 ``b``),
+        ``adam_m`` / ``adam_v`` or ``rmsprop_v`` ((K,) moments)
     """
+    rule_kwargs = check_variant(baseline, baseline_rate, trace_reset, step_rule, step_rule_kwargs)
     from sb3_olpomdp.fused.kernel import replay as replay_kernel
 
     net = net_layout(net_arch)
@@ -332,11 +500,22 @@ def replay(
     states = np.zeros((k, 5))
     actions = np.zeros(k, dtype=np.int64)
     rewards = np.zeros(k)
+    m1 = np.zeros(th.shape[0] if step_rule == "adam" else 0, dtype=np.float32)
+    m2 = np.zeros(th.shape[0] if step_rule != "sgd" else 0, dtype=np.float32)
+    bl = np.zeros(1)
+    variant = _kernel_variant(baseline, baseline_rate, trace_reset, step_rule, rule_kwargs)
     replay_kernel(
         th, z, net.layout, net.width, _coef_array(coefficients), float(learning_rate), float(beta), st, u,
-        int(episode_steps), states, actions, rewards,
+        int(episode_steps), states, actions, rewards, m1, m2, bl, variant,
     )  # fmt: skip
-    return {"theta": th, "z": z, "states": states, "actions": actions, "rewards": rewards}
+    out = {"theta": th, "z": z, "states": states, "actions": actions, "rewards": rewards}
+    if baseline is not None:
+        out["baseline_value"] = bl[0]
+    if step_rule == "adam":
+        out |= {"adam_m": m1, "adam_v": m2}
+    elif step_rule == "rmsprop":
+        out["rmsprop_v"] = m2
+    return out
 
 
 def action_probabilities(theta: np.ndarray, net_arch: Sequence[int], obs: np.ndarray) -> np.ndarray:

@@ -33,11 +33,25 @@ one-scalar-loop-per-run layout; both give bit-identical results (pinned by a tes
 The float32 operations are done in the same order as the SB3 path (``traces *= beta; traces += grad``,
 ``theta += alpha * (r * traces)``), so that from the same weights and the same uniforms both give the
 same parameters to float32 rounding.
+
+Variants (:class:`Variant`, the options of ``sb3_olpomdp.OLPOMDP``; the defaults are Table 1 as printed):
+every training kernel takes one, and does what ``OLPOMDP.learn`` does for it, in the same order --
+
+* ``baseline`` -- OLGARB (Weaver & Tao 2001): line 8 uses ``r - b`` (float32), then ``b`` (float64) takes in
+  this step's reward, ``b <- b + w (r - b)`` with ``w = 1/t`` (running mean) or ``baseline_rate``;
+* ``trace_reset`` -- ``z <- 0`` after the update of an episode's last step;
+* ``step_rule`` -- line 8's ``alpha g`` (``g = (r - b) z``) replaced by Adam (Kingma & Ba 2015) or RMSprop
+  (Tieleman & Hinton 2012), float32 moments, the per-step constants (bias corrections) in float64 as
+  :mod:`sb3_olpomdp.step_rules` computes them.
+
+The variant branches are taken once per step or per layer, outside the loops over parameters and lanes,
+so the default path runs the same loops as before.
 """
 
 from __future__ import annotations
 
 import math
+from typing import NamedTuple
 
 import numba
 import numpy as np
@@ -61,6 +75,35 @@ _N_ACTIONS = len(dynamics.DISCRETE_THRUSTS)
 _TAU = np.array(dynamics.DISCRETE_THRUSTS, dtype=np.float64)
 #: Trace entries and soft-max numerators below this magnitude are set to 0 (see :func:`update`).
 SUBNORMAL_FLUSH = np.float32(1e-30)
+#: Smallest normal float32: the moments of the adaptive step rules below it are set to 0 (see :func:`adaptive_delta`).
+FLT_MIN = np.float32(np.finfo(np.float32).tiny)
+
+#: Step rules of Table 1 line 8 (``sb3_olpomdp.step_rules``): plain ascent (the paper), Adam, RMSprop.
+SGD, ADAM, RMSPROP = 0, 1, 2
+STEP_RULE_CODES: dict[str, int] = {"sgd": SGD, "adam": ADAM, "rmsprop": RMSPROP}
+
+
+class Variant(NamedTuple):
+    """The OLPOMDP variant a training kernel runs; the defaults are Table 1 as printed.
+
+    Build it with exactly these Python types (numba compiles one specialisation per field type).
+
+    :param step_rule: :data:`STEP_RULE_CODES` code
+    :param baseline: OLGARB's reward baseline (Weaver & Tao 2001)
+    :param baseline_rate: ``w`` of ``b <- b + w (r - b)``; 0.0 for the running mean (``w = 1/t``)
+    :param trace_reset: ``z <- 0`` at episode ends
+    :param beta1: Adam's first-moment decay (unused by RMSprop)
+    :param beta2: Adam's second-moment decay, or RMSprop's ``rho``
+    :param eps: the step rule's ``eps``
+    """
+
+    step_rule: int = SGD
+    baseline: bool = False
+    baseline_rate: float = 0.0
+    trace_reset: bool = False
+    beta1: float = 0.9
+    beta2: float = 0.999
+    eps: float = 1e-8
 
 
 # ----------------------------------------------------------------------------------------------
@@ -249,6 +292,123 @@ def update(
 
 
 @numba.njit(cache=True)
+def rule_coefficients(opts: Variant, alpha: float, t: int) -> tuple:
+    """Per-step float32 constants ``(d1, c1, d2, c2, eps_t, step)`` of the adaptive step rule at update ``t``.
+
+    Adam (Kingma & Ba 2015, Algorithm 1, with the bias corrections folded into the step as in their Sec. 2):
+    ``m <- d1 m + c1 g``, ``v <- d2 v + c2 g^2``, ``delta = step m / (sqrt(v) + eps_t)`` with
+    ``step = alpha sqrt(1 - beta2^t) / (1 - beta1^t)`` and ``eps_t = eps sqrt(1 - beta2^t)``; RMSprop:
+    ``v <- d2 v + c2 g^2``, ``delta = alpha g / (sqrt(v) + eps)``.  The powers, square roots and products are
+    float64 and rounded to float32 at the end, as ``sb3_olpomdp.step_rules`` computes them
+    (``math.pow`` is the libm ``pow`` that Python's ``**`` calls).
+    """
+    if opts.step_rule == ADAM:
+        bc2 = math.sqrt(1.0 - math.pow(opts.beta2, float(t)))
+        step = alpha * bc2 / (1.0 - math.pow(opts.beta1, float(t)))
+        return (
+            np.float32(opts.beta1), np.float32(1.0 - opts.beta1), np.float32(opts.beta2),
+            np.float32(1.0 - opts.beta2), np.float32(opts.eps * bc2), np.float32(step),
+        )  # fmt: skip
+    return (
+        np.float32(0.0), np.float32(0.0), np.float32(opts.beta2), np.float32(1.0 - opts.beta2),
+        np.float32(opts.eps), np.float32(alpha),
+    )  # fmt: skip
+
+
+@numba.njit(cache=True)
+def adaptive_delta(
+    m1: np.ndarray, m2: np.ndarray, k: int, g: np.float32, adam: bool, d1: np.float32, c1: np.float32,
+    d2: np.float32, c2: np.float32, eps_t: np.float32, step: np.float32,
+) -> np.float32:  # fmt: skip
+    """The change of parameter ``k`` under Adam or RMSprop (see :func:`rule_coefficients`); moments in place.
+
+    float32 operations in the order of ``sb3_olpomdp.step_rules``.  Like the traces, a moment whose
+    direction stays 0 would decay into the subnormals and stick there (``0.999 v`` rounds back to ``v``),
+    so moments below :data:`FLT_MIN` (1.2e-38) are set to 0: ``sqrt(v) < 1.1e-19`` is below half an ulp of
+    ``eps_t >= eps sqrt(1 - beta2)``, so the denominator's float32 value is unchanged for any
+    ``eps sqrt(1 - beta2) > 2e-12`` (the defaults: 3e-10), and ``m``'s change of the step is below
+    ``alpha 1e-29``.
+    """
+    vk = m2[k] * d2 + (g * g) * c2  # v <- beta2 v + (1 - beta2) g^2
+    if vk < FLT_MIN:
+        vk = np.float32(0.0)
+    m2[k] = vk
+    if adam:
+        mk = m1[k] * d1 + c1 * g  # m <- beta1 m + (1 - beta1) g
+        if abs(mk) < FLT_MIN:
+            mk = np.float32(0.0)
+        m1[k] = mk
+        return (mk / (np.sqrt(vk) + eps_t)) * step
+    return (g / (np.sqrt(vk) + eps_t)) * step
+
+
+@numba.njit(cache=True)
+def update_adaptive(
+    theta: np.ndarray, z: np.ndarray, m1: np.ndarray, m2: np.ndarray, layout: np.ndarray, acts: np.ndarray,
+    delta: np.ndarray, r: np.float32, beta: np.float32, adam: bool, d1: np.float32, c1: np.float32,
+    d2: np.float32, c2: np.float32, eps_t: np.float32, step: np.float32,
+) -> None:  # fmt: skip
+    """:func:`update` with line 8's step ``alpha (r z)`` replaced by Adam's or RMSprop's (:func:`adaptive_delta`).
+
+    :param r: the signal of eq. (7), ``r`` or OLGARB's ``r - b``
+    :param m1: (P,) Adam's first moments ((0,) for RMSprop); ``m2``: (P,) second moments
+    """
+    n_layers = layout.shape[0]
+    for layer in range(n_layers - 1, -1, -1):
+        w_off = layout[layer, 0]
+        b_off = layout[layer, 1]
+        n_in = layout[layer, 2]
+        n_out = layout[layer, 3]
+        if layer > 0:  # eq. (6), with the weights before this step's update
+            for i in range(n_in):
+                acc = np.float32(0.0)
+                for j in range(n_out):
+                    acc += delta[layer, j] * theta[w_off + j * n_in + i]
+                h = acts[layer, i]
+                delta[layer - 1, i] = (np.float32(1.0) - h * h) * acc
+        for j in range(n_out):
+            dj = delta[layer, j]
+            row = w_off + j * n_in
+            for i in range(n_in):
+                k = row + i
+                zk = z[k] * beta + dj * acts[layer, i]  # eq. (2)
+                if abs(zk) < SUBNORMAL_FLUSH:
+                    zk = np.float32(0.0)
+                z[k] = zk
+                theta[k] += adaptive_delta(m1, m2, k, r * zk, adam, d1, c1, d2, c2, eps_t, step)
+            k = b_off + j
+            zk = z[k] * beta + dj
+            if abs(zk) < SUBNORMAL_FLUSH:
+                zk = np.float32(0.0)
+            z[k] = zk
+            theta[k] += adaptive_delta(m1, m2, k, r * zk, adam, d1, c1, d2, c2, eps_t, step)
+
+
+@numba.njit(cache=True)
+def learn_step(
+    theta: np.ndarray, z: np.ndarray, m1: np.ndarray, m2: np.ndarray, bl: np.ndarray, layout: np.ndarray,
+    acts: np.ndarray, delta: np.ndarray, rew: float, alpha: float, a32: np.float32, b32: np.float32,
+    opts: Variant, t: int,
+) -> None:  # fmt: skip
+    """Table 1 lines 7-8 for one learner at its update ``t`` (1-based), with the variant ``opts``.
+
+    :param bl: (1,) float64 OLGARB baseline ``b`` (read and updated only with ``opts.baseline``)
+    """
+    sig = np.float32(rew)
+    if opts.baseline:  # OLGARB (Weaver & Tao 2001): eq. (7) with r - b; then b takes in this step's r
+        r32 = sig
+        sig = r32 - np.float32(bl[0])
+        rate = opts.baseline_rate if opts.baseline_rate > 0.0 else 1.0 / t
+        bl[0] += rate * (float(r32) - bl[0])
+    if opts.step_rule == SGD:
+        update(theta, z, layout, acts, delta, sig, a32, b32)
+    else:
+        d1, c1, d2, c2, eps_t, step = rule_coefficients(opts, alpha, t)
+        update_adaptive(theta, z, m1, m2, layout, acts, delta, sig, b32, opts.step_rule == ADAM, d1, c1, d2, c2,
+                        eps_t, step)  # fmt: skip
+
+
+@numba.njit(cache=True)
 def env_step(state: np.ndarray, target: np.ndarray, r: int, a: int, coef: np.ndarray) -> float:
     """Apply action ``a`` for one sample (RK4 of eq. 10-11) to ``state[r]``; return the distance after it.
 
@@ -289,6 +449,9 @@ def load_obs(state: np.ndarray, target: np.ndarray, r: int, acts: np.ndarray) ->
 def run_learner(
     th: np.ndarray,
     zr: np.ndarray,
+    m1: np.ndarray,
+    m2: np.ndarray,
+    bl: np.ndarray,
     st: np.ndarray,
     tg: np.ndarray,
     gen: np.ndarray,
@@ -297,21 +460,29 @@ def run_learner(
     layout: np.ndarray,
     width: int,
     coef: np.ndarray,
-    a32: np.float32,
+    alpha: float,
     b32: np.float32,
     protocol: int,
     episode_steps: int,
     n_steps: int,
     returns_row: np.ndarray,
+    opts: Variant,
+    t0: int,
 ) -> None:
     """``n_steps`` steps of Table 1 for one learner (serial); the body of :func:`train_runs`.
 
     :param th: (P,) float32 parameters; ``zr``: (P,) float32 trace (updated in place)
+    :param m1: (P,) float32 Adam first moments, ``m2``: (P,) second moments (Adam, RMSprop); (0,) if unused
+    :param bl: (1,) float64 OLGARB baseline
     :param st: (1, 5) state; ``tg``: (1, 2) target; ``gen``: (1,) generator state
     :param counters: int64 ``[steps in the episode, started (0/1), episodes finished]``
     :param ret_acc: (1,) float64 return of the current episode so far
     :param returns_row: (E,) float32 returns of the finished episodes (by ``counters[2]``, up to E)
+    :param opts: the variant; ``t0``: updates done before this call (the step count of the running-mean
+        baseline and of Adam's bias correction)
     """
+    a32 = np.float32(alpha)
+    t = t0
     n_layers = layout.shape[0]
     acts = np.zeros((n_layers + 1, width), dtype=np.float32)
     delta = np.zeros((n_layers, width), dtype=np.float32)
@@ -346,11 +517,14 @@ def run_learner(
         ddy = ty - y
         rew = reward(np.sqrt(ddx * ddx + ddy * ddy))
         # lines 7-8
-        update(th, zr, layout, acts, delta, np.float32(rew), a32, b32)
+        t += 1
+        learn_step(th, zr, m1, m2, bl, layout, acts, delta, rew, alpha, a32, b32, opts, t)
         ret += rew
         es += 1
         if es >= episode_steps:
             es = 0
+            if opts.trace_reset:
+                zr[:] = np.float32(0.0)
             if counters[2] < cap:
                 returns_row[counters[2]] = ret
             counters[2] += 1
@@ -379,6 +553,11 @@ def train_runs(
     n_steps: int,
     returns_out: np.ndarray,
     n_done: np.ndarray,
+    moment1: np.ndarray,
+    moment2: np.ndarray,
+    baseline: np.ndarray,
+    opts: Variant,
+    t0: int,
 ) -> None:
     """Advance every run by ``n_steps`` steps of Table 1, in parallel over runs (all arrays updated in place).
 
@@ -399,23 +578,32 @@ def train_runs(
     :param returns_out: (R, E) float32; each finished episode's return goes to ``returns_out[r, n_done[r]]``
         (ignored once ``n_done[r] == E``)
     :param n_done: (R,) int64 episodes finished so far into ``returns_out``
+    :param moment1: (R, P) float32 Adam first moments; ``moment2``: (R, P) Adam / RMSprop second moments
+        ((R, 0) when the step rule does not use them)
+    :param baseline: (R,) float64 OLGARB baselines ``b``
+    :param opts: the :class:`Variant`; ``t0``: updates done so far (the same for every run)
     """
-    a32 = np.float32(alpha)
     b32 = np.float32(beta)
     for r in prange(theta.shape[0]):
         # private copies of the run's rows: no false sharing of cache lines between threads
         th = theta[r].copy()
         zr = z[r].copy()
+        m1 = moment1[r].copy()
+        m2 = moment2[r].copy()
+        bl = baseline[r : r + 1].copy()
         st = state[r : r + 1].copy()
         tg = target[r : r + 1].copy()
         gen = rng[r : r + 1].copy()
         counters = np.array([ep_step[r], 1 if started[r] else 0, n_done[r]], dtype=np.int64)
         ret_acc = ep_return[r : r + 1].copy()
         row = returns_out[r]
-        run_learner(th, zr, st, tg, gen, counters, ret_acc, layout, width, coef, a32, b32, protocol,
-                    episode_steps, n_steps, row)  # fmt: skip
+        run_learner(th, zr, m1, m2, bl, st, tg, gen, counters, ret_acc, layout, width, coef, alpha, b32, protocol,
+                    episode_steps, n_steps, row, opts, t0)  # fmt: skip
         theta[r] = th
         z[r] = zr
+        moment1[r] = m1
+        moment2[r] = m2
+        baseline[r] = bl[0]
         state[r] = st[0]
         target[r] = tg[0]
         rng[r] = gen[0]
@@ -440,10 +628,16 @@ def replay(
     states_out: np.ndarray,
     actions_out: np.ndarray,
     rewards_out: np.ndarray,
+    m1: np.ndarray,
+    m2: np.ndarray,
+    bl: np.ndarray,
+    opts: Variant,
 ) -> None:
     """The same per-step math as :func:`train_runs` for one learner, driven by given draws (for tests).
 
     :param theta: (P,) float32 initial parameters, updated in place; ``z``: (P,) float32 traces
+    :param m1, m2, bl: the step rule's moments and the baseline (see :func:`run_learner`), updated in place
+    :param opts: the :class:`Variant` (a fresh learner: the update count starts at 0)
     :param starts: (n_episodes, 7) float64 episode start states ``(x, y, psi, v_x, v_psi, tx, ty)``
     :param uniforms: (k,) float32 action uniforms, one per step
     :param states_out: (k, 5) float64 state after each step; ``actions_out``: (k,) int64;
@@ -467,7 +661,9 @@ def replay(
         a = act(theta, layout, acts, delta, uniforms[t], False)
         d = env_step(state, target, 0, a, coef)
         rew = reward(d)
-        update(theta, z, layout, acts, delta, np.float32(rew), a32, b32)
+        learn_step(theta, z, m1, m2, bl, layout, acts, delta, rew, alpha, a32, b32, opts, t + 1)
+        if opts.trace_reset and (t + 1) % episode_steps == 0:
+            z[:] = np.float32(0.0)
         for i in range(5):
             states_out[t, i] = state[0, i]
         actions_out[t] = a
@@ -521,6 +717,25 @@ def evaluate_runs(
 # Lock-step blocks: B learners advanced together, laid out structure-of-arrays (lane = run).
 # ----------------------------------------------------------------------------------------------
 @numba.njit(cache=True)
+def adaptive_delta_lane(
+    m1: np.ndarray, m2: np.ndarray, k: int, b: int, g: np.float32, adam: bool, d1: np.float32, c1: np.float32,
+    d2: np.float32, c2: np.float32, eps_t: np.float32, step: np.float32,
+) -> np.float32:  # fmt: skip
+    """:func:`adaptive_delta` for lane ``b`` of (K, B) moments (the same float32 operations)."""
+    vk = m2[k, b] * d2 + (g * g) * c2
+    if vk < FLT_MIN:
+        vk = np.float32(0.0)
+    m2[k, b] = vk
+    if adam:
+        mk = m1[k, b] * d1 + c1 * g
+        if abs(mk) < FLT_MIN:
+            mk = np.float32(0.0)
+        m1[k, b] = mk
+        return (mk / (np.sqrt(vk) + eps_t)) * step
+    return (g / (np.sqrt(vk) + eps_t)) * step
+
+
+@numba.njit(cache=True)
 def run_block(
     th: np.ndarray,
     zr: np.ndarray,
@@ -534,12 +749,17 @@ def run_block(
     layout: np.ndarray,
     width: int,
     coef: np.ndarray,
-    a32: np.float32,
+    alpha: float,
     b32: np.float32,
     protocol: int,
     episode_steps: int,
     n_steps: int,
     returns_blk: np.ndarray,
+    m1: np.ndarray,
+    m2: np.ndarray,
+    bl: np.ndarray,
+    opts: Variant,
+    t0: int,
 ) -> int:
     """``n_steps`` steps of Table 1 for a block of B learners in lock-step; same math as :func:`run_learner`.
 
@@ -554,8 +774,18 @@ def run_block(
     :param started: (B,) int64 0/1; ``n_done``: (B,) int64 episodes finished; ``ret``: (B,) float64
     :param es0: the block's step in the current episode
     :param returns_blk: (B, E) float32 returns of finished episodes
+    :param m1: (K, B) float32 Adam first moments, ``m2``: (K, B) second moments ((0, B) if unused)
+    :param bl: (B,) float64 OLGARB baselines
+    :param opts: the :class:`Variant`; ``t0``: updates done before this call
     :return: the block's step in the current episode after the call
     """
+    a32 = np.float32(alpha)
+    rule = opts.step_rule
+    adam = rule == ADAM
+    use_baseline = opts.baseline
+    kappa = opts.baseline_rate
+    d1 = c1 = d2 = c2 = eps_t = step = np.float32(0.0)
+    t = t0
     n_b = th.shape[1]
     n_layers = layout.shape[0]
     last = n_layers - 1
@@ -568,7 +798,7 @@ def run_block(
     total = np.zeros(n_b, dtype=np.float32)
     cum = np.zeros(n_b, dtype=np.float32)
     u = np.zeros(n_b, dtype=np.float32)
-    rew = np.zeros(n_b, dtype=np.float32)
+    sig = np.zeros(n_b, dtype=np.float32)
     action = np.zeros(n_b, dtype=np.int64)
     es = es0
     for _ in range(n_steps):
@@ -645,8 +875,17 @@ def run_block(
             ddx = tg[b, 0] - x
             ddy = tg[b, 1] - y
             r = reward(np.sqrt(ddx * ddx + ddy * ddy))
-            rew[b] = np.float32(r)
+            sig[b] = np.float32(r)
             ret[b] += r
+        t += 1
+        if use_baseline:  # OLGARB (Weaver & Tao 2001): eq. (7) with r - b; then b takes in r (as :func:`learn_step`)
+            rate = kappa if kappa > 0.0 else 1.0 / t
+            for b in range(n_b):
+                r32 = sig[b]
+                sig[b] = r32 - np.float32(bl[b])
+                bl[b] += rate * (float(r32) - bl[b])
+        if rule != SGD:
+            d1, c1, d2, c2, eps_t, step = rule_coefficients(opts, alpha, t)
         # lines 7-8: eq. (5)-(6) back-propagation, eq. (2) trace, eq. (7) step (as in :func:`update`)
         for layer in range(n_layers - 1, -1, -1):
             w_off = layout[layer, 0]
@@ -664,26 +903,49 @@ def run_block(
                     for b in range(n_b):
                         h = acts[layer, i, b]
                         delta[layer - 1, i, b] = (np.float32(1.0) - h * h) * acc[b]
-            for j in range(n_out):
-                row = w_off + j * n_in
-                for i in range(n_in):
-                    k = row + i
+            if rule == SGD:  # Table 1 line 8, eq. (7)
+                for j in range(n_out):
+                    row = w_off + j * n_in
+                    for i in range(n_in):
+                        k = row + i
+                        for b in range(n_b):
+                            zk = zr[k, b] * b32 + delta[layer, j, b] * acts[layer, i, b]
+                            if abs(zk) < SUBNORMAL_FLUSH:
+                                zk = np.float32(0.0)
+                            zr[k, b] = zk
+                            th[k, b] += (sig[b] * zk) * a32
+                    k = b_off + j
                     for b in range(n_b):
-                        zk = zr[k, b] * b32 + delta[layer, j, b] * acts[layer, i, b]
+                        zk = zr[k, b] * b32 + delta[layer, j, b]
                         if abs(zk) < SUBNORMAL_FLUSH:
                             zk = np.float32(0.0)
                         zr[k, b] = zk
-                        th[k, b] += (rew[b] * zk) * a32
-                k = b_off + j
-                for b in range(n_b):
-                    zk = zr[k, b] * b32 + delta[layer, j, b]
-                    if abs(zk) < SUBNORMAL_FLUSH:
-                        zk = np.float32(0.0)
-                    zr[k, b] = zk
-                    th[k, b] += (rew[b] * zk) * a32
+                        th[k, b] += (sig[b] * zk) * a32
+            else:  # Adam (Kingma & Ba 2015) / RMSprop on g = (r - b) z, as :func:`update_adaptive`
+                for j in range(n_out):
+                    row = w_off + j * n_in
+                    for i in range(n_in):
+                        k = row + i
+                        for b in range(n_b):
+                            zk = zr[k, b] * b32 + delta[layer, j, b] * acts[layer, i, b]
+                            if abs(zk) < SUBNORMAL_FLUSH:
+                                zk = np.float32(0.0)
+                            zr[k, b] = zk
+                            th[k, b] += adaptive_delta_lane(m1, m2, k, b, sig[b] * zk, adam, d1, c1, d2, c2, eps_t,
+                                                            step)  # fmt: skip
+                    k = b_off + j
+                    for b in range(n_b):
+                        zk = zr[k, b] * b32 + delta[layer, j, b]
+                        if abs(zk) < SUBNORMAL_FLUSH:
+                            zk = np.float32(0.0)
+                        zr[k, b] = zk
+                        th[k, b] += adaptive_delta_lane(m1, m2, k, b, sig[b] * zk, adam, d1, c1, d2, c2, eps_t,
+                                                        step)  # fmt: skip
         es += 1
         if es >= episode_steps:
             es = 0
+            if opts.trace_reset:
+                zr[:, :] = np.float32(0.0)
             for b in range(n_b):
                 if n_done[b] < cap:
                     returns_blk[b, n_done[b]] = ret[b]
@@ -712,11 +974,15 @@ def train_blocks(
     returns_out: np.ndarray,
     n_done: np.ndarray,
     block: int,
+    moment1: np.ndarray,
+    moment2: np.ndarray,
+    baseline: np.ndarray,
+    opts: Variant,
+    t0: int,
 ) -> None:
     """:func:`train_runs` with the runs cut into lock-step blocks of up to ``block`` learners (parallel over
     blocks); the arguments are those of :func:`train_runs`, and every run must be at the same ``ep_step``.
     """
-    a32 = np.float32(alpha)
     b32 = np.float32(beta)
     n_runs = theta.shape[0]
     n_blocks = (n_runs + block - 1) // block
@@ -725,6 +991,9 @@ def train_blocks(
         hi = min(n_runs, lo + block)
         th = np.ascontiguousarray(theta[lo:hi].T)
         zr = np.ascontiguousarray(z[lo:hi].T)
+        m1 = np.ascontiguousarray(moment1[lo:hi].T)
+        m2 = np.ascontiguousarray(moment2[lo:hi].T)
+        bl = baseline[lo:hi].copy()
         st = state[lo:hi].copy()
         tg = target[lo:hi].copy()
         gen = rng[lo:hi].copy()
@@ -734,10 +1003,13 @@ def train_blocks(
         nd = n_done[lo:hi].copy()
         ret = ep_return[lo:hi].copy()
         rows = returns_out[lo:hi].copy()
-        es = run_block(th, zr, st, tg, gen, stb, nd, ret, ep_step[lo], layout, width, coef, a32, b32,
-                       protocol, episode_steps, n_steps, rows)  # fmt: skip
+        es = run_block(th, zr, st, tg, gen, stb, nd, ret, ep_step[lo], layout, width, coef, alpha, b32,
+                       protocol, episode_steps, n_steps, rows, m1, m2, bl, opts, t0)  # fmt: skip
         theta[lo:hi] = th.T
         z[lo:hi] = zr.T
+        moment1[lo:hi] = m1.T
+        moment2[lo:hi] = m2.T
+        baseline[lo:hi] = bl
         state[lo:hi] = st
         target[lo:hi] = tg
         rng[lo:hi] = gen
