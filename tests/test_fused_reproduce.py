@@ -11,7 +11,8 @@ from tbparse import SummaryReader
 
 from sb3_olpomdp.cli import main
 from sb3_olpomdp.fused.comparison import train_fused
-from sb3_olpomdp.fused.reproduce import build_parser, first_reach, partial_path, run_setting
+from sb3_olpomdp.fused.engine import FusedOLPOMDP
+from sb3_olpomdp.fused.reproduce import _meta, build_parser, first_reach, partial_path, run_setting
 
 
 def test_reproduce_writes_every_output_and_resumes(tmp_path, capsys):
@@ -75,6 +76,14 @@ def test_an_interrupted_setting_resumes_from_its_checkpoint_with_the_same_number
         ["--runs", "0"],
         ["--protocol", "spiral"],
         ["--nope"],
+        ["--baseline", "mean"],
+        ["--baseline-rate", "0.1"],
+        ["--baseline", "average", "--baseline-rate", "2"],
+        ["--step-rule", "nesterov"],
+        ["--step-rule", "adam", "--step-rule-kwargs", '{"rho": 0.9}'],
+        ["--step-rule", "adam", "--step-rule-kwargs", "beta1=0.9"],
+        ["--step-rule", "rmsprop", "--step-rule-kwargs", '{"eps": 0}'],
+        ["--init", "xavier"],
     ],
 )
 def test_reproduce_usage_errors_exit_2(args, capsys):
@@ -115,3 +124,93 @@ def test_train_fused_logs_the_harness_tags(tmp_path):
 def test_train_fused_rejects_what_it_cannot_run(tmp_path, env_id, env_kwargs, hp, match):
     with pytest.raises((ValueError, TypeError), match=match):
         train_fused(env_id, env_kwargs, hp, 0, 10, 10, 1, False, str(tmp_path))
+
+
+#: The meta keys of a setting of the paper's algorithm (the settings already saved have these, and only these).
+PAPER_META = {"alpha", "beta", "runs", "episodes", "protocol", "seed", "bin", "net_arch"}
+VARIANT_ARGS = ["--baseline", "average", "--trace-reset", "--step-rule", "adam", "--step-rule-kwargs",
+                '{"beta1": 0.8, "eps": 1e-8}', "--init", "default"]  # fmt: skip
+
+
+def test_meta_gets_variant_keys_only_when_they_differ_from_the_paper():
+    assert set(_meta(build_parser().parse_args([]), 1e-5, 0.999)) == PAPER_META
+    explicit = ["--baseline", "none", "--step-rule", "sgd", "--init", "ortho", "--step-rule-kwargs", "{}"]
+    assert set(_meta(build_parser().parse_args(explicit), 1e-5, 0.999)) == PAPER_META
+    same_as_default = ["--step-rule", "adam", "--step-rule-kwargs", '{"beta2": 0.999}']
+    assert _meta(build_parser().parse_args(same_as_default), 1e-5, 0.999) == {
+        "alpha": 1e-5, "beta": 0.999, "runs": 100, "episodes": 100_000, "protocol": "fixed", "seed": 0, "bin": 50,
+        "net_arch": [3], "step_rule": "adam",
+    }  # fmt: skip
+    meta = _meta(build_parser().parse_args([*VARIANT_ARGS, "--baseline-rate", "0.1"]), 1e-5, 0.999)
+    assert {k: v for k, v in meta.items() if k not in PAPER_META} == {
+        "baseline": "average", "baseline_rate": 0.1, "trace_reset": True, "step_rule": "adam",
+        "step_rule_kwargs": {"beta1": 0.8}, "init": "default",
+    }  # fmt: skip
+
+
+def test_reproduce_a_variant_records_it_and_keeps_variants_apart(tmp_path, capsys):
+    args = ["--alpha", "1e-4", "--beta", "0.99", "--runs", "2", "--episodes", "100", "--out", str(tmp_path)]
+    assert main(["reproduce", *args, *VARIANT_ARGS, "--no-progress", "--no-figures"]) == 0
+    with np.load(tmp_path / "settings" / "a0.0001_b0.99.npz") as data:
+        meta = json.loads(str(data["meta"]))
+        theta = data["theta"]
+    assert meta["step_rule"] == "adam" and meta["init"] == "default" and meta["trace_reset"] is True
+    engine = FusedOLPOMDP(
+        n_runs=2, learning_rate=1e-4, beta=0.99, baseline="average", trace_reset=True, step_rule="adam",
+        step_rule_kwargs={"beta1": 0.8}, init="default",
+    )  # fmt: skip
+    engine.learn_episodes(100)
+    np.testing.assert_array_equal(theta, engine.theta)
+    capsys.readouterr()
+    assert main(["reproduce", *args, *VARIANT_ARGS, "--no-progress", "--no-figures"]) == 0
+    assert "skipped" in capsys.readouterr().out
+    # the paper's algorithm (or another variant) into the same directory would mix the two: refused
+    assert main(["reproduce", *args, "--no-progress", "--no-figures"]) == 2
+    assert "another variant" in capsys.readouterr().err
+
+
+def test_an_interrupted_variant_setting_resumes_with_the_same_numbers(tmp_path):
+    argv = ["--runs", "3", "--episodes", "200", "--chunk", "50", "--out", str(tmp_path), "--baseline", "average",
+            "--baseline-rate", "0.05", "--step-rule", "rmsprop", "--trace-reset"]  # fmt: skip
+    args = build_parser().parse_args(argv)
+    (tmp_path / "settings").mkdir()
+    whole_binned, whole_theta, _ = run_setting(args, 1e-3, 0.9)
+    ckpt = partial_path(tmp_path, 1e-3, 0.9)
+    assert run_setting(args, 1e-3, 0.9, checkpoint=ckpt, checkpoint_seconds=1e9, max_chunks=2) is None
+    with np.load(ckpt) as data:
+        assert {"engine_baseline_value", "engine_rmsprop_v"} <= set(data.files)
+    binned, theta, _ = run_setting(args, 1e-3, 0.9, checkpoint=ckpt)
+    np.testing.assert_array_equal(binned, whole_binned)
+    np.testing.assert_array_equal(theta, whole_theta)
+
+
+def test_train_fused_runs_the_variants(tmp_path):
+    hp = {
+        "learning_rate": 1e-4, "beta": 0.99, "policy_kwargs": {"net_arch": [3], "ortho_init": False},
+        "baseline": "average", "baseline_rate": 0.1, "trace_reset": True, "step_rule": "rmsprop",
+        "step_rule_kwargs": {"rho": 0.9},
+    }  # fmt: skip
+    train_fused("URIS/TargetFollowingFixed-v0", {}, hp, 5, 1200, 1000, 1, False, str(tmp_path))
+    engine = FusedOLPOMDP(
+        n_runs=1, learning_rate=1e-4, beta=0.99, net_arch=[3], protocol="fixed", seed=5, init="default",
+        baseline="average", baseline_rate=0.1, trace_reset=True, step_rule="rmsprop", step_rule_kwargs={"rho": 0.9},
+    )  # fmt: skip
+    engine.learn_steps(1200)
+    np.testing.assert_array_equal(np.load(tmp_path / "fused_theta.npy"), engine.theta[0])
+    record = json.loads((tmp_path / "fused_run.json").read_text())
+    assert record["init"] == "default" and record["step_rule"] == "rmsprop" and record["baseline"] == "average"
+    assert record["step_rule_kwargs"] == {"rho": 0.9, "eps": 1e-8} and record["trace_reset"] is True
+
+
+@pytest.mark.parametrize(
+    "hp, match",
+    [
+        ({"step_rule": "nesterov"}, r"step_rule='nesterov' is not allowed: choose one of \['sgd', 'adam', 'rmsprop'\]"),
+        ({"baseline": "median"}, "baseline='median'"),
+        ({"step_rule": "adam", "step_rule_kwargs": {"momentum": 0.9}}, "step_rule_kwargs"),
+        ({"policy_kwargs": {"ortho_init": "no"}}, "ortho_init"),
+    ],
+)
+def test_train_fused_rejects_bad_variants(tmp_path, hp, match):
+    with pytest.raises(ValueError, match=match):
+        train_fused("URIS/TargetFollowingFixed-v0", {}, hp, 0, 10, 10, 1, False, str(tmp_path))

@@ -27,6 +27,18 @@ _HYPERPARAMS = {
     "n_timesteps",
     "trace_reset",
     "closed_form",
+    "baseline",
+    "baseline_rate",
+    "step_rule",
+    "step_rule_kwargs",
+}
+#: OLPOMDP's variant options and their defaults (Table 1 as printed), passed on to :class:`FusedOLPOMDP`.
+VARIANT_DEFAULTS: dict[str, Any] = {
+    "baseline": None,
+    "baseline_rate": None,
+    "trace_reset": False,
+    "step_rule": "sgd",
+    "step_rule_kwargs": None,
 }
 
 
@@ -35,17 +47,13 @@ def _parse(env_id: str, env_kwargs: dict, hyperparams: dict) -> dict[str, Any]:
     from uris_auv.target_following import make_coefficients
 
     if env_id not in ENV_PROTOCOLS:
-        raise ValueError(
-            f"engine 'fused' runs only the URIS discrete envs {list(ENV_PROTOCOLS)}, got env {env_id!r}"
-        )
+        raise ValueError(f"engine 'fused' runs only the URIS discrete envs {list(ENV_PROTOCOLS)}, got env {env_id!r}")
     kwargs = dict(env_kwargs or {})
     protocol = kwargs.pop("protocol", ENV_PROTOCOLS[env_id])
     if kwargs.pop("continuous", False):
         raise ValueError("engine 'fused' supports Discrete(4) actions only, got env_kwargs continuous=True")
     episode_steps = int(kwargs.pop("max_episode_steps", EPISODE_STEPS))
-    coefficients = make_coefficients(
-        kwargs.pop("coefficients", None), **kwargs
-    )  # the rest: coefficient overrides
+    coefficients = make_coefficients(kwargs.pop("coefficients", None), **kwargs)  # the rest: coefficient overrides
     hp = dict(hyperparams or {})
     unknown = sorted(set(hp) - _HYPERPARAMS)
     if unknown:
@@ -54,25 +62,25 @@ def _parse(env_id: str, env_kwargs: dict, hyperparams: dict) -> dict[str, Any]:
         )
     if hp.get("policy", "MlpPolicy") != "MlpPolicy":
         raise ValueError(f"engine 'fused' trains the softmax MlpPolicy only, got policy={hp['policy']!r}")
-    if hp.get("trace_reset", False):
-        raise ValueError(
-            "engine 'fused' keeps the trace across resets (the paper's continuing task); trace_reset=True"
-        )
     policy_kwargs = dict(hp.get("policy_kwargs") or {})
     net_arch = policy_kwargs.pop("net_arch", [64, 64])
     extra = sorted(set(policy_kwargs) - {"ortho_init", "activation_fn"})
-    if extra or policy_kwargs.get("ortho_init", True) is not True:
+    ortho_init = policy_kwargs.get("ortho_init", True)
+    if extra or not isinstance(ortho_init, bool):
         raise ValueError(
-            f"engine 'fused' supports policy_kwargs net_arch only (tanh, ortho init), got {hyperparams['policy_kwargs']!r}"
+            "engine 'fused' supports policy_kwargs net_arch and ortho_init (True or False) only, with tanh hidden "
+            f"layers; got {hyperparams['policy_kwargs']!r}"
         )
     lr = hp.get("learning_rate", 1e-4)
     if not isinstance(lr, (int, float)):
         raise ValueError(  # noqa: TRY004 (a bad config value, like the others)
             f"engine 'fused' needs a constant learning_rate, got {lr!r}"
         )
+    variant = {key: hp.get(key, default) for key, default in VARIANT_DEFAULTS.items()}
     return {
         "protocol": protocol, "episode_steps": episode_steps, "coefficients": coefficients, "net_arch": list(net_arch),
         "learning_rate": float(lr), "beta": float(hp.get("beta", 0.99)),
+        "init": "ortho" if ortho_init else "default", **variant,
     }  # fmt: skip
 
 
@@ -97,7 +105,9 @@ def train_fused(
     :param env_id: a URIS discrete env id (its protocol); ``env_kwargs`` may set ``protocol``,
         ``max_episode_steps``, ``coefficients`` and coefficient overrides
     :param hyperparams: ``learning_rate`` (float), ``beta``, ``policy_kwargs.net_arch`` (default [64, 64],
-        like ``OLPOMDPPolicy``); other OLPOMDP options raise ``ValueError``
+        like ``OLPOMDPPolicy``) and ``policy_kwargs.ortho_init`` (``False``: PyTorch's default init), and
+        OLPOMDP's variants ``baseline``, ``baseline_rate``, ``trace_reset``, ``step_rule``, ``step_rule_kwargs``
+        (the same meaning and defaults as ``sb3_olpomdp.OLPOMDP``'s); other options raise ``ValueError``
     :param seed: seed of the learner (run 0 of ``SeedSequence(seed)``)
     :param n_timesteps: env steps to train
     :param eval_freq: env steps between evaluations
@@ -119,6 +129,7 @@ def train_fused(
     engine = FusedOLPOMDP(
         n_runs=1, learning_rate=cfg["learning_rate"], beta=cfg["beta"], net_arch=cfg["net_arch"],
         protocol=cfg["protocol"], seed=seed, coefficients=cfg["coefficients"], episode_steps=cfg["episode_steps"],
+        init=cfg["init"], **{key: cfg[key] for key in VARIANT_DEFAULTS},
     )  # fmt: skip
     out = Path(log_dir)
     out.mkdir(parents=True, exist_ok=True)
@@ -145,9 +156,13 @@ def train_fused(
                 writer.add_scalar("eval/elapsed_seconds", time.perf_counter() - start, steps)
     elapsed = time.perf_counter() - start
     np.save(out / "fused_theta.npy", engine.theta[0])
+    record = {k: v for k, v in cfg.items() if k != "coefficients"}
+    record |= {"coefficients": cfg["coefficients"].as_tuple(), "step_rule_kwargs": engine.step_rule_kwargs}
     (out / "fused_run.json").write_text(
-        json.dumps(dict(env_id=env_id, seed=int(seed), n_timesteps=int(n_timesteps), **{
-            k: v for k, v in cfg.items() if k != "coefficients"
-        }, coefficients=cfg["coefficients"].as_tuple(), final_mean_reward=final_mean, elapsed_seconds=elapsed), indent=1)
+        json.dumps(
+            dict(env_id=env_id, seed=int(seed), n_timesteps=int(n_timesteps), **record,
+                 final_mean_reward=final_mean, elapsed_seconds=elapsed),
+            indent=1,
+        )
     )  # fmt: skip
     return {"final_mean_reward": final_mean, "elapsed_seconds": elapsed}

@@ -15,6 +15,13 @@ averaged in bins of 50 episodes; mean and spread over runs.  Written under ``--o
   at step = episode;
 * ``fig_alpha_<alpha>.png`` (Figs. 6-8) and ``fig9_trajectory.png`` (the best setting's best run rolled
   out on ``uris_auv``'s chase protocol).
+
+Beyond the paper, the variants of ``sb3_olpomdp.OLPOMDP`` run on the engine too: ``--baseline average``
+(OLGARB, Weaver & Tao 2001; ``--baseline-rate`` for an exponential average), ``--trace-reset``,
+``--step-rule adam|rmsprop`` (``--step-rule-kwargs '{"beta1": 0.9}'``) and ``--init default`` (PyTorch's
+``nn.Linear`` init instead of SB3's orthogonal one).  A setting's ``meta`` records the options that differ
+from the paper's algorithm (so settings of the paper's algorithm read as they always did), and one
+``--out`` directory holds one variant: another variant needs its own directory.
 """
 
 from __future__ import annotations
@@ -54,6 +61,38 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--out", type=Path, default=Path("reproduce"), help="output directory")
     p.add_argument("--bin", type=int, default=50, help="episodes per bin (paper: 50)")
     p.add_argument("--net-arch", type=int, nargs="+", default=[3], help="hidden layer sizes (paper: 3)")
+    p.add_argument(
+        "--baseline",
+        choices=["none", "average"],
+        default="none",
+        help="reward baseline: none (Table 1) or average (OLGARB, Weaver & Tao 2001)",
+    )
+    p.add_argument(
+        "--baseline-rate",
+        type=float,
+        default=None,
+        help="with --baseline average: exponential rate in (0, 1] (default: the running mean)",
+    )
+    p.add_argument("--trace-reset", action="store_true", help="zero the trace at episode ends (paper: never)")
+    p.add_argument(
+        "--step-rule",
+        choices=["sgd", "adam", "rmsprop"],
+        default="sgd",
+        help="step of Table 1 line 8: sgd (the paper), adam (Kingma & Ba 2015) or rmsprop",
+    )
+    p.add_argument(
+        "--step-rule-kwargs",
+        type=str,
+        default=None,
+        metavar="JSON",
+        help='step rule options as JSON, e.g. \'{"beta1": 0.9, "beta2": 0.999, "eps": 1e-8}\'',
+    )
+    p.add_argument(
+        "--init",
+        choices=["ortho", "default"],
+        default="ortho",
+        help="initial weights: ortho (SB3's, ortho_init=True) or default (PyTorch's nn.Linear)",
+    )
     p.add_argument("--chunk", type=int, default=500, help="episodes per kernel call (progress granularity)")
     p.add_argument("--threads", type=int, default=None, help="numba threads (default: all cores)")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
@@ -81,9 +120,64 @@ def _check(args: argparse.Namespace) -> None:
         raise UsageError(f"--net-arch {args.net_arch} is not allowed: hidden sizes must be >= 1")
     if args.chunk < 1:
         raise UsageError(f"--chunk {args.chunk} is not allowed: it must be >= 1")
+    if args.baseline_rate is not None and args.baseline != "average":
+        raise UsageError(f"--baseline-rate {args.baseline_rate:g} needs --baseline average")
+    if args.step_rule_kwargs is not None:
+        try:
+            kwargs = json.loads(args.step_rule_kwargs)
+        except json.JSONDecodeError as err:
+            raise UsageError(f"--step-rule-kwargs {args.step_rule_kwargs!r} is not JSON: {err}") from None
+        if not isinstance(kwargs, dict):
+            raise UsageError(f"--step-rule-kwargs {args.step_rule_kwargs!r} must be a JSON object")
+    try:
+        from sb3_olpomdp.fused.engine import check_variant
+
+        check_variant(**{k: v for k, v in engine_variant(args).items() if k != "init"})
+    except ValueError as err:  # the engine's message names the argument and the allowed values
+        raise UsageError(str(err)) from None
+
+
+#: Options of the variants as ``meta`` keys, with the value of the paper's algorithm.
+VARIANT_DEFAULTS = {
+    "baseline": None,
+    "baseline_rate": None,
+    "trace_reset": False,
+    "step_rule": "sgd",
+    "step_rule_kwargs": None,
+    "init": "ortho",
+}
+
+
+def engine_variant(args: argparse.Namespace) -> dict:
+    """The variant options of :class:`FusedOLPOMDP` that the arguments ask for (every key of VARIANT_DEFAULTS).
+
+    ``step_rule_kwargs`` keeps only the values that differ from the step rule's defaults (None if none does).
+    """
+    from sb3_olpomdp.fused.engine import check_variant
+
+    kwargs = json.loads(args.step_rule_kwargs) if args.step_rule_kwargs is not None else None
+    if kwargs:
+        given = check_variant(step_rule=args.step_rule, step_rule_kwargs=kwargs)
+        defaults = check_variant(step_rule=args.step_rule)
+        kwargs = {k: v for k, v in given.items() if v != defaults[k]}
+    return {
+        "baseline": None if args.baseline == "none" else args.baseline,
+        "baseline_rate": args.baseline_rate,
+        "trace_reset": bool(args.trace_reset),
+        "step_rule": args.step_rule,
+        "step_rule_kwargs": kwargs or None,
+        "init": args.init,
+    }
+
+
+def variant_meta(meta_or_args: dict | argparse.Namespace) -> dict:
+    """The variant options that differ from the paper's algorithm: what a setting's ``meta`` records."""
+    found = engine_variant(meta_or_args) if isinstance(meta_or_args, argparse.Namespace) else meta_or_args
+    return {k: found[k] for k, default in VARIANT_DEFAULTS.items() if k in found and found[k] != default}
 
 
 def _meta(args: argparse.Namespace, alpha: float, beta: float) -> dict:
+    """The setting's identity; the variant keys only when they differ from the default (old settings stay valid)."""
     return {
         "alpha": alpha,
         "beta": beta,
@@ -93,7 +187,7 @@ def _meta(args: argparse.Namespace, alpha: float, beta: float) -> dict:
         "seed": args.seed,
         "bin": args.bin,
         "net_arch": list(args.net_arch),
-    }
+    } | variant_meta(args)
 
 
 def _load(path: Path) -> tuple[dict, np.ndarray, np.ndarray] | None:
@@ -105,7 +199,8 @@ def _load(path: Path) -> tuple[dict, np.ndarray, np.ndarray] | None:
 
 def _compatible(found: dict, wanted: dict) -> bool:
     keys = ("alpha", "beta", "episodes", "protocol", "seed", "bin", "net_arch")
-    return all(found.get(k) == wanted[k] for k in keys) and found.get("runs", 0) >= wanted["runs"]
+    same = all(found.get(k) == wanted[k] for k in keys) and variant_meta(found) == variant_meta(wanted)
+    return same and found.get("runs", 0) >= wanted["runs"]
 
 
 def partial_path(out: Path, alpha: float, beta: float) -> Path:
@@ -138,6 +233,7 @@ def run_setting(
         net_arch=args.net_arch,
         protocol=args.protocol,
         seed=args.seed,
+        **engine_variant(args),
     )
     meta = _meta(args, alpha, beta)
     n_bins = args.episodes // args.bin
@@ -208,8 +304,8 @@ def aggregate(out: Path, settings: Sequence[tuple[dict, np.ndarray, np.ndarray]]
         q25, q75 = np.percentile(binned, [25, 75], axis=0)
         curves.append(
             pd.DataFrame(
-                {"alpha": meta["alpha"], "beta": meta["beta"], "runs": binned.shape[0], "episode": episodes, "mean": mean,
-                     "std": std, "sem": std / np.sqrt(binned.shape[0]), "q25": q25, "q75": q75}
+                {"alpha": meta["alpha"], "beta": meta["beta"], "runs": binned.shape[0], "episode": episodes,
+                 "mean": mean, "std": std, "sem": std / np.sqrt(binned.shape[0]), "q25": q25, "q75": q75}
             )
         )  # fmt: skip
         last = binned[:, -max(1, CONVERGED_EPISODES // b) :].mean(axis=1)
@@ -288,6 +384,20 @@ def _tensorboard(out: Path, curves) -> None:
                 writer.add_scalar("reproduce/std_return", row.std, global_step=int(row.episode))
 
 
+def _check_one_variant(out: Path, wanted: dict) -> None:
+    """Refuse an ``--out`` whose settings (finished or partial) are of another variant: they would be mixed."""
+    for path in sorted((out / "settings").glob("*.npz")) if (out / "settings").is_dir() else []:
+        if ".tmp" in path.name:
+            continue
+        with np.load(path) as data:
+            found = variant_meta(json.loads(str(data["meta"])))
+        if found != wanted:
+            raise UsageError(
+                f"--out {out} holds {path.name} of another variant ({found or 'the paper algorithm'}, asked for "
+                f"{wanted or 'the paper algorithm'}); use a separate --out for each variant"
+            )
+
+
 def reproduce_main(argv: list[str]) -> int:
     """Entry point of ``sb3-olpomdp reproduce`` (see the module docstring)."""
     args = build_parser().parse_args(argv)
@@ -299,6 +409,7 @@ def reproduce_main(argv: list[str]) -> int:
             raise UsageError(f"--threads {args.threads}: allowed 1..{numba.config.NUMBA_NUM_THREADS}")
         numba.set_num_threads(args.threads)
     out: Path = args.out
+    _check_one_variant(out, variant_meta(args))
     (out / "settings").mkdir(parents=True, exist_ok=True)
     command = "sb3-olpomdp reproduce " + " ".join(shlex.quote(a) for a in argv)
     pairs = [(a, b) for a in args.alpha for b in args.beta]
