@@ -5,10 +5,12 @@
 Each contender learns ``URIS/TargetFollowingFixed-v0`` for the same number of env steps; OLPOMDP with
 the paper's 4-3-4 network at n_envs = 1 and 8 (and the autograd path for reference), PPO and DQN with
 SB3's default hyperparameters at n_envs = 1. "n_envs=8" is SB3's ``make_vec_env`` (a DummyVecEnv of 8
-Monitor-wrapped scalar envs); "n_envs=8 vector" is the native vector env, one array RK4 step for the 8
-vehicles, ``VecMonitor(GymnasiumVectorEnvAdapter(gym.make_vec(ENV_ID, 8,
-vectorization_mode="vector_entry_point")))``. The contenders are interleaved over the repeats and the best
-repeat of each is kept, so machine noise hits them alike; the ratios are what to read.
+Monitor-wrapped scalar envs); "n_envs=8 vector" is the native vector env,
+``VecMonitor(GymnasiumVectorEnvAdapter(gym.make_vec(ENV_ID, 8, vectorization_mode="vector_entry_point")))``,
+with its default kernels (at 8 vehicles, the float RK4 kernel vehicle by vehicle), and "n_envs=8 vector array"
+the same with ``kernels="array"`` (one NumPy RK4 step for the 8 vehicles). The contenders are interleaved
+over the repeats and the best repeat of each is kept, so machine noise hits them alike; the ratios are what
+to read.
 """
 
 from __future__ import annotations
@@ -29,9 +31,9 @@ ENV_ID = "URIS/TargetFollowingFixed-v0"
 PAPER = dict(learning_rate=1e-5, beta=0.999, policy_kwargs=dict(net_arch=[3]))
 
 
-def vector_env(n_envs: int) -> VecMonitor:
+def vector_env(n_envs: int, kernels: str = "auto") -> VecMonitor:
     """The native URIS vector env as an SB3 VecEnv, with SB3's episode statistics."""
-    venv = gym.make_vec(ENV_ID, num_envs=n_envs, vectorization_mode="vector_entry_point")
+    venv = gym.make_vec(ENV_ID, num_envs=n_envs, vectorization_mode="vector_entry_point", kernels=kernels)
     return VecMonitor(GymnasiumVectorEnvAdapter(venv))
 
 
@@ -40,6 +42,7 @@ def contenders():
         "olpomdp n_envs=1": lambda: OLPOMDP("MlpPolicy", make_vec_env(ENV_ID, 1, seed=0), seed=0, **PAPER),
         "olpomdp n_envs=8": lambda: OLPOMDP("MlpPolicy", make_vec_env(ENV_ID, 8, seed=0), seed=0, **PAPER),
         "olpomdp n_envs=8 vector": lambda: OLPOMDP("MlpPolicy", vector_env(8), seed=0, **PAPER),
+        "olpomdp n_envs=8 vector array": lambda: OLPOMDP("MlpPolicy", vector_env(8, "array"), seed=0, **PAPER),
         "olpomdp autograd n_envs=1": lambda: OLPOMDP(
             "MlpPolicy", make_vec_env(ENV_ID, 1, seed=0), seed=0, closed_form=False, **PAPER
         ),
@@ -74,7 +77,8 @@ def main() -> None:
     for name, fps in best.items():
         print(f"{name:<28} {fps:>12,.0f} {fps / ppo:>7.2f}")
     print(f"olpomdp n_envs=8 / n_envs=1: {best['olpomdp n_envs=8'] / best['olpomdp n_envs=1']:.2f}x")
-    print(f"olpomdp n_envs=8 vector / n_envs=1: {best['olpomdp n_envs=8 vector'] / best['olpomdp n_envs=1']:.2f}x")
+    for name in ("olpomdp n_envs=8 vector", "olpomdp n_envs=8 vector array"):
+        print(f"{name} / n_envs=1: {best[name] / best['olpomdp n_envs=1']:.2f}x")
     print(f"olpomdp closed form / autograd: {best['olpomdp n_envs=1'] / best['olpomdp autograd n_envs=1']:.2f}x")
 
 

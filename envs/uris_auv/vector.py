@@ -1,7 +1,8 @@
 """The URIS target-following task for N vehicles at once, as a native Gymnasium vector env.
 
-One call of :func:`uris_auv.dynamics.rk4_step_array` advances every vehicle: the same code as the scalar
-env's :func:`~uris_auv.dynamics.rk4_step`, run on NumPy arrays (see :mod:`uris_auv.dynamics`).
+The vehicles are advanced by the kernels of :mod:`uris_auv.dynamics`, the same code as the scalar env's:
+either one call of :func:`~uris_auv.dynamics.rk4_step_array` for all of them (NumPy arrays), or the float
+:func:`~uris_auv.dynamics.rk4_step` vehicle by vehicle, whichever is faster for the number of vehicles.
 """
 
 from __future__ import annotations
@@ -21,8 +22,10 @@ from .dynamics import (
     EPISODE_STEPS,
     SAMPLE_TIME,
     URISCoefficients,
+    observe,
     observe_array,
     reward,
+    rk4_step,
     rk4_step_array,
 )
 from .protocols import check_protocol, sample_start
@@ -32,6 +35,12 @@ from .target_following import TRAIL_LENGTH, check_max_episode_steps, make_coeffi
 INFO_KEYS: tuple[str, ...] = ("x", "y", "psi", "v_x", "v_psi", "target_x", "target_y", "distance")
 #: The reset options a vector env understands.
 RESET_OPTIONS: tuple[str, ...] = ("reset_mask", "robot_pose", "target")
+#: ``kernels=`` values: "array" (one NumPy RK4 step for all vehicles), "scalar" (the float kernels vehicle by
+#: vehicle) and "auto" (array from ARRAY_KERNELS_FROM vehicles up, scalar below).
+KERNELS: tuple[str, ...] = ("auto", "array", "scalar")
+#: Where "auto" switches to the array kernels. An array RK4 step is ~140 NumPy calls of ~0.5 us each whatever
+#: the number of vehicles, a float one ~2.5 us per vehicle: measured (numpy 2.4), the array step wins from ~20.
+ARRAY_KERNELS_FROM: int = 20
 
 _TAU_X = np.array([thrust[0] for thrust in DISCRETE_THRUSTS], dtype=np.float64)
 _TAU_PSI = np.array([thrust[1] for thrust in DISCRETE_THRUSTS], dtype=np.float64)
@@ -54,10 +63,17 @@ class URISTargetFollowingVectorEnv(VectorEnv):
     `num_envs` independent copies of the URIS target-following task
     (`uris_auv.URISTargetFollowingEnv`; El-Fakdi et al., Sec. 3-4), simulated together: every step
     advances all vehicles with one vectorised RK4 step of the surge/yaw model of eq. (10)-(11) and the
-    planar kinematics. The equations are not copied: `uris_auv.dynamics.rk4_step_array` and
-    `observe_array` run the very code of the scalar env's `rk4_step` and `observe`, on arrays. With the
-    same seeds and actions it gives what N scalar envs in a `gymnasium.vector.SyncVectorEnv` give (to
-    the rounding of `np.cos` vs `math.cos`), several times faster, with no per-env Python.
+    planar kinematics. The equations are not copied: the env runs the very code of the scalar env's
+    `uris_auv.dynamics.rk4_step` and `observe`, in one of two ways (`kernels=`):
+
+    - `"array"`: `rk4_step_array` / `observe_array`, that code on NumPy arrays, one call for all vehicles.
+      Its cost hardly depends on N (about 140 NumPy calls of ~0.5 us), so it wins for many vehicles.
+    - `"scalar"`: the float kernels vehicle by vehicle (~2.5 us each), faster for a few vehicles.
+    - `"auto"` (default): `"array"` from 20 vehicles up (`ARRAY_KERNELS_FROM`), else `"scalar"`.
+
+    Either way there are no per-env Gymnasium envs, wrappers or info dicts. With the same seeds and
+    actions it gives what N scalar envs in a `gymnasium.vector.SyncVectorEnv` give (exactly with
+    `"scalar"`, to the rounding of `np.cos` vs `math.cos` with `"array"`).
 
     ```python
     >>> import gymnasium as gym
@@ -149,6 +165,7 @@ class URISTargetFollowingVectorEnv(VectorEnv):
     | `max_episode_steps`       | int                      | `500`       | truncation horizon                        |
     | `render_mode`             | str or None              | `None`      | `"rgb_array"`: `render()` gives N frames  |
     | `autoreset_mode`          | AutoresetMode or str     | `SAME_STEP` | see Autoreset                             |
+    | `kernels`                 | str                      | `"auto"`    | `"array"`, `"scalar"` (see Description)   |
     | `**coefficient_overrides` | float                    |             | e.g. `gamma_x=2.5`                        |
 
     Reset options (`reset(options=...)`): `reset_mask` (bool array `(num_envs,)`: reset only these
@@ -175,6 +192,7 @@ class URISTargetFollowingVectorEnv(VectorEnv):
         max_episode_steps: int = EPISODE_STEPS,
         render_mode: str | None = None,
         autoreset_mode: AutoresetMode | str = AutoresetMode.SAME_STEP,
+        kernels: str = "auto",
         **coefficient_overrides: float,
     ) -> None:
         if isinstance(num_envs, bool) or not isinstance(num_envs, (int, np.integer)) or num_envs < 1:
@@ -197,6 +215,13 @@ class URISTargetFollowingVectorEnv(VectorEnv):
                 "or an AutoresetMode"
             ) from None
         self.metadata = {**type(self).metadata, "autoreset_mode": self.autoreset_mode}
+        if kernels not in KERNELS:
+            raise ValueError(f"Unknown kernels {kernels!r}; allowed are {list(KERNELS)}")
+        if kernels == "auto":
+            kernels = "array" if self.num_envs >= ARRAY_KERNELS_FROM else "scalar"
+        #: "array" or "scalar": how the vehicles are advanced (the same code either way, see the class doc)
+        self.kernels = kernels
+        self._array_kernels = kernels == "array"
 
         self.single_observation_space, self.single_action_space = make_spaces(self.continuous)
         self.observation_space = batch_space(self.single_observation_space, self.num_envs)
@@ -207,6 +232,7 @@ class URISTargetFollowingVectorEnv(VectorEnv):
         # arrays faster than an array and a Python float, and the values are the same.
         self._dt = np.full(n, SAMPLE_TIME)
         self._coef = tuple(np.full(n, c) for c in self.coefficients.as_tuple())
+        self._coef_floats = self.coefficients.as_tuple()
         # The state of every vehicle, one float64 array per variable (x, y, psi, v_x, v_psi), and the
         # targets. Replaced, never written in place, once handed out in an info.
         zeros = np.zeros(n)
@@ -334,12 +360,36 @@ class URISTargetFollowingVectorEnv(VectorEnv):
         self._has_state[mask] = True
         self._needs_reset[mask] = False
 
+    def _move(self, actions: np.ndarray) -> None:
+        """One RK4 step of eq. (10)-(11) and the planar kinematics for every vehicle, thrust held over the sample."""
+        if self._array_kernels:
+            if self.continuous:
+                tau_x, tau_psi = np.ascontiguousarray(actions[:, 0]), np.ascontiguousarray(actions[:, 1])
+            else:
+                tau_x, tau_psi = _TAU_X[actions], _TAU_PSI[actions]
+            self._state = rk4_step_array(*self._state, tau_x, tau_psi, self._dt, *self._coef)
+            return
+        thrusts = actions.tolist() if self.continuous else [DISCRETE_THRUSTS[a] for a in actions.tolist()]
+        coef = self._coef_floats
+        moved = [
+            rk4_step(*state, tau_x, tau_psi, SAMPLE_TIME, *coef)
+            for state, (tau_x, tau_psi) in zip(zip(*(column.tolist() for column in self._state)), thrusts)
+        ]
+        self._state = tuple(np.array(moved).T.copy())
+
+    def _inputs(self) -> tuple[np.ndarray, np.ndarray]:
+        """The four network inputs of Sec. 3.3 for every vehicle (float32, ``(num_envs, 4)``), and ``d``."""
+        if self._array_kernels:
+            d, e, d_dot, e_dot = observe_array(*self._state, *self._target)
+            return _observation(d, e, d_dot, e_dot), d
+        columns = (column.tolist() for column in (*self._state, *self._target))
+        inputs = np.array([observe(*vehicle) for vehicle in zip(*columns)])
+        return inputs.astype(np.float32), inputs[:, 0].copy()
+
     def _observe(self) -> tuple[np.ndarray, dict[str, np.ndarray]]:
         """Observations (Sec. 3.3) and info of the current state of all vehicles."""
-        x, y, psi, vx, vpsi = self._state
-        tx, ty = self._target
-        d, e, d_dot, e_dot = observe_array(x, y, psi, vx, vpsi, tx, ty)
-        return _observation(d, e, d_dot, e_dot), self._info(d)
+        obs, d = self._inputs()
+        return obs, self._info(d)
 
     def _info(self, distance: np.ndarray) -> dict[str, np.ndarray]:
         x, y, psi, vx, vpsi = self._state
@@ -375,14 +425,14 @@ class URISTargetFollowingVectorEnv(VectorEnv):
             out[f"_{key}"] = mask.copy()
         return out
 
-    def _thrusts(self, actions: Any) -> tuple[np.ndarray, np.ndarray]:
+    def _checked_actions(self, actions: Any) -> np.ndarray:
+        """The actions as an array: ``(num_envs,)`` integers in 0..3, or ``(num_envs, 2)`` thrusts in [-1, 1]."""
         n = self.num_envs
         a = np.asarray(actions)
         if self.continuous:
             if a.shape != (n, 2) or a.dtype.kind not in "fiu" or not np.isfinite(a).all():
                 raise ValueError(f"actions must be finite thrusts (tau_x, tau_psi) of shape ({n}, 2), got {actions!r}")
-            a = np.clip(a.astype(np.float64), -1.0, 1.0)
-            return np.ascontiguousarray(a[:, 0]), np.ascontiguousarray(a[:, 1])
+            return np.clip(a.astype(np.float64), -1.0, 1.0)
         if (
             a.shape != (n,)
             or a.dtype.kind not in "iu"
@@ -392,7 +442,7 @@ class URISTargetFollowingVectorEnv(VectorEnv):
             raise ValueError(
                 f"actions must be {n} integers in 0..{len(DISCRETE_THRUSTS) - 1} (one per vehicle), got {actions!r}"
             )
-        return _TAU_X[a], _TAU_PSI[a]
+        return a
 
     def _extend_trails(self, skip: np.ndarray | None) -> None:
         """Add the vehicles' positions to their trails (only when rendering), but for those in ``skip``."""
@@ -429,24 +479,19 @@ class URISTargetFollowingVectorEnv(VectorEnv):
         """Advance every vehicle one sample (0.1 s) with its action; see the class doc for the autoreset."""
         if not self._reset_once:
             raise gym.error.ResetNeeded("Call reset() before step().")
-        tau_x, tau_psi = self._thrusts(actions)
+        actions = self._checked_actions(actions)
         mode = self.autoreset_mode
         restarting = self._needs_reset.copy() if mode is AutoresetMode.NEXT_STEP else None
         if restarting is not None and restarting.any():
             # NEXT_STEP: these vehicles ended in the previous step; this step starts their next episode instead
             self._restart(restarting)
             starts = self._state
-        x, y, psi, vx, vpsi = self._state
-        tx, ty = self._target
-        # One RK4 step of eq. (10)-(11) and the planar kinematics for all vehicles, thrust held over the sample
-        self._state = rk4_step_array(x, y, psi, vx, vpsi, tau_x, tau_psi, self._dt, *self._coef)
+        self._move(actions)  # one RK4 step of eq. (10)-(11) and the kinematics, thrust held over the sample
         self._steps += 1
         if restarting is not None and restarting.any():
             self._state = tuple(np.where(restarting, s0, s1) for s0, s1 in zip(starts, self._state))
             self._steps[restarting] = 0
-        # Sec. 3.3: the four network inputs after the step
-        d, e, d_dot, e_dot = observe_array(*self._state, tx, ty)
-        obs = _observation(d, e, d_dot, e_dot)
+        obs, d = self._inputs()  # Sec. 3.3: the four network inputs after the step
         rewards = reward(d)  # Sec. 3.1: r(i_{t+1}) = 0 inside the unit target circle, else -1
         terminations = np.zeros(self.num_envs, dtype=bool)  # the task never terminates
         truncations = self._steps >= self.max_episode_steps  # the paper's 50-s reset period
