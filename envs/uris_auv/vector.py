@@ -360,15 +360,18 @@ class URISTargetFollowingVectorEnv(VectorEnv):
         self._has_state[mask] = True
         self._needs_reset[mask] = False
 
-    def _move(self, actions: np.ndarray) -> None:
-        """One RK4 step of eq. (10)-(11) and the planar kinematics for every vehicle, thrust held over the sample."""
+    def _move(self, actions: np.ndarray) -> list[tuple[float, ...]] | None:
+        """One RK4 step of eq. (10)-(11) and the planar kinematics for every vehicle, thrust held over the sample.
+
+        With the scalar kernels, returns the new states as float tuples (for :meth:`_inputs`).
+        """
         if self._array_kernels:
             if self.continuous:
                 tau_x, tau_psi = np.ascontiguousarray(actions[:, 0]), np.ascontiguousarray(actions[:, 1])
             else:
                 tau_x, tau_psi = _TAU_X[actions], _TAU_PSI[actions]
             self._state = rk4_step_array(*self._state, tau_x, tau_psi, self._dt, *self._coef)
-            return
+            return None
         thrusts = actions.tolist() if self.continuous else [DISCRETE_THRUSTS[a] for a in actions.tolist()]
         coef = self._coef_floats
         moved = [
@@ -376,14 +379,17 @@ class URISTargetFollowingVectorEnv(VectorEnv):
             for state, (tau_x, tau_psi) in zip(zip(*(column.tolist() for column in self._state)), thrusts)
         ]
         self._state = tuple(np.array(moved).T.copy())
+        return moved
 
-    def _inputs(self) -> tuple[np.ndarray, np.ndarray]:
+    def _inputs(self, states: list[tuple[float, ...]] | None = None) -> tuple[np.ndarray, np.ndarray]:
         """The four network inputs of Sec. 3.3 for every vehicle (float32, ``(num_envs, 4)``), and ``d``."""
         if self._array_kernels:
             d, e, d_dot, e_dot = observe_array(*self._state, *self._target)
             return _observation(d, e, d_dot, e_dot), d
-        columns = (column.tolist() for column in (*self._state, *self._target))
-        inputs = np.array([observe(*vehicle) for vehicle in zip(*columns)])
+        if states is None:
+            states = list(zip(*(column.tolist() for column in self._state)))
+        targets = zip(self._target[0].tolist(), self._target[1].tolist())
+        inputs = np.array([observe(*state, tx, ty) for state, (tx, ty) in zip(states, targets)])
         return inputs.astype(np.float32), inputs[:, 0].copy()
 
     def _observe(self) -> tuple[np.ndarray, dict[str, np.ndarray]]:
@@ -482,16 +488,18 @@ class URISTargetFollowingVectorEnv(VectorEnv):
         actions = self._checked_actions(actions)
         mode = self.autoreset_mode
         restarting = self._needs_reset.copy() if mode is AutoresetMode.NEXT_STEP else None
-        if restarting is not None and restarting.any():
+        restart = restarting is not None and bool(restarting.any())
+        if restart:
             # NEXT_STEP: these vehicles ended in the previous step; this step starts their next episode instead
             self._restart(restarting)
             starts = self._state
-        self._move(actions)  # one RK4 step of eq. (10)-(11) and the kinematics, thrust held over the sample
+        moved = self._move(actions)  # one RK4 step of eq. (10)-(11) and the kinematics, thrust held over the sample
         self._steps += 1
-        if restarting is not None and restarting.any():
+        if restart:
             self._state = tuple(np.where(restarting, s0, s1) for s0, s1 in zip(starts, self._state))
             self._steps[restarting] = 0
-        obs, d = self._inputs()  # Sec. 3.3: the four network inputs after the step
+            moved = None
+        obs, d = self._inputs(moved)  # Sec. 3.3: the four network inputs after the step
         rewards = reward(d)  # Sec. 3.1: r(i_{t+1}) = 0 inside the unit target circle, else -1
         terminations = np.zeros(self.num_envs, dtype=bool)  # the task never terminates
         truncations = self._steps >= self.max_episode_steps  # the paper's 50-s reset period
@@ -509,7 +517,7 @@ class URISTargetFollowingVectorEnv(VectorEnv):
                 obs, info = self._observe()
                 info.update(final_obs=final_obs, _final_obs=ended, final_info=final_info, _final_info=ended.copy())
         elif restarting is not None:
-            if restarting.any():
+            if restart:
                 rewards[restarting] = 0.0
             self._needs_reset = terminations | truncations
         return obs, rewards, terminations, truncations, info
