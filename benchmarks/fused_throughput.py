@@ -1,6 +1,6 @@
 """Throughput of the fused OLPOMDP engine vs the SB3 path, in the same process (issue 4, "Speed").
 
-    python benchmarks/fused_throughput.py [--runs 64] [--steps 100000] [--sb3-steps 20000] [--threads N]
+    python benchmarks/fused_throughput.py [--runs 64] [--steps 100000] [--sb3-steps 20000] [--threads N] [--repeats 3]
 
 Prints env-steps/s of the engine (4-3-4 network, fixed protocol, aggregated over all numba threads),
 of ``OLPOMDP("MlpPolicy", "URIS/TargetFollowingFixed-v0", policy_kwargs=dict(net_arch=[3])).learn``
@@ -29,17 +29,18 @@ _STARTUP = (
 def startup_seconds(cache_dir: str) -> float:
     """Seconds from import to the first finished kernel call, in a fresh interpreter using ``cache_dir``."""
     env = dict(os.environ, NUMBA_CACHE_DIR=cache_dir)
-    out = subprocess.run(
-        [sys.executable, "-c", _STARTUP], env=env, check=True, capture_output=True, text=True
-    )
+    out = subprocess.run([sys.executable, "-c", _STARTUP], env=env, check=True, capture_output=True, text=True)
     return float(out.stdout.strip().splitlines()[-1])
 
 
-def engine_throughput(n_runs: int, n_steps: int) -> tuple[float, float]:
-    """(wall-clock env-steps/s, env-steps per CPU-second) of the engine, R runs x n_steps each."""
+def engine_throughput(n_runs: int, n_steps: int, block: int = 16) -> tuple[float, float]:
+    """(wall-clock env-steps/s, env-steps per CPU-second) of the engine, R runs x n_steps each.
+
+    ``block`` 16 is the engine's default lock-step structure-of-arrays layout; 1 is one scalar loop per run.
+    """
     from sb3_olpomdp.fused import FusedOLPOMDP
 
-    engine = FusedOLPOMDP(n_runs=n_runs, learning_rate=1e-5, beta=0.999, net_arch=[3], protocol="fixed")
+    engine = FusedOLPOMDP(n_runs=n_runs, learning_rate=1e-5, beta=0.999, net_arch=[3], protocol="fixed", block=block)
     engine.learn_steps(1000)  # compile / load, warm up
     wall, cpu = time.perf_counter(), time.process_time()
     engine.learn_steps(n_steps)
@@ -74,27 +75,35 @@ def main() -> None:
     parser.add_argument("--sb3-steps", type=int, default=20_000)
     parser.add_argument("--threads", type=int, default=None)
     parser.add_argument("--skip-startup", action="store_true")
+    parser.add_argument("--repeats", type=int, default=1, help="interleaved repeats; the best of each is kept")
     args = parser.parse_args()
     import numba
 
     if args.threads:
         numba.set_num_threads(args.threads)
-    print(
-        f"load average: {os.getloadavg()[0]:.2f} on {os.cpu_count()} cores; numba threads: {numba.get_num_threads()}"
-    )
+    print(f"load average: {os.getloadavg()[0]:.2f} on {os.cpu_count()} cores; numba threads: {numba.get_num_threads()}")
     if not args.skip_startup:
         with tempfile.TemporaryDirectory() as cache:
             cold = startup_seconds(cache)
             warm = startup_seconds(cache)
         print(f"engine start-up: first (compiling) {cold:.1f} s, second (cached) {warm:.1f} s")
-    wall, per_cpu = engine_throughput(args.runs, args.steps)
-    print(f"fused engine: {wall / 1e6:.2f}M env-steps/s wall-clock ({per_cpu / 1e6:.2f}M per CPU-second), "
-          f"{args.runs} runs x {args.steps} steps, 4-3-4 net")  # fmt: skip
-    sb3, sb3_cpu = sb3_throughput(args.sb3_steps)
-    print(
-        f"SB3 path (OLPOMDP.learn, n_envs=1): {sb3:,.0f} env-steps/s wall-clock ({sb3_cpu:,.0f} per CPU-second)"
-    )
-    print(f"ratio engine / SB3 path: {wall / sb3:,.0f}x wall-clock, {per_cpu / sb3_cpu:,.0f}x per CPU-second")
+    best: dict[str, tuple[float, float]] = {}
+    for _ in range(args.repeats):  # interleaved, so machine noise hits every contender alike
+        for name, run in (
+            ("fused engine (blocks of 16 runs)", lambda: engine_throughput(args.runs, args.steps, 16)),
+            ("fused engine (one loop per run)", lambda: engine_throughput(args.runs, args.steps, 1)),
+            ("SB3 path (OLPOMDP.learn, n_envs=1)", lambda: sb3_throughput(args.sb3_steps)),
+        ):
+            wall, cpu = run()
+            old = best.get(name, (0.0, 0.0))
+            best[name] = (max(old[0], wall), max(old[1], cpu))
+    print(f"{args.runs} runs x {args.steps} steps each (4-3-4 net, fixed protocol); best of {args.repeats}")
+    print(f"{'contender':<36} {'env-steps/s':>14} {'per CPU-second':>15}")
+    for name, (wall, cpu) in best.items():
+        print(f"{name:<36} {wall:>14,.0f} {cpu:>15,.0f}")
+    eng, scalar, sb3 = best.values()
+    print(f"blocks / one loop per run: {eng[0] / scalar[0]:.2f}x wall-clock, {eng[1] / scalar[1]:.2f}x per CPU-second")
+    print(f"engine / SB3 path: {eng[0] / sb3[0]:,.0f}x wall-clock, {eng[1] / sb3[1]:,.0f}x per CPU-second")
 
 
 if __name__ == "__main__":
