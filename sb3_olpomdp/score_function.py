@@ -158,9 +158,7 @@ class ClosedFormScore(_Score):
             and type(policy.features_extractor) is FlattenExtractor
             and isinstance(policy.observation_space, spaces.Box)
             and policy.device.type == "cpu"
-            and all(
-                isinstance(m, nn.Linear) or numpy_activation(m) is not None for m in policy.mlp_extractor
-            )
+            and all(isinstance(m, nn.Linear) or numpy_activation(m) is not None for m in policy.mlp_extractor)
         )
 
     def __call__(self, obs: np.ndarray) -> tuple[np.ndarray, np.ndarray]:

@@ -78,9 +78,7 @@ def test_reimport_does_not_reregister() -> None:
     with warnings.catch_warnings():
         warnings.simplefilter("error")  # gymnasium warns when overriding an existing id
         importlib.reload(uris_auv)
-    assert (
-        gym.spec("URIS/TargetFollowing-v0").entry_point == "uris_auv.target_following:URISTargetFollowingEnv"
-    )
+    assert gym.spec("URIS/TargetFollowing-v0").entry_point == "uris_auv.target_following:URISTargetFollowingEnv"
 
 
 def test_package_imports_no_sb3_or_torch() -> None:
@@ -93,9 +91,7 @@ def test_package_imports_no_sb3_or_torch() -> None:
     env["PYTHONPATH"] = os.pathsep.join(
         [os.path.dirname(os.path.dirname(uris_auv.__file__)), env.get("PYTHONPATH", "")]
     )
-    result = subprocess.run(
-        [sys.executable, "-c", code], check=False, capture_output=True, text=True, env=env
-    )
+    result = subprocess.run([sys.executable, "-c", code], check=False, capture_output=True, text=True, env=env)
     assert result.returncode == 0, result.stderr
 
 
@@ -253,9 +249,7 @@ def test_accelerations_are_eq_10_and_11() -> None:
         assert dvx == pytest.approx(ax * vx + bx * vx * abs(vx) + gx * tx + dx)
         assert dvpsi == pytest.approx(ap * vpsi + bp * vpsi * abs(vpsi) + gp * tp + dp)
     # quadratic damping opposes the motion in both directions
-    assert accelerations(-2.0, 0.0, 0.0, 0.0, 0.0, -1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0)[0] == pytest.approx(
-        4.0
-    )
+    assert accelerations(-2.0, 0.0, 0.0, 0.0, 0.0, -1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0)[0] == pytest.approx(4.0)
 
 
 def test_rk4_step_against_hand_computed_classical_rk4() -> None:
@@ -327,9 +321,7 @@ def test_numba_compiles_the_kernels() -> None:
     numba = pytest.importorskip("numba")
     args = (1.0, -2.0, 3.1, 1.5, -0.7, 1.0, -1.0, SAMPLE_TIME, *COEF)
     assert numba.njit(rk4_step)(*args) == rk4_step(*args)
-    assert numba.njit(accelerations)(1.5, -0.7, 1.0, -1.0, *COEF) == accelerations(
-        1.5, -0.7, 1.0, -1.0, *COEF
-    )
+    assert numba.njit(accelerations)(1.5, -0.7, 1.0, -1.0, *COEF) == accelerations(1.5, -0.7, 1.0, -1.0, *COEF)
     obs_args = (1.0, 2.0, 0.3, 1.2, 0.4, 5.0, -3.0)
     assert numba.njit(observe)(*obs_args) == observe(*obs_args)
     assert numba.njit(wrap_angle)(-1e-20) == wrap_angle(-1e-20)

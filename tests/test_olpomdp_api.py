@@ -165,8 +165,15 @@ def test_tensorboard_logs_standard_and_olpomdp_keys(tmp_path):
     acc = EventAccumulator(str(run_dir))
     acc.Reload()
     tags = set(acc.Tags()["scalars"])
-    expected = {"rollout/ep_rew_mean", "rollout/ep_len_mean", "time/fps", "train/learning_rate",
-                "train/trace_norm", "train/entropy", "train/param_norm"}
+    expected = {
+        "rollout/ep_rew_mean",
+        "rollout/ep_len_mean",
+        "time/fps",
+        "train/learning_rate",
+        "train/trace_norm",
+        "train/entropy",
+        "train/param_norm",
+    }
     assert expected <= tags, tags
     steps = [e.step for e in acc.Scalars("rollout/ep_rew_mean")]
     assert steps[:4] == [500, 1000, 1500, 2000]

@@ -134,11 +134,7 @@ def evaluate(
     """
     own = isinstance(env_or_id, str)
     env = gym.make(env_or_id, **make_kwargs) if own else env_or_id
-    act = (
-        (lambda o: controller.predict(o, deterministic=True)[0])
-        if hasattr(controller, "predict")
-        else controller
-    )
+    act = (lambda o: controller.predict(o, deterministic=True)[0]) if hasattr(controller, "predict") else controller
     returns = np.zeros(int(n_episodes), dtype=np.float64)
     try:
         for i in range(int(n_episodes)):

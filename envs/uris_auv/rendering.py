@@ -29,9 +29,7 @@ def _import_pygame():
     try:
         import pygame
     except ImportError as exc:  # pragma: no cover - depends on the environment
-        raise DependencyNotInstalled(
-            'pygame is not installed, run `pip install "sb3-olpomdp[render]"`'
-        ) from exc
+        raise DependencyNotInstalled('pygame is not installed, run `pip install "sb3-olpomdp[render]"`') from exc
     return pygame
 
 
@@ -92,12 +90,8 @@ class ArenaRenderer:
         n = int(ARENA_HALF_WIDTH // step)
         for k in range(-n, n + 1):
             c = k * step
-            pygame.draw.line(
-                surf, _GRID, self._to_pixels(c, -ARENA_HALF_WIDTH), self._to_pixels(c, ARENA_HALF_WIDTH)
-            )
-            pygame.draw.line(
-                surf, _GRID, self._to_pixels(-ARENA_HALF_WIDTH, c), self._to_pixels(ARENA_HALF_WIDTH, c)
-            )
+            pygame.draw.line(surf, _GRID, self._to_pixels(c, -ARENA_HALF_WIDTH), self._to_pixels(c, ARENA_HALF_WIDTH))
+            pygame.draw.line(surf, _GRID, self._to_pixels(-ARENA_HALF_WIDTH, c), self._to_pixels(ARENA_HALF_WIDTH, c))
         top_left = self._to_pixels(-ARENA_HALF_WIDTH, ARENA_HALF_WIDTH)
         side = round(2 * ARENA_HALF_WIDTH * self.scale)
         pygame.draw.rect(surf, _BORDER, pygame.Rect(top_left[0], top_left[1], side, side), width=2)

@@ -72,11 +72,7 @@ def chase_trajectory(
         total, truncated = 0.0, False
         while not truncated:
             p = action_probabilities(theta, net_arch, obs)
-            a = (
-                int(np.argmax(p))
-                if deterministic
-                else int(min((np.cumsum(p) <= rng.random()).sum(), len(p) - 1))
-            )
+            a = int(np.argmax(p)) if deterministic else int(min((np.cumsum(p) <= rng.random()).sum(), len(p) - 1))
             obs, r, _, truncated, info = env.step(a)
             total += r
             path.append((info["x"], info["y"]))
