@@ -82,9 +82,13 @@ def test_reimport_does_not_reregister() -> None:
 
 
 def test_package_imports_no_sb3_or_torch() -> None:
+    """The scalar and the vector env run with nothing of torch, SB3 or sb3_olpomdp imported."""
     code = (
-        "import sys, uris_auv, gymnasium as gym; e = gym.make('URIS/TargetFollowing-v0'); e.reset(seed=0);"
-        "e.step(0); bad = [m for m in ('torch', 'stable_baselines3') if m in sys.modules];"
+        "import sys, numpy as np, uris_auv, gymnasium as gym; e = gym.make('URIS/TargetFollowing-v0');"
+        "e.reset(seed=0); e.step(0);"
+        "v = gym.make_vec('URIS/TargetFollowing-v0', 4, vectorization_mode='vector_entry_point');"
+        "v.reset(seed=0); v.step(np.zeros(4, dtype=int));"
+        "bad = [m for m in sys.modules if m.split('.')[0] in ('torch', 'stable_baselines3', 'sb3_olpomdp')];"
         "assert not bad, bad"
     )
     env = dict(os.environ)

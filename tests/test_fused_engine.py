@@ -53,6 +53,21 @@ def test_chunks_and_mid_episode_stops_do_not_change_the_result():
     np.testing.assert_array_equal(a.state, c.state)
 
 
+def _assert_lock_step_equal(engines: list[FusedOLPOMDP], state_names) -> None:
+    """Engines differing only in ``block`` give the same returns and states, call after call.
+
+    The first call stops mid-episode (episodes end at steps 499, 999, 1499, 1999), so blocks resume
+    mid-episode too.
+    """
+    for n_steps in (730, 270, 1000):
+        results = [e.learn_steps(n_steps) for e in engines]
+        for e, (returns, n_done) in zip(engines[1:], results[1:]):
+            np.testing.assert_array_equal(returns, results[0][0])
+            np.testing.assert_array_equal(n_done, results[0][1])
+            for name in state_names:
+                np.testing.assert_array_equal(getattr(e, name), getattr(engines[0], name), err_msg=name)
+
+
 @pytest.mark.parametrize("protocol, net_arch", [("fixed", [3]), ("chase", [5, 2]), ("random", [3])])
 def test_lock_step_blocks_are_bit_identical_to_one_loop_per_run(protocol, net_arch):
     """The structure-of-arrays block kernel changes the memory layout, never a number (7 runs: uneven blocks)."""
@@ -60,13 +75,7 @@ def test_lock_step_blocks_are_bit_identical_to_one_loop_per_run(protocol, net_ar
         FusedOLPOMDP(n_runs=7, learning_rate=1e-3, beta=0.99, net_arch=net_arch, protocol=protocol, seed=4, block=b)
         for b in (1, 3, 16)
     ]
-    for n_steps in (730, 270, 1000):  # the first call stops mid-episode: blocks resume mid-episode too
-        results = [e.learn_steps(n_steps) for e in engines]
-        for e, (returns, n_done) in zip(engines[1:], results[1:]):
-            np.testing.assert_array_equal(returns, results[0][0])
-            np.testing.assert_array_equal(n_done, results[0][1])
-            for name in e.STATE_ARRAYS:
-                np.testing.assert_array_equal(getattr(e, name), getattr(engines[0], name), err_msg=name)
+    _assert_lock_step_equal(engines, FusedOLPOMDP.STATE_ARRAYS)
     assert np.abs(engines[0].theta - engines[0].state_dict()["theta"]).max() == 0
     assert (engines[0].z != 0).any()
 
@@ -188,13 +197,7 @@ def _variant_engine(variant: str, **kw) -> FusedOLPOMDP:
 @pytest.mark.parametrize("variant", VARIANTS)
 def test_variant_blocks_are_bit_identical_to_one_loop_per_run(variant):
     engines = [_variant_engine(variant, block=b) for b in (1, 3, 16)]
-    for n_steps in (730, 270, 1000):  # episode ends at 499, 999, 1499, 1999
-        results = [e.learn_steps(n_steps) for e in engines]
-        for e, (returns, n_done) in zip(engines[1:], results[1:]):
-            np.testing.assert_array_equal(returns, results[0][0])
-            np.testing.assert_array_equal(n_done, results[0][1])
-            for name in e.state_names:
-                np.testing.assert_array_equal(getattr(e, name), getattr(engines[0], name), err_msg=name)
+    _assert_lock_step_equal(engines, engines[0].state_names)
     e = engines[0]
     assert len(e.state_names) > len(e.STATE_ARRAYS) or variant == "trace-reset"
     if e.baseline is not None:  # the baseline saw r = 0 and r = -1

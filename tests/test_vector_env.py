@@ -8,15 +8,11 @@ and that it behaves as a Gymnasium vector env (autoreset modes, seeding, ``make_
 from __future__ import annotations
 
 import math
-import os
-import subprocess
-import sys
 import warnings
 
 import gymnasium as gym
 import numpy as np
 import pytest
-import uris_auv
 from gymnasium.utils.env_checker import data_equivalence
 from gymnasium.vector import AutoresetMode, SyncVectorEnv
 from gymnasium.vector.utils import batch_space
@@ -435,19 +431,3 @@ def test_rgb_array_render_gives_one_frame_per_vehicle(monkeypatch: pytest.Monkey
     env.close()
     with pytest.warns(UserWarning, match="render_mode"):
         assert URISTargetFollowingVectorEnv(1).render() is None
-
-
-def test_vector_env_imports_no_sb3_or_torch() -> None:
-    code = (
-        "import sys, numpy as np, gymnasium as gym, uris_auv;"
-        "e = gym.make_vec('URIS/TargetFollowing-v0', 4, vectorization_mode='vector_entry_point');"
-        "e.reset(seed=0); e.step(np.zeros(4, dtype=int));"
-        "bad = [m for m in sys.modules if m.split('.')[0] in ('torch', 'stable_baselines3', 'sb3_olpomdp')];"
-        "assert not bad, bad"
-    )
-    env = dict(os.environ)
-    env["PYTHONPATH"] = os.pathsep.join(
-        [os.path.dirname(os.path.dirname(uris_auv.__file__)), env.get("PYTHONPATH", "")]
-    )
-    result = subprocess.run([sys.executable, "-c", code], check=False, capture_output=True, text=True, env=env)
-    assert result.returncode == 0, result.stderr
