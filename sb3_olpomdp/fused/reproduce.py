@@ -262,27 +262,27 @@ def run_setting(
         if bar is not None:
             bar.update(n)
         now = time.perf_counter()
-        if checkpoint is not None and (now - last_save >= checkpoint_seconds or done >= args.episodes):
-            _save_partial(checkpoint, meta, engine, binned, done, seconds_before + now - start)
+        stop = max_chunks is not None and chunks >= max_chunks and done < args.episodes
+        if checkpoint is not None and (now - last_save >= checkpoint_seconds or done >= args.episodes or stop):
+            engine_state = {f"engine_{k}": v for k, v in engine.state_dict().items()}
+            seconds = seconds_before + now - start
+            _write_npz(checkpoint, False, meta=json.dumps(meta), binned=binned, done=done, seconds=seconds,
+                       **engine_state)  # fmt: skip
             last_save = now
-        if max_chunks is not None and chunks >= max_chunks and done < args.episodes:
-            if checkpoint is not None:
-                _save_partial(checkpoint, meta, engine, binned, done, seconds_before + now - start)
+        if stop:
             return None
     return binned, engine.theta, seconds_before + time.perf_counter() - start
 
 
-def _save_partial(path: Path, meta: dict, engine, binned: np.ndarray, done: int, seconds: float) -> None:
+def _write_npz(path: Path, compressed: bool, **arrays) -> None:
+    """``np.savez`` (or ``savez_compressed``) to ``path`` atomically: the file is whole or absent."""
     tmp = path.with_name(path.name + ".tmp.npz")
-    arrays = {f"engine_{k}": v for k, v in engine.state_dict().items()}
-    np.savez(tmp, meta=json.dumps(meta), binned=binned, done=done, seconds=seconds, **arrays)
+    (np.savez_compressed if compressed else np.savez)(tmp, **arrays)
     os.replace(tmp, path)
 
 
 def _save(path: Path, meta: dict, binned: np.ndarray, theta: np.ndarray) -> None:
-    tmp = path.with_name(path.name + ".tmp.npz")
-    np.savez_compressed(tmp, meta=json.dumps(meta), binned=binned, theta=theta)
-    os.replace(tmp, path)  # atomic: a setting is either complete or absent
+    _write_npz(path, True, meta=json.dumps(meta), binned=binned, theta=theta)
 
 
 def first_reach(episodes: np.ndarray, curve: np.ndarray, threshold: float) -> float:

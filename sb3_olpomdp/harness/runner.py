@@ -171,10 +171,10 @@ def _train_sb3(task: RunTask, t0: float) -> dict[str, Any]:
 
 def _train_fused(task: RunTask) -> dict[str, Any]:
     from sb3_olpomdp.fused.comparison import train_fused
-    from sb3_olpomdp.harness.hyperparams import to_model_kwargs
+    from sb3_olpomdp.harness.hyperparams import normalize_kwargs, to_model_kwargs
 
     policy, n_envs, kwargs = to_model_kwargs(task.hyperparams)  # policy_kwargs strings -> dicts
-    if task.hyperparams.get("normalize"):
+    if normalize_kwargs(task.hyperparams) is not None:
         raise ValueError("engine 'fused' feeds the paper's raw observations; it cannot run 'normalize'")
     if n_envs != 1:
         raise ValueError(f"engine 'fused' trains one env per run, got n_envs={n_envs}")

@@ -29,7 +29,7 @@ from typing import Any
 import yaml
 
 from sb3_olpomdp.errors import UsageError
-from sb3_olpomdp.harness.hyperparams import load_section, to_model_kwargs
+from sb3_olpomdp.harness.hyperparams import load_section, normalize_kwargs, to_model_kwargs
 
 TOP_KEYS_REQUIRED = ("name", "env", "algos", "seeds", "n_timesteps", "eval", "threshold")
 TOP_KEYS_OPTIONAL = ("env_kwargs", "hyperparams", "engine")
@@ -221,7 +221,7 @@ def parse_spec(raw: Any, base_dir: Path | None = None) -> ComparisonSpec:
         hp = load_section(hp_dir, algo, env_id)
         hp.update(overrides)
         _policy, n_envs, _kwargs = to_model_kwargs(hp)  # validates the section
-        if engine == "fused" and hp.get("normalize"):
+        if engine == "fused" and normalize_kwargs(hp) is not None:
             raise UsageError(f"engine 'fused' cannot run 'normalize' (entry {label!r}); use engine 'sb3'")
         if algo == "olpomdp" and n_timesteps % n_envs:
             raise UsageError(f"n_timesteps for {label!r} ({n_timesteps}) must be a multiple of n_envs ({n_envs})")
