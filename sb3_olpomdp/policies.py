@@ -30,6 +30,22 @@ from stable_baselines3.common.type_aliases import PyTorchObs
 from torch import nn
 
 
+def check_obs_scale(obs_scale: Any, n_inputs: int) -> list[float] | None:
+    """``obs_scale`` as a list of ``n_inputs`` floats (or None); ``ValueError`` naming what is wrong otherwise."""
+    if obs_scale is None:
+        return None
+    try:
+        values = [float(v) for v in obs_scale]
+    except (TypeError, ValueError):
+        raise ValueError(f"obs_scale={obs_scale!r} is not allowed: it must be None or a list of numbers") from None
+    if len(values) != n_inputs or not all(np.isfinite(v) and v != 0.0 for v in values):
+        raise ValueError(
+            f"obs_scale={obs_scale!r} is not allowed: it must be None or {n_inputs} finite, non-zero numbers "
+            f"(one per observation input)"
+        )
+    return values
+
+
 class OLPOMDPPolicy(BasePolicy):
     """
     Stochastic MLP policy: soft-max over actions (paper eq. 3) or a diagonal Gaussian.
@@ -43,6 +59,11 @@ class OLPOMDPPolicy(BasePolicy):
         (gain sqrt(2) for hidden layers, 0.01 for the output layer, so the initial policy is nearly uniform).
         With ``False`` PyTorch's default ``nn.Linear`` initialisation is kept.
     :param log_std_init: Initial log standard deviation of the Gaussian policy (``Box`` actions only)
+    :param obs_scale: Fixed per-input factors the (flattened) observation is multiplied by before the first
+        layer, e.g. ``[1/20, 1/pi, 1/3, 1/3]`` for URIS (the inputs' typical magnitudes), so that tanh units
+        are not saturated by a distance of 28.  ``None`` (the default, the paper) leaves the inputs as they
+        are.  A known, constant normalisation: it needs no statistics, so it also works on the fused engine
+        (``VecNormalize`` is the adaptive alternative on the SB3 path).
     :param features_extractor_class: Features extractor to use (``FlattenExtractor`` by default)
     :param features_extractor_kwargs: Keyword arguments to pass to the features extractor
     :param normalize_images: Whether to divide image observations by 255
@@ -56,6 +77,7 @@ class OLPOMDPPolicy(BasePolicy):
         activation_fn: type[nn.Module] = nn.Tanh,
         ortho_init: bool = True,
         log_std_init: float = 0.0,
+        obs_scale: list[float] | None = None,
         features_extractor_class: type[BaseFeaturesExtractor] = FlattenExtractor,
         features_extractor_kwargs: dict[str, Any] | None = None,
         normalize_images: bool = True,
@@ -81,6 +103,12 @@ class OLPOMDPPolicy(BasePolicy):
 
         self.features_extractor = self.make_features_extractor()
         self.features_dim = self.features_extractor.features_dim
+        self.obs_scale = check_obs_scale(obs_scale, self.features_dim)
+        # a buffer, not a parameter: saved with the policy, never updated
+        self.register_buffer(
+            "obs_scale_factors",
+            None if self.obs_scale is None else th.tensor(self.obs_scale, dtype=th.float32),
+        )
 
         layers: list[nn.Module] = []
         last = self.features_dim
@@ -123,9 +151,19 @@ class OLPOMDPPolicy(BasePolicy):
                 activation_fn=self.activation_fn,
                 ortho_init=self.ortho_init,
                 log_std_init=self.log_std_init,
+                obs_scale=self.obs_scale,
             )
         )
         return data
+
+    def extract_features(  # type: ignore[override]
+        self, obs: PyTorchObs, features_extractor: BaseFeaturesExtractor | None = None
+    ) -> th.Tensor:
+        """The features extractor's output times ``obs_scale`` (if set): the input ``y`` of Fig. 1."""
+        features = super().extract_features(obs, features_extractor or self.features_extractor)
+        if self.obs_scale_factors is not None:
+            features = features * self.obs_scale_factors
+        return features
 
     def action_logits(self, obs: PyTorchObs) -> th.Tensor:
         """Network outputs ``o`` of Fig. 1: soft-max logits, or the Gaussian mean."""

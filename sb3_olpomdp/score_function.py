@@ -144,6 +144,7 @@ class ClosedFormScore(_Score):
                 )
             )
         self.gaussian = policy.is_gaussian
+        self.obs_scale = None if policy.obs_scale is None else np.asarray(policy.obs_scale, dtype=np.float32)
         if self.gaussian:
             ls_off, ls_n = offsets[id(policy.log_std)]
             self.log_std = _view(theta, ls_off, ls_n, (ls_n,))
@@ -163,6 +164,8 @@ class ClosedFormScore(_Score):
 
     def __call__(self, obs: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         h = np.asarray(obs, dtype=np.float32).reshape(self.n_envs, -1)
+        if self.obs_scale is not None:
+            h = h * self.obs_scale  # the policy's fixed input scale (float32, as extract_features)
         # Forward pass of Fig. 1, keeping each layer's input y, pre-activation and output
         inputs, pre, post = [], [], []
         for (w, b, _, _), (act, _) in zip(self.layers[:-1], self.activations):

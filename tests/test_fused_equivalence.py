@@ -55,9 +55,11 @@ def _episode_starts(env_id: str, seed: int, n: int) -> np.ndarray:
 
 def _sb3_model(env, k: int = K_STEPS, **variant) -> tuple[OLPOMDP, np.ndarray, np.ndarray, _Recorder]:
     """Train ``OLPOMDP(..., **variant)`` for ``k`` steps on ``env``; the model, initial and final theta, the record."""
-    model = OLPOMDP(
-        "MlpPolicy", env, learning_rate=ALPHA, beta=BETA, policy_kwargs={"net_arch": [3]}, seed=SEED, **variant
-    )
+    policy_kwargs = {"net_arch": [3]}
+    if "obs_scale" in variant:  # a policy option on the SB3 path, an engine option on the fused one
+        variant = dict(variant)
+        policy_kwargs["obs_scale"] = variant.pop("obs_scale")
+    model = OLPOMDP("MlpPolicy", env, learning_rate=ALPHA, beta=BETA, policy_kwargs=policy_kwargs, seed=SEED, **variant)
     theta0 = model.policy.flatten_parameters().numpy().copy()
     rec = _Recorder()
     model.learn(k, callback=rec)
@@ -161,10 +163,18 @@ VARIANTS = {
         "step_rule": "adam",
         "step_rule_kwargs": {"beta1": 0.8, "eps": 1e-6},
     },
+    "obs-scale": {"obs_scale": [1 / 20, 1 / np.pi, 1 / 3, 1 / 3]},
+    "olgarb-adam-scaled": {
+        "baseline": "average",
+        "baseline_rate": 1e-3,
+        "trace_reset": True,
+        "step_rule": "adam",
+        "obs_scale": [1 / 20, 1 / np.pi, 1 / 3, 1 / 3],
+    },
 }
 # Near the target every variant has a signal (rewards 0 and -1; from the fixed protocol's corners every
 # reward is -1, so OLGARB's r - b is 0 after the first step); far from it the inputs are large (d ~ 28).
-CASES = [(v, "near") for v in VARIANTS] + [(v, "fixed") for v in ("trace-reset", "adam", "rmsprop")]
+CASES = [(v, "near") for v in VARIANTS] + [(v, "fixed") for v in ("trace-reset", "adam", "rmsprop", "obs-scale")]
 
 
 @pytest.mark.parametrize("variant, where", CASES, ids=[f"{v}-{w}" for v, w in CASES])

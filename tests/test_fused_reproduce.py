@@ -84,6 +84,8 @@ def test_an_interrupted_setting_resumes_from_its_checkpoint_with_the_same_number
         ["--step-rule", "adam", "--step-rule-kwargs", "beta1=0.9"],
         ["--step-rule", "rmsprop", "--step-rule-kwargs", '{"eps": 0}'],
         ["--init", "xavier"],
+        ["--obs-scale", "1", "0", "1", "1"],
+        ["--obs-scale", "1", "1"],
     ],
 )
 def test_reproduce_usage_errors_exit_2(args, capsys):
@@ -129,7 +131,8 @@ def test_train_fused_rejects_what_it_cannot_run(tmp_path, env_id, env_kwargs, hp
 #: The meta keys of a setting of the paper's algorithm (the settings already saved have these, and only these).
 PAPER_META = {"alpha", "beta", "runs", "episodes", "protocol", "seed", "bin", "net_arch"}
 VARIANT_ARGS = ["--baseline", "average", "--trace-reset", "--step-rule", "adam", "--step-rule-kwargs",
-                '{"beta1": 0.8, "eps": 1e-8}', "--init", "default"]  # fmt: skip
+                '{"beta1": 0.8, "eps": 1e-8}', "--init", "default",
+                "--obs-scale", "0.05", "0.25", "0.5", "0.5"]  # fmt: skip
 
 
 def test_meta_gets_variant_keys_only_when_they_differ_from_the_paper():
@@ -144,7 +147,7 @@ def test_meta_gets_variant_keys_only_when_they_differ_from_the_paper():
     meta = _meta(build_parser().parse_args([*VARIANT_ARGS, "--baseline-rate", "0.1"]), 1e-5, 0.999)
     assert {k: v for k, v in meta.items() if k not in PAPER_META} == {
         "baseline": "average", "baseline_rate": 0.1, "trace_reset": True, "step_rule": "adam",
-        "step_rule_kwargs": {"beta1": 0.8}, "init": "default",
+        "step_rule_kwargs": {"beta1": 0.8}, "init": "default", "obs_scale": [0.05, 0.25, 0.5, 0.5],
     }  # fmt: skip
 
 
@@ -157,7 +160,7 @@ def test_reproduce_a_variant_records_it_and_keeps_variants_apart(tmp_path, capsy
     assert meta["step_rule"] == "adam" and meta["init"] == "default" and meta["trace_reset"] is True
     engine = FusedOLPOMDP(
         n_runs=2, learning_rate=1e-4, beta=0.99, baseline="average", trace_reset=True, step_rule="adam",
-        step_rule_kwargs={"beta1": 0.8}, init="default",
+        step_rule_kwargs={"beta1": 0.8}, init="default", obs_scale=[0.05, 0.25, 0.5, 0.5],
     )  # fmt: skip
     engine.learn_episodes(100)
     np.testing.assert_array_equal(theta, engine.theta)
@@ -186,7 +189,8 @@ def test_an_interrupted_variant_setting_resumes_with_the_same_numbers(tmp_path):
 
 def test_train_fused_runs_the_variants(tmp_path):
     hp = {
-        "learning_rate": 1e-4, "beta": 0.99, "policy_kwargs": {"net_arch": [3], "ortho_init": False},
+        "learning_rate": 1e-4, "beta": 0.99,
+        "policy_kwargs": {"net_arch": [3], "ortho_init": False, "obs_scale": [0.05, 0.3, 0.3, 0.3]},
         "baseline": "average", "baseline_rate": 0.1, "trace_reset": True, "step_rule": "rmsprop",
         "step_rule_kwargs": {"rho": 0.9},
     }  # fmt: skip
@@ -194,6 +198,7 @@ def test_train_fused_runs_the_variants(tmp_path):
     engine = FusedOLPOMDP(
         n_runs=1, learning_rate=1e-4, beta=0.99, net_arch=[3], protocol="fixed", seed=5, init="default",
         baseline="average", baseline_rate=0.1, trace_reset=True, step_rule="rmsprop", step_rule_kwargs={"rho": 0.9},
+        obs_scale=[0.05, 0.3, 0.3, 0.3],
     )  # fmt: skip
     engine.learn_steps(1200)
     np.testing.assert_array_equal(np.load(tmp_path / "fused_theta.npy"), engine.theta[0])
@@ -209,6 +214,7 @@ def test_train_fused_runs_the_variants(tmp_path):
         ({"baseline": "median"}, "baseline='median'"),
         ({"step_rule": "adam", "step_rule_kwargs": {"momentum": 0.9}}, "step_rule_kwargs"),
         ({"policy_kwargs": {"ortho_init": "no"}}, "ortho_init"),
+        ({"policy_kwargs": {"obs_scale": [1.0, 2.0]}}, "obs_scale"),
     ],
 )
 def test_train_fused_rejects_bad_variants(tmp_path, hp, match):

@@ -206,3 +206,41 @@ def test_normalize_trains_on_normalized_obs_and_evaluates_with_synced_statistics
         stats = pickle.load(f)
     assert stats.obs_rms.count > 512 and stats.gamma == 0.9  # gamma from the section, as in rl-zoo3
     assert result["final_mean_reward"] >= 8  # raw CartPole returns (normalised rewards would be ~1)
+
+
+@pytest.mark.parametrize("engine", ["sb3", "fused"])
+def test_eval_env_kwargs_configure_the_evaluation_env_only(tmp_path: Path, engine: str) -> None:
+    """``eval_env_kwargs`` override ``env_kwargs`` for the evaluation env: 50-step evaluation episodes
+    (returns >= -50) while training keeps 500-step episodes (returns near -500 for an untrained policy)."""
+    spec = {
+        **TINY,
+        "env": "URIS/TargetFollowing-v0",
+        "eval_env_kwargs": {"max_episode_steps": 50, "protocol": "fixed"},
+        "algos": {"olpomdp": {"policy_kwargs": "dict(net_arch=[3])"}},
+        "seeds": 1,
+        "n_timesteps": 2000,
+        "eval": {"freq": 1000, "n_episodes": 3},
+        "engine": {"olpomdp": engine},
+    }
+    path = tmp_path / "s.yml"
+    path.write_text(yaml.safe_dump(spec))
+    out = tmp_path / "out"
+    assert compare_main([str(path), "--out", str(out), "--no-progress"]) == 0
+    run_dir = out / "olpomdp" / "seed-0"
+    ev = _read_events(run_dir)
+    assert list(ev["step"])[-2:] == [1000, 2000]
+    assert ev["eval/mean_reward"].between(-50, 0).all()
+    from tensorboard.backend.event_processing.event_accumulator import EventAccumulator
+
+    train_returns = []
+    for d in {p.parent for p in run_dir.rglob("events.out.tfevents.*")}:
+        acc = EventAccumulator(str(d))
+        acc.Reload()
+        if "rollout/ep_rew_mean" in acc.Tags()["scalars"]:
+            train_returns += [e.value for e in acc.Scalars("rollout/ep_rew_mean")]
+    assert train_returns and min(train_returns) < -50
+    stored = yaml.safe_load((out / "spec.yml").read_text())
+    assert stored["eval_env_kwargs"] == {"max_episode_steps": 50, "protocol": "fixed"}
+    if engine == "fused":
+        assert json.loads((run_dir / "fused_run.json").read_text())["eval_protocol"] == "fixed"
+    assert "evaluated with" in (write_report(out) / "report.md").read_text()

@@ -93,6 +93,18 @@ def test_save_load_round_trip_keeps_parameters_traces_and_resumes(tmp_path):
     assert not np.array_equal(params_of(resumed), before)
 
 
+def test_save_load_keeps_obs_scale(tmp_path):
+    scale = [0.05, 0.25, 0.5, 2.0]
+    model = OLPOMDP("MlpPolicy", ENV, seed=0, **(PAPER | dict(policy_kwargs=dict(net_arch=[3], obs_scale=scale))))
+    model.learn(200)
+    model.save(tmp_path / "scaled.zip")
+    loaded = OLPOMDP.load(tmp_path / "scaled.zip")
+    assert loaded.policy.obs_scale == scale
+    obs = np.random.default_rng(0).normal(0, 5, (16, 4)).astype(np.float32)
+    np.testing.assert_array_equal(loaded.policy.extract_features(th.as_tensor(obs)).numpy(), obs * np.float32(scale))
+    np.testing.assert_array_equal(loaded.predict(obs, deterministic=True)[0], model.predict(obs, deterministic=True)[0])
+
+
 def test_load_with_other_n_envs_resets_traces_with_warning(tmp_path):
     model = OLPOMDP("MlpPolicy", make_vec_env(ENV, n_envs=2, seed=0), seed=0, **PAPER)
     model.learn(100)
@@ -213,6 +225,9 @@ def test_learning_rate_schedule_is_followed():
         (dict(step_rule="lbfgs"), r"step_rule='lbfgs' .*adam.*rmsprop.*sgd"),
         (dict(step_rule="adam", step_rule_kwargs=dict(momentum=0.9)), r"step_rule_kwargs=.*momentum"),
         (dict(policy_kwargs=dict(net_arch=dict(pi=[3], vf=[3]))), r"net_arch=.*list of positive"),
+        (dict(policy_kwargs=dict(obs_scale=[0.05, 0.3])), r"obs_scale=\[0\.05, 0\.3\] .*4 finite, non-zero"),
+        (dict(policy_kwargs=dict(obs_scale=[1, 0, 1, 1])), r"obs_scale=.*non-zero"),
+        (dict(policy_kwargs=dict(obs_scale="small")), r"obs_scale='small' .*list of numbers"),
     ],
 )
 def test_bad_arguments_raise_value_error_naming_them(kwargs, match):

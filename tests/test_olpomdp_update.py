@@ -140,3 +140,31 @@ def test_average_reward_baseline_matches_olgarb(baseline_rate):
 @pytest.mark.parametrize("rule", ["adam", "rmsprop"])
 def test_adaptive_step_rules_match_torch_optim(rule):
     run_and_compare("CartPole-v1", 2, PAPER_NET, steps=120, alpha=1e-3, step_rule=rule)
+
+
+URIS_SCALE = [1 / 20, 1 / np.pi, 1 / 3, 1 / 3]
+
+
+@pytest.mark.parametrize(
+    "env_id, steps", [("URIS/TargetFollowingFixed-v0", 200), ("URIS/TargetFollowingContinuous-v0", 50)]
+)
+def test_obs_scale_update_matches_table1(env_id, steps):
+    """With a fixed input scale the score is taken at the scaled input y (the reference differentiates
+    log mu through ``extract_features``, which applies the scale)."""
+    model, _ = run_and_compare(env_id, 2, dict(net_arch=[3], obs_scale=URIS_SCALE), steps=steps)
+    assert isinstance(model._score, ClosedFormScore)
+
+
+def test_obs_scale_changes_the_policy_input():
+    obs = th.as_tensor(np.array([[28.0, 1.0, -2.0, 0.5]], dtype=np.float32))
+    plain = OLPOMDP("MlpPolicy", "URIS/TargetFollowingFixed-v0", policy_kwargs=dict(net_arch=[3]), seed=0).policy
+    scaled = OLPOMDP(
+        "MlpPolicy", "URIS/TargetFollowingFixed-v0", policy_kwargs=dict(net_arch=[3], obs_scale=URIS_SCALE), seed=0
+    ).policy
+    scaled.load_state_dict(plain.state_dict() | {"obs_scale_factors": scaled.obs_scale_factors})
+    features = scaled.extract_features(obs)
+    np.testing.assert_allclose(features.numpy(), obs.numpy() * np.float32(URIS_SCALE), rtol=1e-7)
+    assert not th.allclose(plain.action_logits(obs), scaled.action_logits(obs))
+    np.testing.assert_allclose(
+        scaled.action_logits(obs).detach().numpy(), plain.action_logits(features).detach().numpy(), rtol=1e-6
+    )

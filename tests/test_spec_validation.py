@@ -39,6 +39,8 @@ CASES = {
     "wrong type": (_with(seeds="three"), ["seeds", "must be int or list", "str"]),
     "unknown algo": (_with(algos=["olpomdp", "dqnn"]), ["unknown algo", "dqnn"]),
     "unknown env": (_with(env="URIS/NoSuchEnv-v0"), ["unknown env", "URIS/NoSuchEnv-v0"]),
+    "bad eval env kwargs": (_with(eval_env_kwargs={"protocol": "corners"}), ["eval_env_kwargs", "corners"]),
+    "bad env kwargs": (_with(env_kwargs={"gama_x": 2.0}), ["env_kwargs", "gama_x"]),
 }
 
 

@@ -13,6 +13,8 @@ from typing import Any
 
 import numpy as np
 
+from sb3_olpomdp.fused.engine import obs_scale_array
+
 #: Gymnasium id -> start protocol of the engine (``uris_auv`` registrations, discrete actions only).
 ENV_PROTOCOLS: dict[str, str] = {
     "URIS/TargetFollowing-v0": "random",
@@ -64,13 +66,15 @@ def _parse(env_id: str, env_kwargs: dict, hyperparams: dict) -> dict[str, Any]:
         raise ValueError(f"engine 'fused' trains the softmax MlpPolicy only, got policy={hp['policy']!r}")
     policy_kwargs = dict(hp.get("policy_kwargs") or {})
     net_arch = policy_kwargs.pop("net_arch", [64, 64])
-    extra = sorted(set(policy_kwargs) - {"ortho_init", "activation_fn"})
+    extra = sorted(set(policy_kwargs) - {"ortho_init", "activation_fn", "obs_scale"})
     ortho_init = policy_kwargs.get("ortho_init", True)
     if extra or not isinstance(ortho_init, bool):
         raise ValueError(
-            "engine 'fused' supports policy_kwargs net_arch and ortho_init (True or False) only, with tanh hidden "
-            f"layers; got {hyperparams['policy_kwargs']!r}"
+            "engine 'fused' supports policy_kwargs net_arch, ortho_init (True or False) and obs_scale only, with "
+            f"tanh hidden layers; got {hyperparams['policy_kwargs']!r}"
         )
+    obs_scale = policy_kwargs.get("obs_scale")
+    obs_scale_array(obs_scale)  # ValueError naming a bad obs_scale
     lr = hp.get("learning_rate", 1e-4)
     if not isinstance(lr, (int, float)):
         raise ValueError(  # noqa: TRY004 (a bad config value, like the others)
@@ -80,7 +84,7 @@ def _parse(env_id: str, env_kwargs: dict, hyperparams: dict) -> dict[str, Any]:
     return {
         "protocol": protocol, "episode_steps": episode_steps, "coefficients": coefficients, "net_arch": list(net_arch),
         "learning_rate": float(lr), "beta": float(hp.get("beta", 0.99)),
-        "init": "ortho" if ortho_init else "default", **variant,
+        "init": "ortho" if ortho_init else "default", "obs_scale": obs_scale, **variant,
     }  # fmt: skip
 
 
@@ -94,6 +98,7 @@ def train_fused(
     n_eval_episodes: int,
     deterministic: bool,
     log_dir: str,
+    eval_env_kwargs: dict | None = None,
 ) -> dict:
     """Train one OLPOMDP learner (Table 1) with the fused engine, evaluating every ``eval_freq`` env steps.
 
@@ -105,7 +110,8 @@ def train_fused(
     :param env_id: a URIS discrete env id (its protocol); ``env_kwargs`` may set ``protocol``,
         ``max_episode_steps``, ``coefficients`` and coefficient overrides
     :param hyperparams: ``learning_rate`` (float), ``beta``, ``policy_kwargs.net_arch`` (default [64, 64],
-        like ``OLPOMDPPolicy``) and ``policy_kwargs.ortho_init`` (``False``: PyTorch's default init), and
+        like ``OLPOMDPPolicy``), ``policy_kwargs.ortho_init`` (``False``: PyTorch's default init) and
+        ``policy_kwargs.obs_scale``, and
         OLPOMDP's variants ``baseline``, ``baseline_rate``, ``trace_reset``, ``step_rule``, ``step_rule_kwargs``
         (the same meaning and defaults as ``sb3_olpomdp.OLPOMDP``'s); other options raise ``ValueError``
     :param seed: seed of the learner (run 0 of ``SeedSequence(seed)``)
@@ -114,6 +120,8 @@ def train_fused(
     :param n_eval_episodes: episodes per evaluation
     :param deterministic: greedy actions in the evaluation
     :param log_dir: TensorBoard directory (also gets ``fused_theta.npy`` and ``fused_run.json``)
+    :param eval_env_kwargs: overrides of ``env_kwargs`` for the evaluation episodes (e.g. ``{"protocol":
+        "fixed"}`` to train on random starts and evaluate from the fixed corners); None: the training env's
     :return: ``{"final_mean_reward": mean of the last evaluation, "elapsed_seconds": wall clock}``
     """
     from torch.utils.tensorboard import SummaryWriter
@@ -122,6 +130,7 @@ def train_fused(
 
     start = time.perf_counter()
     cfg = _parse(env_id, env_kwargs, hyperparams)
+    eval_cfg = _parse(env_id, {**(env_kwargs or {}), **(eval_env_kwargs or {})}, hyperparams)
     if int(n_timesteps) < 1 or int(eval_freq) < 1 or int(n_eval_episodes) < 1:
         raise ValueError(
             f"n_timesteps={n_timesteps}, eval_freq={eval_freq}, n_eval_episodes={n_eval_episodes} must all be >= 1"
@@ -129,7 +138,7 @@ def train_fused(
     engine = FusedOLPOMDP(
         n_runs=1, learning_rate=cfg["learning_rate"], beta=cfg["beta"], net_arch=cfg["net_arch"],
         protocol=cfg["protocol"], seed=seed, coefficients=cfg["coefficients"], episode_steps=cfg["episode_steps"],
-        init=cfg["init"], **{key: cfg[key] for key in VARIANT_DEFAULTS},
+        init=cfg["init"], obs_scale=cfg["obs_scale"], **{key: cfg[key] for key in VARIANT_DEFAULTS},
     )  # fmt: skip
     out = Path(log_dir)
     out.mkdir(parents=True, exist_ok=True)
@@ -145,9 +154,10 @@ def train_fused(
                 writer.add_scalar("rollout/ep_rew_mean", float(returns[0, : n_done[0]].mean()), steps)
             if steps % int(eval_freq) == 0:
                 ev = evaluate(
-                    engine.theta[0], n_eval_episodes, cfg["net_arch"], cfg["protocol"],
+                    engine.theta[0], n_eval_episodes, cfg["net_arch"], eval_cfg["protocol"],
                     seed=int(seed) * 1_000_003 + n_evals, deterministic=deterministic,
-                    coefficients=cfg["coefficients"], episode_steps=cfg["episode_steps"],
+                    coefficients=eval_cfg["coefficients"], episode_steps=eval_cfg["episode_steps"],
+                    obs_scale=cfg["obs_scale"],
                 )[0]  # fmt: skip
                 n_evals += 1
                 final_mean = float(ev.mean())
@@ -158,6 +168,7 @@ def train_fused(
     np.save(out / "fused_theta.npy", engine.theta[0])
     record = {k: v for k, v in cfg.items() if k != "coefficients"}
     record |= {"coefficients": cfg["coefficients"].as_tuple(), "step_rule_kwargs": engine.step_rule_kwargs}
+    record["eval_protocol"] = eval_cfg["protocol"]
     (out / "fused_run.json").write_text(
         json.dumps(
             dict(env_id=env_id, seed=int(seed), n_timesteps=int(n_timesteps), **record,

@@ -195,6 +195,14 @@ def _coef_array(coefficients: URISCoefficients | None) -> np.ndarray:
     return np.array((coefficients or URISCoefficients()).as_tuple(), dtype=np.float64)
 
 
+def obs_scale_array(obs_scale: Sequence[float] | None) -> np.ndarray:
+    """(4,) float32 input factors of the kernels (ones for None); ``ValueError`` as ``OLPOMDPPolicy`` raises it."""
+    from sb3_olpomdp.policies import check_obs_scale
+
+    values = check_obs_scale(obs_scale, N_INPUTS)
+    return np.ones(N_INPUTS, dtype=np.float32) if values is None else np.array(values, dtype=np.float32)
+
+
 def _protocol_code(protocol: str) -> int:
     from sb3_olpomdp.fused.kernel import PROTOCOL_CODES
 
@@ -231,6 +239,8 @@ class FusedOLPOMDP:
     :param init: initial weights when ``initial_theta`` is None: ``"ortho"`` (``OLPOMDPPolicy(ortho_init=True)``,
         SB3's orthogonal scheme) or ``"default"`` (``ortho_init=False``: PyTorch's ``nn.Linear`` default,
         uniform in about ``+-1/sqrt(fan_in)``), drawn from the run's generator (see :func:`init_weights`)
+    :param obs_scale: fixed factors of the four inputs (``OLPOMDPPolicy``'s ``obs_scale``), e.g.
+        ``[1/20, 1/pi, 1/3, 1/3]``; None (the paper) leaves them unscaled
 
     With every option at its default the engine is the paper's algorithm and gives the numbers it always gave;
     the options cost nothing when off.  Adam's step count and the running mean's ``t`` are
@@ -255,6 +265,7 @@ class FusedOLPOMDP:
         step_rule: str = "sgd",
         step_rule_kwargs: dict | None = None,
         init: str = "ortho",
+        obs_scale: Sequence[float] | None = None,
     ) -> None:
         if not (isinstance(n_runs, (int, np.integer)) and n_runs >= 1):
             raise ValueError(f"n_runs={n_runs!r} is not allowed: it must be an integer >= 1")
@@ -272,6 +283,7 @@ class FusedOLPOMDP:
         self.trace_reset = bool(trace_reset)
         self.step_rule = step_rule
         self.init = init
+        self.obs_scale = obs_scale_array(obs_scale)
         self.block = int(block)
         self.n_runs = int(n_runs)
         self.learning_rate = float(learning_rate)
@@ -382,7 +394,7 @@ class FusedOLPOMDP:
         n_done = np.zeros(self.n_runs, dtype=np.int64)
         args = (
             self.theta, self.z, self.state, self.target, self.ep_step, self.ep_return, self.started,
-            self.rng, self.net.layout, self.net.width, self.coef, self.learning_rate, self.beta,
+            self.rng, self.net.layout, self.net.width, self.coef, self.obs_scale, self.learning_rate, self.beta,
             self._protocol, self.episode_steps, int(n_steps), out, n_done,
         )  # fmt: skip
         second = self.adam_v if self.step_rule == "adam" else self.rmsprop_v
@@ -437,11 +449,13 @@ def evaluate(
     deterministic: bool = False,
     coefficients: URISCoefficients | None = None,
     episode_steps: int = dynamics.EPISODE_STEPS,
+    obs_scale: Sequence[float] | None = None,
 ) -> np.ndarray:
     """Returns of ``n_episodes`` fresh episodes per row of ``theta`` (no learning), (R, n_episodes).
 
     :param theta: (K,) or (R, K) weights
     :param deterministic: greedy (most probable) actions instead of sampling from eq. (3)
+    :param obs_scale: the input factors the weights were trained with (see :class:`FusedOLPOMDP`)
     """
     from sb3_olpomdp.fused.kernel import evaluate_runs
 
@@ -452,8 +466,8 @@ def evaluate(
     rng = _rng_states(run_seeds(seed, th.shape[0]), 1)
     out = np.zeros((th.shape[0], int(n_episodes)), dtype=np.float64)
     evaluate_runs(
-        np.ascontiguousarray(th), rng, net.layout, net.width, _coef_array(coefficients), _protocol_code(protocol),
-        int(episode_steps), bool(deterministic), out,
+        np.ascontiguousarray(th), rng, net.layout, net.width, _coef_array(coefficients), obs_scale_array(obs_scale),
+        _protocol_code(protocol), int(episode_steps), bool(deterministic), out,
     )  # fmt: skip
     return out
 
@@ -472,6 +486,7 @@ def replay(
     trace_reset: bool = False,
     step_rule: str = "sgd",
     step_rule_kwargs: dict | None = None,
+    obs_scale: Sequence[float] | None = None,
 ) -> dict[str, np.ndarray]:
     """One learner driven by given draws: the kernel math of :class:`FusedOLPOMDP`, for equivalence tests.
 
@@ -480,6 +495,7 @@ def replay(
     :param starts: (n_episodes, 7) start states ``(x, y, psi, v_x, v_psi, tx, ty)``, one per episode
     :param baseline, baseline_rate, trace_reset, step_rule, step_rule_kwargs: the variant (see
         :class:`FusedOLPOMDP`), from a fresh learner (``b = 0``, zero moments, update count 0)
+    :param obs_scale: the input factors (see :class:`FusedOLPOMDP`)
     :return: dict with ``theta`` and ``z`` after k steps, ``states`` (k, 5) after each step,
         ``actions`` (k,), ``rewards`` (k,), and the variant's state: ``baseline_value`` (float64 ``b``),
         ``adam_m`` / ``adam_v`` or ``rmsprop_v`` ((K,) moments)
@@ -505,7 +521,8 @@ def replay(
     bl = np.zeros(1)
     variant = _kernel_variant(baseline, baseline_rate, trace_reset, step_rule, rule_kwargs)
     replay_kernel(
-        th, z, net.layout, net.width, _coef_array(coefficients), float(learning_rate), float(beta), st, u,
+        th, z, net.layout, net.width, _coef_array(coefficients), obs_scale_array(obs_scale), float(learning_rate),
+        float(beta), st, u,
         int(episode_steps), states, actions, rewards, m1, m2, bl, variant,
     )  # fmt: skip
     out = {"theta": th, "z": z, "states": states, "actions": actions, "rewards": rewards}
@@ -518,15 +535,18 @@ def replay(
     return out
 
 
-def action_probabilities(theta: np.ndarray, net_arch: Sequence[int], obs: np.ndarray) -> np.ndarray:
+def action_probabilities(
+    theta: np.ndarray, net_arch: Sequence[int], obs: np.ndarray, obs_scale: Sequence[float] | None = None
+) -> np.ndarray:
     """The soft-max policy mu(theta, y) of eq. (3) in NumPy float32 (for rollouts on the Gymnasium env).
 
     :param theta: (K,) flat weights in the engine's (= ``OLPOMDPPolicy``'s) layout
     :param obs: (4,) observation
+    :param obs_scale: the input factors the weights were trained with (see :class:`FusedOLPOMDP`)
     """
     net = net_layout(net_arch)
     th = np.asarray(theta, dtype=np.float32).reshape(-1)
-    h = np.asarray(obs, dtype=np.float32).reshape(-1)
+    h = np.asarray(obs, dtype=np.float32).reshape(-1) * obs_scale_array(obs_scale)
     last = len(net.layout) - 1
     for k, (w_off, b_off, n_in, n_out) in enumerate(net.layout):
         o = th[w_off:b_off].reshape(n_out, n_in) @ h + th[b_off : b_off + n_out]

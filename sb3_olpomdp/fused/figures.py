@@ -49,9 +49,16 @@ def plot_learning_curves(curves: pd.DataFrame, out_dir: Path) -> list[Path]:
 
 
 def chase_trajectory(
-    theta: np.ndarray, net_arch: Sequence[int], n_jumps: int = 6, seed: int = 0, deterministic: bool = False
+    theta: np.ndarray,
+    net_arch: Sequence[int],
+    n_jumps: int = 6,
+    seed: int = 0,
+    deterministic: bool = False,
+    obs_scale: Sequence[float] | None = None,
 ) -> tuple[np.ndarray, np.ndarray, list[float]]:
     """Roll the trained controller on the real ``uris_auv`` env, chase protocol (Fig. 9: only the target jumps).
+
+    :param obs_scale: the input factors the controller was trained with (None: unscaled, the paper)
 
     :return: ``(path, targets, returns)``: (n_jumps * 500 + n_jumps, 2) positions, (n_jumps, 2) targets,
         per-episode returns
@@ -71,7 +78,7 @@ def chase_trajectory(
         path.append((info["x"], info["y"]))
         total, truncated = 0.0, False
         while not truncated:
-            p = action_probabilities(theta, net_arch, obs)
+            p = action_probabilities(theta, net_arch, obs, obs_scale)
             a = int(np.argmax(p)) if deterministic else int(min((np.cumsum(p) <= rng.random()).sum(), len(p) - 1))
             obs, r, _, truncated, info = env.step(a)
             total += r
@@ -81,11 +88,17 @@ def chase_trajectory(
 
 
 def plot_trajectory(
-    theta: np.ndarray, net_arch: Sequence[int], path: Path, n_jumps: int = 6, seed: int = 0, title: str = ""
+    theta: np.ndarray,
+    net_arch: Sequence[int],
+    path: Path,
+    n_jumps: int = 6,
+    seed: int = 0,
+    title: str = "",
+    obs_scale: Sequence[float] | None = None,
 ) -> list[float]:
     """Fig. 9-style plot: the vehicle's path while the target jumps ``n_jumps`` times; returns the returns."""
     plt = _pyplot()
-    xy, targets, returns = chase_trajectory(theta, net_arch, n_jumps, seed)
+    xy, targets, returns = chase_trajectory(theta, net_arch, n_jumps, seed, obs_scale=obs_scale)
     fig, ax = plt.subplots(figsize=(6, 6))
     steps = len(xy) // n_jumps
     for k in range(n_jumps):

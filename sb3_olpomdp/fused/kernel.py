@@ -12,7 +12,8 @@ functions the Gymnasium env calls -- are compiled here with ``numba.njit``.
 
 Per environment step the kernels compute, for every run (one iteration of Table 1, lines 4-8):
 
-* line 4 -- ``y_t = float32(observe(state_t))`` (Sec. 3.3: d, e, d_dot, e_dot);
+* line 4 -- ``y_t = float32(observe(state_t))`` (Sec. 3.3: d, e, d_dot, e_dot), times a fixed float32
+  ``obs_scale`` per input (ones for the paper; the ``obs_scale`` of ``OLPOMDPPolicy``);
 * line 5 -- the forward pass of Fig. 1 (tanh hidden layers, eq. 12; linear output layer), the soft-max
   of eq. (3), and ``u_t`` drawn by inverting the CDF with one float32 uniform -- exactly
   :func:`sb3_olpomdp.score_function.sample_categorical`;
@@ -431,15 +432,16 @@ def env_step(state: np.ndarray, target: np.ndarray, r: int, a: int, coef: np.nda
 
 
 @numba.njit(cache=True)
-def load_obs(state: np.ndarray, target: np.ndarray, r: int, acts: np.ndarray) -> None:
-    """Table 1 line 4: ``y_t = float32(observe(state))`` into ``acts[0]``."""
+def load_obs(state: np.ndarray, target: np.ndarray, r: int, acts: np.ndarray, obs_scale: np.ndarray) -> None:
+    """Table 1 line 4: ``y_t = float32(observe(state)) * obs_scale`` into ``acts[0]`` (float32 product, as
+    ``OLPOMDPPolicy.extract_features``; ``obs_scale`` is all ones for the paper's unscaled inputs)."""
     d, e, d_dot, e_dot = observe(
         state[r, 0], state[r, 1], state[r, 2], state[r, 3], state[r, 4], target[r, 0], target[r, 1]
     )
-    acts[0, 0] = np.float32(d)
-    acts[0, 1] = np.float32(e)
-    acts[0, 2] = np.float32(d_dot)
-    acts[0, 3] = np.float32(e_dot)
+    acts[0, 0] = np.float32(d) * obs_scale[0]
+    acts[0, 1] = np.float32(e) * obs_scale[1]
+    acts[0, 2] = np.float32(d_dot) * obs_scale[2]
+    acts[0, 3] = np.float32(e_dot) * obs_scale[3]
 
 
 # ----------------------------------------------------------------------------------------------
@@ -460,6 +462,7 @@ def run_learner(
     layout: np.ndarray,
     width: int,
     coef: np.ndarray,
+    obs_scale: np.ndarray,
     alpha: float,
     b32: np.float32,
     protocol: int,
@@ -502,10 +505,10 @@ def run_learner(
             ret = 0.0
         # line 4: y_t
         d, e, d_dot, e_dot = observe(x, y, psi, vx, vpsi, tx, ty)
-        acts[0, 0] = np.float32(d)
-        acts[0, 1] = np.float32(e)
-        acts[0, 2] = np.float32(d_dot)
-        acts[0, 3] = np.float32(e_dot)
+        acts[0, 0] = np.float32(d) * obs_scale[0]
+        acts[0, 1] = np.float32(e) * obs_scale[1]
+        acts[0, 2] = np.float32(d_dot) * obs_scale[2]
+        acts[0, 3] = np.float32(e_dot) * obs_scale[3]
         # line 5: u_t ~ mu(theta, y_t)
         a = act(th, layout, acts, delta, uniform_f32(gen, 0), False)
         # line 6: one RK4 sample of eq. (10)-(11); r(i_{t+1}) from the distance after it
@@ -546,6 +549,7 @@ def train_runs(
     layout: np.ndarray,
     width: int,
     coef: np.ndarray,
+    obs_scale: np.ndarray,
     alpha: float,
     beta: float,
     protocol: int,
@@ -571,6 +575,7 @@ def train_runs(
     :param layout: (L, 4) int64 ``(w_offset, b_offset, n_in, n_out)`` per layer
     :param width: the widest layer (scratch size)
     :param coef: (8,) float64 ``URISCoefficients.as_tuple()``
+    :param obs_scale: (4,) float32 factors of the inputs (``OLPOMDPPolicy``'s ``obs_scale``; ones: unscaled)
     :param alpha: step size of Table 1 line 8; ``beta``: trace discount of line 7
     :param protocol: code from :data:`PROTOCOL_CODES`
     :param episode_steps: reset period (500 steps = 50 s, Sec. 3.1)
@@ -597,7 +602,8 @@ def train_runs(
         counters = np.array([ep_step[r], 1 if started[r] else 0, n_done[r]], dtype=np.int64)
         ret_acc = ep_return[r : r + 1].copy()
         row = returns_out[r]
-        run_learner(th, zr, m1, m2, bl, st, tg, gen, counters, ret_acc, layout, width, coef, alpha, b32, protocol,
+        run_learner(th, zr, m1, m2, bl, st, tg, gen, counters, ret_acc, layout, width, coef, obs_scale, alpha, b32,
+                    protocol,
                     episode_steps, n_steps, row, opts, t0)  # fmt: skip
         theta[r] = th
         z[r] = zr
@@ -620,6 +626,7 @@ def replay(
     layout: np.ndarray,
     width: int,
     coef: np.ndarray,
+    obs_scale: np.ndarray,
     alpha: float,
     beta: float,
     starts: np.ndarray,
@@ -657,7 +664,7 @@ def replay(
                 state[0, i] = starts[ep, i]
             target[0, 0] = starts[ep, 5]
             target[0, 1] = starts[ep, 6]
-        load_obs(state, target, 0, acts)
+        load_obs(state, target, 0, acts, obs_scale)
         a = act(theta, layout, acts, delta, uniforms[t], False)
         d = env_step(state, target, 0, a, coef)
         rew = reward(d)
@@ -672,7 +679,8 @@ def replay(
 
 @numba.njit(cache=True)
 def evaluate_learner(
-    th: np.ndarray, gen: np.ndarray, layout: np.ndarray, width: int, coef: np.ndarray, protocol: int,
+    th: np.ndarray, gen: np.ndarray, layout: np.ndarray, width: int, coef: np.ndarray, obs_scale: np.ndarray,
+    protocol: int,
     episode_steps: int, greedy: bool, returns_row: np.ndarray,
 ) -> None:  # fmt: skip
     """Returns of ``len(returns_row)`` fresh episodes of fixed weights ``th`` (no learning), generator ``gen``."""
@@ -685,7 +693,7 @@ def evaluate_learner(
         draw_start(protocol, gen, 0, state, target, e == 0)
         total = 0.0
         for _ in range(episode_steps):
-            load_obs(state, target, 0, acts)
+            load_obs(state, target, 0, acts, obs_scale)
             a = act(th, layout, acts, delta, uniform_f32(gen, 0), greedy)
             total += reward(env_step(state, target, 0, a, coef))
         returns_row[e] = total
@@ -698,6 +706,7 @@ def evaluate_runs(
     layout: np.ndarray,
     width: int,
     coef: np.ndarray,
+    obs_scale: np.ndarray,
     protocol: int,
     episode_steps: int,
     greedy: bool,
@@ -710,7 +719,9 @@ def evaluate_runs(
     """
     for r in range(theta.shape[0]):  # serial: evaluations are short, and a parfor costs ~10 s to compile
         gen = rng[r : r + 1].copy()
-        evaluate_learner(theta[r].copy(), gen, layout, width, coef, protocol, episode_steps, greedy, returns_out[r])
+        evaluate_learner(
+            theta[r].copy(), gen, layout, width, coef, obs_scale, protocol, episode_steps, greedy, returns_out[r]
+        )
 
 
 # ----------------------------------------------------------------------------------------------
@@ -749,6 +760,7 @@ def run_block(
     layout: np.ndarray,
     width: int,
     coef: np.ndarray,
+    obs_scale: np.ndarray,
     alpha: float,
     b32: np.float32,
     protocol: int,
@@ -810,10 +822,10 @@ def run_block(
         # line 4: y_t (Sec. 3.3)
         for b in range(n_b):
             d, e, d_dot, e_dot = observe(st[b, 0], st[b, 1], st[b, 2], st[b, 3], st[b, 4], tg[b, 0], tg[b, 1])
-            acts[0, 0, b] = np.float32(d)
-            acts[0, 1, b] = np.float32(e)
-            acts[0, 2, b] = np.float32(d_dot)
-            acts[0, 3, b] = np.float32(e_dot)
+            acts[0, 0, b] = np.float32(d) * obs_scale[0]
+            acts[0, 1, b] = np.float32(e) * obs_scale[1]
+            acts[0, 2, b] = np.float32(d_dot) * obs_scale[2]
+            acts[0, 3, b] = np.float32(e_dot) * obs_scale[3]
             u[b] = uniform_f32(gen, b)
         # line 5: forward pass of Fig. 1 (tanh hidden layers, eq. 12; linear outputs)
         for layer in range(n_layers):
@@ -966,6 +978,7 @@ def train_blocks(
     layout: np.ndarray,
     width: int,
     coef: np.ndarray,
+    obs_scale: np.ndarray,
     alpha: float,
     beta: float,
     protocol: int,
@@ -1003,7 +1016,7 @@ def train_blocks(
         nd = n_done[lo:hi].copy()
         ret = ep_return[lo:hi].copy()
         rows = returns_out[lo:hi].copy()
-        es = run_block(th, zr, st, tg, gen, stb, nd, ret, ep_step[lo], layout, width, coef, alpha, b32,
+        es = run_block(th, zr, st, tg, gen, stb, nd, ret, ep_step[lo], layout, width, coef, obs_scale, alpha, b32,
                        protocol, episode_steps, n_steps, rows, m1, m2, bl, opts, t0)  # fmt: skip
         theta[lo:hi] = th.T
         z[lo:hi] = zr.T

@@ -19,7 +19,8 @@ averaged in bins of 50 episodes; mean and spread over runs.  Written under ``--o
 Beyond the paper, the variants of ``sb3_olpomdp.OLPOMDP`` run on the engine too: ``--baseline average``
 (OLGARB, Weaver & Tao 2001; ``--baseline-rate`` for an exponential average), ``--trace-reset``,
 ``--step-rule adam|rmsprop`` (``--step-rule-kwargs '{"beta1": 0.9}'``) and ``--init default`` (PyTorch's
-``nn.Linear`` init instead of SB3's orthogonal one).  A setting's ``meta`` records the options that differ
+``nn.Linear`` init instead of SB3's orthogonal one) and ``--obs-scale 0.05 0.318 0.333 0.333`` (fixed factors of
+the four inputs, ``OLPOMDPPolicy``'s ``obs_scale``).  A setting's ``meta`` records the options that differ
 from the paper's algorithm (so settings of the paper's algorithm read as they always did), and one
 ``--out`` directory holds one variant: another variant needs its own directory.
 """
@@ -93,6 +94,14 @@ def build_parser() -> argparse.ArgumentParser:
         default="ortho",
         help="initial weights: ortho (SB3's, ortho_init=True) or default (PyTorch's nn.Linear)",
     )
+    p.add_argument(
+        "--obs-scale",
+        type=float,
+        nargs=4,
+        default=None,
+        metavar="S",
+        help="fixed factors of the inputs d, e, d_dot, e_dot, e.g. 0.05 0.318 0.333 0.333 (paper: none)",
+    )
     p.add_argument("--chunk", type=int, default=500, help="episodes per kernel call (progress granularity)")
     p.add_argument("--threads", type=int, default=None, help="numba threads (default: all cores)")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
@@ -130,9 +139,10 @@ def _check(args: argparse.Namespace) -> None:
         if not isinstance(kwargs, dict):
             raise UsageError(f"--step-rule-kwargs {args.step_rule_kwargs!r} must be a JSON object")
     try:
-        from sb3_olpomdp.fused.engine import check_variant
+        from sb3_olpomdp.fused.engine import check_variant, obs_scale_array
 
-        check_variant(**{k: v for k, v in engine_variant(args).items() if k != "init"})
+        check_variant(**{k: v for k, v in engine_variant(args).items() if k not in ("init", "obs_scale")})
+        obs_scale_array(args.obs_scale)
     except ValueError as err:  # the engine's message names the argument and the allowed values
         raise UsageError(str(err)) from None
 
@@ -145,6 +155,7 @@ VARIANT_DEFAULTS = {
     "step_rule": "sgd",
     "step_rule_kwargs": None,
     "init": "ortho",
+    "obs_scale": None,
 }
 
 
@@ -167,6 +178,7 @@ def engine_variant(args: argparse.Namespace) -> dict:
         "step_rule": args.step_rule,
         "step_rule_kwargs": kwargs or None,
         "init": args.init,
+        "obs_scale": None if args.obs_scale is None else [float(s) for s in args.obs_scale],
     }
 
 
@@ -341,6 +353,7 @@ def aggregate(out: Path, settings: Sequence[tuple[dict, np.ndarray, np.ndarray]]
         run = int(np.argmax(binned[:, -max(1, CONVERGED_EPISODES // meta["bin"]) :].mean(axis=1)))
         returns = plot_trajectory(
             theta[run], meta["net_arch"], out / "fig9_trajectory.png", n_jumps=6, seed=0,
+            obs_scale=meta.get("obs_scale"),
             title=f"Fig. 9: run {run} of alpha={meta['alpha']:g}, beta={meta['beta']:g}; target jumps every 50 s",
         )  # fmt: skip
         (out / "fig9_trajectory.json").write_text(

@@ -66,6 +66,7 @@ def make_tasks(spec: ComparisonSpec, out: Path) -> list[RunTask]:
                     seed=seed,
                     env=spec.env,
                     env_kwargs=dict(spec.env_kwargs),
+                    eval_env_kwargs=dict(spec.eval_env_kwargs),
                     hyperparams=dict(entry.hyperparams),
                     n_timesteps=entry.n_timesteps,
                     eval_freq=spec.eval.freq,

@@ -103,6 +103,16 @@ def load_spec_copy(out: Path) -> dict[str, Any]:
         return yaml.safe_load(f)
 
 
+def _kwargs_note(spec: dict[str, Any]) -> str:
+    """`` (env_kwargs ..., evaluated with ...)`` for the report's header line; empty when there are none."""
+    parts = []
+    if spec.get("env_kwargs"):
+        parts.append(f"env_kwargs `{spec['env_kwargs']}`")
+    if spec.get("eval_env_kwargs"):
+        parts.append(f"evaluated with `{spec['eval_env_kwargs']}`")
+    return f" ({', '.join(parts)})" if parts else ""
+
+
 # ------------------------------------------------------------------------------------------ convergence
 def first_crossings(table: pd.DataFrame, threshold: float) -> pd.DataFrame:
     """Per (algo, seed): the first evaluation with ``mean_reward >= threshold`` (NaN if none)."""
@@ -316,9 +326,9 @@ def write_report(out: Path) -> Path:
     md = [
         f"# Report: {spec.get('name', out.name)}",
         "",
-        f"env `{spec.get('env')}`, seeds {spec.get('seeds')}, evaluation every {spec['eval']['freq']} steps "
-        f"({spec['eval']['n_episodes']} episodes, deterministic={spec['eval']['deterministic']}), "
-        f"threshold {threshold:g}.",
+        f"env `{spec.get('env')}`{_kwargs_note(spec)}, seeds {spec.get('seeds')}, evaluation every "
+        f"{spec['eval']['freq']} steps ({spec['eval']['n_episodes']} episodes, "
+        f"deterministic={spec['eval']['deterministic']}), threshold {threshold:g}.",
         "",
         "## Convergence (first evaluation with mean >= threshold)",
         "",

@@ -47,6 +47,8 @@ class RunTask:
     run_dir: str
     engine: str = "sb3"
     extra: dict[str, Any] = field(default_factory=dict)
+    #: overrides of ``env_kwargs`` for the evaluation env (the spec's ``eval_env_kwargs``)
+    eval_env_kwargs: dict[str, Any] = field(default_factory=dict)
 
 
 def run_dir_for(out: Path, label: str, seed: int) -> Path:
@@ -153,7 +155,7 @@ def _train_sb3(task: RunTask, t0: float) -> dict[str, Any]:
     policy, n_envs, kwargs = to_model_kwargs(task.hyperparams)
     normalize = normalize_kwargs(task.hyperparams)
     env = make_vec_env(task.env, n_envs=n_envs, seed=task.seed, env_kwargs=task.env_kwargs)
-    eval_env = Monitor(gym.make(task.env, **task.env_kwargs))
+    eval_env = Monitor(gym.make(task.env, **{**task.env_kwargs, **task.eval_env_kwargs}))
     eval_env.reset(seed=task.seed + 10_000)
     if normalize is not None:  # rl-zoo3's `normalize`: VecNormalize on the training env, synced to eval
         env = VecNormalize(env, **normalize)
@@ -189,6 +191,7 @@ def _train_fused(task: RunTask) -> dict[str, Any]:
             task.n_eval_episodes,
             task.deterministic,
             task.run_dir,
+            eval_env_kwargs=task.eval_env_kwargs,
         )
         or {}
     )

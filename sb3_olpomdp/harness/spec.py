@@ -6,6 +6,7 @@ Example::
     name: quick
     env: URIS/TargetFollowingFixed-v0
     env_kwargs: {}
+    eval_env_kwargs: {}                 # optional: overrides of env_kwargs for the evaluation env
     algos: [olpomdp, dqn, ppo]          # or a mapping name -> hyperparameter overrides
     seeds: 3                            # a count (0..n-1) or a list of ints
     n_timesteps: {olpomdp: 30000, dqn: 30000, ppo: 30000}   # or one int for all
@@ -32,7 +33,7 @@ from sb3_olpomdp.errors import UsageError
 from sb3_olpomdp.harness.hyperparams import load_section, normalize_kwargs, to_model_kwargs
 
 TOP_KEYS_REQUIRED = ("name", "env", "algos", "seeds", "n_timesteps", "eval", "threshold")
-TOP_KEYS_OPTIONAL = ("env_kwargs", "hyperparams", "engine")
+TOP_KEYS_OPTIONAL = ("env_kwargs", "eval_env_kwargs", "hyperparams", "engine")
 EVAL_KEYS_REQUIRED = ("freq",)
 EVAL_KEYS_OPTIONAL = ("n_episodes", "deterministic")
 ENGINES = ("sb3", "fused")
@@ -70,6 +71,9 @@ class ComparisonSpec:
     eval: EvalSpec
     threshold: float
     hyperparams_dir: Path
+    #: overrides of ``env_kwargs`` for the evaluation env (e.g. ``{protocol: fixed}``: train from random starts,
+    #: evaluate from the fixed corners); empty: the evaluation env is the training env
+    eval_env_kwargs: dict[str, Any] = field(default_factory=dict)
     source: dict[str, Any] = field(default_factory=dict, compare=False)
 
     def to_dict(self) -> dict[str, Any]:
@@ -140,6 +144,12 @@ def parse_spec(raw: Any, base_dir: Path | None = None) -> ComparisonSpec:
     if env_id not in gym.envs.registry:
         raise UsageError(f"unknown env {env_id!r}; URIS ids: {', '.join(uris_auv.ENV_IDS)} (or any Gymnasium id)")
     env_kwargs = _check_type("env_kwargs", raw.get("env_kwargs") or {}, dict)
+    eval_env_kwargs = _check_type("eval_env_kwargs", raw.get("eval_env_kwargs") or {}, dict)
+    for key, kwargs in (("env_kwargs", env_kwargs), ("eval_env_kwargs", {**env_kwargs, **eval_env_kwargs})):
+        try:  # bad kwargs are a spec error now, not a failed run later
+            gym.make(env_id, **kwargs).close()
+        except Exception as err:  # noqa: BLE001 - any constructor error is the user's kwargs
+            raise UsageError(f"spec key {key!r}: {env_id} cannot be made with {kwargs}: {err}") from None
 
     # seeds
     seeds_raw = _check_type("seeds", raw["seeds"], (int, list))
@@ -236,6 +246,7 @@ def parse_spec(raw: Any, base_dir: Path | None = None) -> ComparisonSpec:
         eval=eval_spec,
         threshold=threshold,
         hyperparams_dir=hp_dir.resolve(),
+        eval_env_kwargs=dict(eval_env_kwargs),
         source=raw,
     )
 
