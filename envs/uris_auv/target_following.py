@@ -22,6 +22,9 @@ from .dynamics import (
 )
 from .protocols import check_protocol, sample_start
 
+#: The keys of ``info`` (reset and step), in this order: the state, the target, the distance.
+INFO_KEYS: tuple[str, ...] = ("x", "y", "psi", "v_x", "v_psi", "target_x", "target_y", "distance")
+
 #: Number of recent positions kept for the rendered trail.
 TRAIL_LENGTH: int = 500
 
@@ -250,18 +253,7 @@ class URISTargetFollowingEnv(gym.Env[np.ndarray, Any]):
         return obs, d
 
     def _info(self, state: Sequence[float], distance: float) -> dict[str, float]:
-        x, y, psi, vx, vpsi = state
-        tx, ty = self.target.tolist()
-        return {
-            "x": x,
-            "y": y,
-            "psi": psi,
-            "v_x": vx,
-            "v_psi": vpsi,
-            "target_x": tx,
-            "target_y": ty,
-            "distance": float(distance),
-        }
+        return dict(zip(INFO_KEYS, (*state, *self.target.tolist(), float(distance)), strict=True))
 
     # -- Gymnasium API ----------------------------------------------------------------------
     def reset(

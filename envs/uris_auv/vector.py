@@ -29,10 +29,9 @@ from .dynamics import (
     rk4_step_array,
 )
 from .protocols import check_protocol, sample_start
-from .target_following import TRAIL_LENGTH, check_max_episode_steps, make_coefficients, make_spaces
+from .target_following import INFO_KEYS, TRAIL_LENGTH, check_max_episode_steps, make_coefficients, make_spaces
 
 #: The keys of ``info`` (each a float64 array with one entry per vehicle), as in the scalar env.
-INFO_KEYS: tuple[str, ...] = ("x", "y", "psi", "v_x", "v_psi", "target_x", "target_y", "distance")
 #: The reset options a vector env understands.
 RESET_OPTIONS: tuple[str, ...] = ("reset_mask", "robot_pose", "target")
 #: ``kernels=`` values: "array" (one NumPy RK4 step for all vehicles), "scalar" (the float kernels vehicle by
@@ -398,29 +397,11 @@ class URISTargetFollowingVectorEnv(VectorEnv):
         return obs, self._info(d)
 
     def _info(self, distance: np.ndarray) -> dict[str, np.ndarray]:
-        x, y, psi, vx, vpsi = self._state
-        tx, ty = self._target
-        for array in (x, y, psi, vx, vpsi, tx, ty, distance):  # read-only: they are the simulator's state
+        values = (*self._state, *self._target, distance)
+        for array in values:  # read-only: they are the simulator's state
             array.setflags(write=False)
-        t = self._all
-        return {
-            "x": x,
-            "y": y,
-            "psi": psi,
-            "v_x": vx,
-            "v_psi": vpsi,
-            "target_x": tx,
-            "target_y": ty,
-            "distance": distance,
-            "_x": t,
-            "_y": t,
-            "_psi": t,
-            "_v_x": t,
-            "_v_psi": t,
-            "_target_x": t,
-            "_target_y": t,
-            "_distance": t,
-        }
+        info = dict(zip(INFO_KEYS, values, strict=True))
+        return info | {f"_{key}": self._all for key in INFO_KEYS}
 
     @staticmethod
     def _masked(info: dict[str, np.ndarray], mask: np.ndarray) -> dict[str, np.ndarray]:
