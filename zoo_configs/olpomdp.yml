@@ -37,3 +37,35 @@ Acrobot-v1:
   trace_reset: true
   step_rule: adam
   policy_kwargs: "dict(net_arch=[64])"
+
+# Pendulum-v1 (Box actions, Gaussian policy): NOT SOLVED. Random policy ~ -1200, good ~ -200; nothing tried
+# held better than -860. OLPOMDP's only baseline is a scalar, and Pendulum's reward-to-go depends far more on
+# the (random) start state than on the action noise, so the gradient estimate is mostly noise. The one setting
+# with a visible upward trend: many envs (they truncate in lock-step at 200 steps, so with baseline_rate 1.0
+# the OLGARB baseline is the previous step's reward averaged over the 256 envs, i.e. roughly a baseline per
+# episode time step), VecNormalize, trace reset, beta 0.98, Adam lr 3e-4, 5.12M steps (~2.5 min on one core).
+# Measured (mean return of the last 20 training episodes; seed 0 unless noted; all Adam + OLGARB + trace reset,
+# [64], VecNormalize obs+reward unless noted; "br" = baseline_rate):
+#   this setting: seed 0 5.12M -> -913, seed 1 5.12M -> -868 (seed 0 curve: -1114 at 0.5M, -1036 at 3M, -913)
+#   same, beta 0.95 lr 1e-3 5.12M -> -1062; n_envs 64 lr 3e-4 beta 0.95 br 0.01 2M -> -1061 (seed 1: -1062)
+#   n_envs 1, 300k, br 0.01: no VecNormalize lr 1e-3 beta 0.95 -> -1514; obs+reward -> -1164; obs only -> -1243;
+#     beta 0.9 -> -1563; beta 0.99 -> -1108; log_std_init -0.5 -> -1328; lr 3e-4 -> -1201;
+#     lr 1e-4 Adam beta1 0.99 -> -1073
+#   300k, br 0.01, beta 0.95 lr 1e-3: n_envs 8 -> -1366; n_envs 16 -> -1261 (beta 0.99: -1240; lr 3e-3: -1429)
+#   1M, beta 0.98: n_envs 16 lr 3e-4 -> -1150 (br running mean: -1139), lr 1e-4 -> -1110, sgd lr 1e-4 -> -1227;
+#     n_envs 64 lr 1e-3 -> -1177; n_envs 64 lr 1e-3 beta 0.9 -> -1191; n_envs 256 br 0.01: beta 0.95 -> -1208,
+#     lr 3e-3 -> -1249
+#   1M, n_envs 256, br 1.0, lr 1e-3: beta 0.95 -> -1116 (log_std_init 0.5: -1217; [32]: -1113; obs-only
+#     VecNormalize: -1222), beta 0.98 -> -1158; n_envs 64 beta 0.95 -> -1193
+Pendulum-v1:
+  policy: MlpPolicy
+  n_envs: 256
+  n_timesteps: !!float 5.12e6
+  normalize: "dict(norm_obs=True, norm_reward=True)"
+  learning_rate: !!float 3e-4
+  beta: 0.98
+  baseline: average
+  baseline_rate: 1.0
+  trace_reset: true
+  step_rule: adam
+  policy_kwargs: "dict(net_arch=[64])"
