@@ -82,3 +82,24 @@ def test_beats_the_random_policy_on_uris():
     learned, _ = evaluate_policy(model, near_starts(1, seed=123), n_eval_episodes=30, deterministic=False)
     # 100 more steps (10 s of the 50-s episode) inside the target circle than the untrained, uniform policy
     assert learned > uniform + 100, (uniform, learned)
+
+
+def test_the_convergence_variant_learns_uris_where_the_paper_settings_do_not():
+    """Issue 5's variant (OLGARB + Adam + trace reset + input scale, comparisons/convergence_random_starts.yml),
+    on the fused engine: trained from the random protocol's starts for 4,000 episodes, its policies score far
+    above -500 from the fixed protocol's corners; the paper's settings, same budget, stay at -500."""
+    from sb3_olpomdp.fused import FusedOLPOMDP, evaluate
+
+    variant = dict(
+        learning_rate=5e-5, beta=0.998, baseline="average", baseline_rate=1e-3, trace_reset=True, step_rule="adam",
+        init="default", obs_scale=[0.05, 0.3183099, 0.3333333, 0.3333333],
+    )  # fmt: skip
+    scores = {}
+    for name, kwargs in (("variant", variant), ("paper", dict(learning_rate=1e-5, beta=0.999))):
+        engine = FusedOLPOMDP(n_runs=8, protocol="random", seed=0, **kwargs)
+        engine.learn_episodes(4000)
+        returns = evaluate(engine.theta, 20, protocol="fixed", seed=1, obs_scale=kwargs.get("obs_scale"))
+        scores[name] = returns.mean(axis=1)
+    assert np.median(scores["variant"]) > -300, scores
+    assert (scores["variant"] > -250).sum() >= 3, scores
+    assert scores["paper"].max() < -450, scores
