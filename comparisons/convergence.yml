@@ -16,11 +16,21 @@ algos:
     baseline: average
     step_rule: adam
     policy_kwargs: "dict(net_arch=[3], ortho_init=False)"
+  olpomdp_best:                     # the variant of convergence_random_starts.yml, trained from these starts
+    algo: olpomdp
+    learning_rate: !!float 5e-5
+    beta: 0.998
+    baseline: average
+    baseline_rate: !!float 1e-3
+    trace_reset: true
+    step_rule: adam
+    policy_kwargs: "dict(net_arch=[3], ortho_init=False, obs_scale=[0.05, 0.3183099, 0.3333333, 0.3333333])"
   dqn: {}
   ppo: {}
-engine: {olpomdp_paper: fused, olpomdp_olgarb_adam: fused}
+engine: {olpomdp_paper: fused, olpomdp_olgarb_adam: fused, olpomdp_best: fused}
 seeds: 10
-n_timesteps: {olpomdp_paper: 5000000, olpomdp_olgarb_adam: 5000000, dqn: 200000, ppo: 200704}
+n_timesteps: {olpomdp_paper: 5000000, olpomdp_olgarb_adam: 5000000, olpomdp_best: 10000000, dqn: 200000,
+              ppo: 200704}
 eval: {freq: 10000, n_episodes: 10, deterministic: false}
 # -150: the paper's first milestone (issue 4's "episodes to -150"); the pursuit controller scores about
 # -110 on this protocol.

@@ -24,6 +24,21 @@ algos:
     step_rule: adam
   n_timesteps: 5000000
   engine: fused
+- label: olpomdp_best
+  algo: olpomdp
+  hyperparams:
+    policy: MlpPolicy
+    n_timesteps: 1000000.0
+    learning_rate: 5.0e-05
+    beta: 0.998
+    policy_kwargs: dict(net_arch=[3], ortho_init=False, obs_scale=[0.05, 0.3183099,
+      0.3333333, 0.3333333])
+    baseline: average
+    baseline_rate: 0.001
+    trace_reset: true
+    step_rule: adam
+  n_timesteps: 10000000
+  engine: fused
 - label: dqn
   algo: dqn
   hyperparams:
@@ -77,3 +92,4 @@ eval:
   deterministic: false
 threshold: -150.0
 hyperparams_dir: /work/main/zoo_configs
+eval_env_kwargs: {}
