@@ -145,7 +145,10 @@ def parse_spec(raw: Any, base_dir: Path | None = None) -> ComparisonSpec:
         raise UsageError(f"unknown env {env_id!r}; URIS ids: {', '.join(uris_auv.ENV_IDS)} (or any Gymnasium id)")
     env_kwargs = _check_type("env_kwargs", raw.get("env_kwargs") or {}, dict)
     eval_env_kwargs = _check_type("eval_env_kwargs", raw.get("eval_env_kwargs") or {}, dict)
-    for key, kwargs in (("env_kwargs", env_kwargs), ("eval_env_kwargs", {**env_kwargs, **eval_env_kwargs})):
+    checks = [("env_kwargs", env_kwargs)]
+    if eval_env_kwargs:
+        checks.append(("eval_env_kwargs", {**env_kwargs, **eval_env_kwargs}))
+    for key, kwargs in checks:
         try:  # bad kwargs are a spec error now, not a failed run later
             gym.make(env_id, **kwargs).close()
         except Exception as err:  # noqa: BLE001 - any constructor error is the user's kwargs
