@@ -76,6 +76,9 @@ def main() -> None:
     parser.add_argument("--threads", type=int, default=None)
     parser.add_argument("--skip-startup", action="store_true")
     parser.add_argument("--repeats", type=int, default=1, help="interleaved repeats; the best of each is kept")
+    parser.add_argument(
+        "--blocks", type=int, nargs="*", default=[], help="other lock-step block sizes to run alongside 16 and 1"
+    )
     args = parser.parse_args()
     import numba
 
@@ -89,11 +92,15 @@ def main() -> None:
         print(f"engine start-up: first (compiling) {cold:.1f} s, second (cached) {warm:.1f} s")
     best: dict[str, tuple[float, float]] = {}
     for _ in range(args.repeats):  # interleaved, so machine noise hits every contender alike
-        for name, run in (
+        contenders = [
             ("fused engine (blocks of 16 runs)", lambda: engine_throughput(args.runs, args.steps, 16)),
             ("fused engine (one loop per run)", lambda: engine_throughput(args.runs, args.steps, 1)),
             ("SB3 path (OLPOMDP.learn, n_envs=1)", lambda: sb3_throughput(args.sb3_steps)),
-        ):
+        ]
+        for b in sorted(set(args.blocks) - {1, 16}):
+            run_b = lambda b=b: engine_throughput(args.runs, args.steps, b)  # noqa: E731
+            contenders.append((f"fused engine (blocks of {b} runs)", run_b))
+        for name, run in contenders:
             wall, cpu = run()
             old = best.get(name, (0.0, 0.0))
             best[name] = (max(old[0], wall), max(old[1], cpu))
@@ -101,7 +108,7 @@ def main() -> None:
     print(f"{'contender':<36} {'env-steps/s':>14} {'per CPU-second':>15}")
     for name, (wall, cpu) in best.items():
         print(f"{name:<36} {wall:>14,.0f} {cpu:>15,.0f}")
-    eng, scalar, sb3 = best.values()
+    eng, scalar, sb3 = (best[name] for name, _ in contenders[:3])
     print(f"blocks / one loop per run: {eng[0] / scalar[0]:.2f}x wall-clock, {eng[1] / scalar[1]:.2f}x per CPU-second")
     print(f"engine / SB3 path: {eng[0] / sb3[0]:,.0f}x wall-clock, {eng[1] / sb3[1]:,.0f}x per CPU-second")
 
