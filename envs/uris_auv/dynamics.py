@@ -9,7 +9,9 @@ That restriction is deliberate, and it buys three users of one source:
 
 * the Gymnasium env calls them on Python floats (``math.cos`` on a float is several
   times faster than ``np.cos``);
-* the fused multi-run engine wraps the very same functions with ``numba.njit``;
+* the fused multi-run engine wraps the very same code objects with ``numba.njit``, ``math`` bound to
+  branch-free ``sin``/``cos``/``atan2`` of its own (:func:`rebound`) so that the compiler can vectorise
+  them across runs;
 * the vector env (:mod:`uris_auv.vector`) calls :func:`rk4_step_array` and
   :func:`observe_array`, which are *the same code objects* run with ``math`` bound to a
   NumPy namespace (``np.cos``, ``np.sin``, ``np.sqrt``, ``np.arctan2``, ``np.floor``) and
@@ -302,23 +304,39 @@ def reward(d: float) -> float:
 NUMPY_MATH = types.SimpleNamespace(cos=np.cos, sin=np.sin, sqrt=np.sqrt, atan2=np.arctan2, floor=np.floor, pi=math.pi)
 
 
+def rebound(kernel: Callable[..., Any], suffix: str, **names: Any) -> Callable[..., Any]:
+    """The kernel's own code object with some of its global names bound to other objects.
+
+    Nothing is rewritten or copied: the result executes the very bytecode of ``kernel`` (so one source
+    serves every user), only the global names in ``names`` (``math``, ``max``) resolve to the objects
+    given.  Its ``__qualname__`` is ``kernel``'s with ``_<suffix>`` appended, so that numba's cache tells
+    the versions apart.  Module-level constants (``_PI``, ``MIN_DISTANCE``, ...) are read when this is
+    called, i.e. at import.  :func:`as_array_function` is one use; the fused engine of ``sb3-olpomdp``
+    binds ``math`` to branch-free ``sin``/``cos``/``atan2`` that LLVM vectorises across runs.
+    """
+    unknown = sorted(set(names) - set(kernel.__code__.co_names))
+    if unknown:
+        raise ValueError(
+            f"{kernel.__name__} uses no global named {', '.join(unknown)}; it uses {kernel.__code__.co_names}"
+        )
+    namespace = dict(kernel.__globals__)
+    namespace.update(names)
+    function = types.FunctionType(kernel.__code__, namespace, kernel.__name__, kernel.__defaults__, kernel.__closure__)
+    function.__qualname__ = f"{kernel.__qualname__}_{suffix}"
+    function.__doc__ = kernel.__doc__
+    function.__module__ = kernel.__module__
+    return function
+
+
 def as_array_function(kernel: Callable[..., Any]) -> Callable[..., Any]:
     """The kernel's own code object run with ``math`` -> :data:`NUMPY_MATH` and ``max`` -> ``np.maximum``.
 
-    Nothing is rewritten or copied: the result executes the very bytecode of ``kernel`` (so one source
-    serves floats, numba and arrays), only its global names ``math`` and ``max`` resolve to array-safe
-    equivalents.  Arguments may then be NumPy arrays of any common shape (mixed with floats); the
-    results are arrays.  For floats it gives what ``kernel`` gives, as NumPy scalars.  Module-level
-    constants (``_PI``, ``MIN_DISTANCE``, ...) are read when this is called, i.e. at import.
+    See :func:`rebound`.  Arguments may then be NumPy arrays of any common shape (mixed with floats);
+    the results are arrays.  For floats it gives what ``kernel`` gives, as NumPy scalars.
     """
-    namespace = dict(kernel.__globals__)
-    namespace.update(math=NUMPY_MATH, max=np.maximum)
-    array_kernel = types.FunctionType(
-        kernel.__code__, namespace, kernel.__name__, kernel.__defaults__, kernel.__closure__
-    )
-    array_kernel.__qualname__ = f"{kernel.__qualname__}_array"
+    names = {"math": NUMPY_MATH, "max": np.maximum}
+    array_kernel = rebound(kernel, "array", **{k: v for k, v in names.items() if k in kernel.__code__.co_names})
     array_kernel.__doc__ = f"Array version of :func:`{kernel.__name__}` (see :func:`as_array_function`)."
-    array_kernel.__module__ = kernel.__module__
     return array_kernel
 
 

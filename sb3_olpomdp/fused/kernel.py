@@ -7,8 +7,12 @@ One learner is one row of every array: its flat parameter vector ``theta`` (floa
 SplitMix64 generator state.  :func:`train_runs` advances R learners in parallel (``prange`` over runs);
 each learner is an independent scalar loop, so the only shared data are read-only.
 
-The dynamics are *not* copied: ``uris_auv.dynamics.rk4_step``, ``observe`` and ``reward`` -- the very
-functions the Gymnasium env calls -- are compiled here with ``numba.njit``.
+The dynamics are *not* copied: ``uris_auv.dynamics.rk4_step`` and ``observe`` -- the very code objects
+the Gymnasium env runs -- are compiled here with ``numba.njit``, the global name ``math`` bound to
+:mod:`sb3_olpomdp.fused.lanemath` (``uris_auv.dynamics.rebound``): fdlibm's ``sin``, ``cos`` and ``atan2``
+written branch-free, within 1 ulp of libm, which LLVM can vectorise where libm calls cannot be.  So the
+engine's states equal the env's to ~1e-13, not bit for bit (``tests/test_fused_equivalence.py`` pins 1e-12).
+``reward`` is compiled as it is.
 
 Per environment step the kernels compute, for every run (one iteration of Table 1, lines 4-8):
 
@@ -25,11 +29,11 @@ Per environment step the kernels compute, for every run (one iteration of Table 
 
 Layout: :func:`train_blocks` (what the engine uses) cuts the runs into blocks of up to 16, one block per
 ``prange`` iteration, and advances a block in lock-step with a structure-of-arrays layout (parameters and
-traces ``(K, B)``, one lane per run): every loop over lanes is independent, so LLVM vectorises the forward
-pass, the soft-max and the update across runs, and the libm calls of the dynamics (4 ``sincos`` of the RK4
-stages, ``atan2``, ``exp``) of different runs overlap in the pipeline.  Those libm calls stay scalar:
-numba's SVML path needs an SVML-patched llvmlite, which the PyPI wheels are not.  :func:`train_runs` is the
-one-scalar-loop-per-run layout; both give bit-identical results (pinned by a test).
+traces ``(K, B)``, vehicle states ``(5, B)``, one lane per run): every loop over lanes is independent and free of
+calls and branches (the chosen action's one-hot and thrust are selects and gathers), so LLVM vectorises
+the observation, the forward pass, the RK4 step with its ``sin``/``cos`` and the update across runs.
+:func:`train_runs` is the one-scalar-loop-per-run layout; both give bit-identical results (pinned by a
+test): vector lanes do the scalar operations.
 
 The float32 operations are done in the same order as the SB3 path (``traces *= beta; traces += grad``,
 ``theta += alpha * (r * traces)``), so that from the same weights and the same uniforms both give the
@@ -59,10 +63,15 @@ import numpy as np
 from numba import prange
 from uris_auv import dynamics
 
-#: The dynamics of ``uris_auv``, compiled (not copied): eq. (10)-(11) + kinematics, one RK4 step.
-rk4_step = numba.njit(cache=True)(dynamics.rk4_step)
+from sb3_olpomdp.fused import lanemath
+
+#: The dynamics of ``uris_auv``, compiled (not copied) with ``math`` bound to :mod:`.lanemath` (branch-free
+#: ``sin``/``cos``/``atan2`` within 1 ulp of libm, which LLVM vectorises across the runs of a block).
+_compile_dynamics = numba.njit(cache=True, error_model="numpy", inline="always")
+#: eq. (10)-(11) + kinematics, one RK4 step.
+rk4_step = _compile_dynamics(dynamics.rebound(dynamics.rk4_step, "lanemath", math=lanemath))
 #: The four network inputs of Sec. 3.3 from the state.
-observe = numba.njit(cache=True)(dynamics.observe)
+observe = _compile_dynamics(dynamics.rebound(dynamics.observe, "lanemath", math=lanemath))
 #: r(i_{t+1}) of Sec. 3.1 from the distance after the step.
 reward = numba.njit(cache=True)(dynamics.reward)
 
@@ -746,7 +755,7 @@ def adaptive_delta_lane(
     return (g / (np.sqrt(vk) + eps_t)) * step
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, error_model="numpy")
 def run_block(
     th: np.ndarray,
     zr: np.ndarray,
@@ -812,16 +821,24 @@ def run_block(
     u = np.zeros(n_b, dtype=np.float32)
     sig = np.zeros(n_b, dtype=np.float32)
     action = np.zeros(n_b, dtype=np.int64)
+    tau_x = np.zeros(n_b, dtype=np.float64)
+    tau_psi = np.zeros(n_b, dtype=np.float64)
+    # the states and targets lane-major, (5, B) and (2, B), so that the loops over lanes read them contiguously
+    sv = np.ascontiguousarray(st.T)
+    tv = np.ascontiguousarray(tg.T)
     es = es0
     for _ in range(n_steps):
         if es == 0:
+            st[:, :] = sv.T
             for b in range(n_b):
                 draw_start(protocol, gen, b, st, tg, started[b] == 0)
                 started[b] = 1
                 ret[b] = 0.0
+            sv[:, :] = st.T
+            tv[:, :] = tg.T
         # line 4: y_t (Sec. 3.3)
         for b in range(n_b):
-            d, e, d_dot, e_dot = observe(st[b, 0], st[b, 1], st[b, 2], st[b, 3], st[b, 4], tg[b, 0], tg[b, 1])
+            d, e, d_dot, e_dot = observe(sv[0, b], sv[1, b], sv[2, b], sv[3, b], sv[4, b], tv[0, b], tv[1, b])
             acts[0, 0, b] = np.float32(d) * obs_scale[0]
             acts[0, 1, b] = np.float32(e) * obs_scale[1]
             acts[0, 2, b] = np.float32(d_dot) * obs_scale[2]
@@ -871,21 +888,28 @@ def run_block(
                 cum[b] += p
                 if cum[b] <= u[b]:
                     action[b] += 1
-        # line 6: one RK4 sample of eq. (10)-(11), r(i_{t+1}) from the distance after it
         for b in range(n_b):
             a = min(action[b], n_act - 1)
-            delta[last, a, b] += np.float32(1.0)  # ... d_j = 1 for the chosen action
+            action[b] = a
+            tau_x[b] = _TAU[a, 0]
+            tau_psi[b] = _TAU[a, 1]
+        for j in range(n_act):  # ... d_j = 1 for the chosen action (a select, so that the loop vectorises)
+            for b in range(n_b):
+                dj = delta[last, j, b]
+                delta[last, j, b] = (dj + np.float32(1.0)) if action[b] == j else dj
+        # line 6: one RK4 sample of eq. (10)-(11), r(i_{t+1}) from the distance after it
+        for b in range(n_b):
             x, y, psi, vx, vpsi = rk4_step(
-                st[b, 0], st[b, 1], st[b, 2], st[b, 3], st[b, 4], _TAU[a, 0], _TAU[a, 1], _DT,
+                sv[0, b], sv[1, b], sv[2, b], sv[3, b], sv[4, b], tau_x[b], tau_psi[b], _DT,
                 coef[0], coef[1], coef[2], coef[3], coef[4], coef[5], coef[6], coef[7],
             )  # fmt: skip
-            st[b, 0] = x
-            st[b, 1] = y
-            st[b, 2] = psi
-            st[b, 3] = vx
-            st[b, 4] = vpsi
-            ddx = tg[b, 0] - x
-            ddy = tg[b, 1] - y
+            sv[0, b] = x
+            sv[1, b] = y
+            sv[2, b] = psi
+            sv[3, b] = vx
+            sv[4, b] = vpsi
+            ddx = tv[0, b] - x
+            ddy = tv[1, b] - y
             r = reward(np.sqrt(ddx * ddx + ddy * ddy))
             sig[b] = np.float32(r)
             ret[b] += r
@@ -962,6 +986,7 @@ def run_block(
                 if n_done[b] < cap:
                     returns_blk[b, n_done[b]] = ret[b]
                 n_done[b] += 1
+    st[:, :] = sv.T
     return es
 
 

@@ -1,0 +1,179 @@
+"""``sin``, ``cos`` and ``atan2`` in plain float64 arithmetic, so that LLVM can vectorise them across runs.
+
+The fused engine compiles the URIS dynamics (``uris_auv.dynamics.rk4_step`` and ``observe``, the code the
+Gymnasium env runs) with the global name ``math`` bound to this module instead of the standard library's
+(:func:`uris_auv.dynamics.rebound`).  Numba compiles ``math.sin`` to a call of libm's ``sin``, and a loop
+over the runs of a lock-step block that calls libm cannot be vectorised: the 4 ``sincos`` of an RK4 step,
+the ``atan2`` and the ``sincos`` of the observation were most of a step's time.  The functions here have
+no calls and no branches (the quadrant and interval choices are selects), so after inlining the loop over
+lanes vectorises, libm's work included.
+
+They are the kernels of fdlibm (Sun Microsystems, 1993; the code behind most libms' ``sin``/``cos``/
+``atan``): the same range reduction, the same minimax polynomials, so they are within 1 ulp of the
+correctly rounded result on the arguments the dynamics produce (|x| below a few pi; checked against
+libm by ``tests/test_lanemath.py``).  libm is itself within 1 ulp, so the two may differ in the last
+bit: the engine's vehicle states equal the Gymnasium env's to ~1e-13 rather than bit for bit.
+
+* :func:`sin`, :func:`cos` -- Cody-Waite reduction by pi/2 in three parts (fdlibm ``__ieee754_rem_pio2``'s
+  medium case, exact for |x| < 2^20 pi/2), then fdlibm's ``__kernel_sin`` / ``__kernel_cos`` on
+  [-pi/4, pi/4] and the quadrant's sign and swap.  Beyond 2^20 pi/2 (the dynamics never get there:
+  headings are wrapped to [-pi, pi) every step) the reduction loses accuracy; infinities and NaN give NaN.
+* :func:`atan2` -- the octant reduction ``a = min(|x|, |y|) / max(|x|, |y|)`` in [0, 1], fdlibm ``atan``'s
+  reduction intervals (0, 7/16, 11/16, 1] and its degree-22 polynomial, then the octant's reflections
+  with pi/2 and pi split in two parts.  ``atan2(+-0, +0) = +-0`` and ``atan2(+-0, -0) = +-pi`` as libm;
+  infinite arguments give NaN (libm gives multiples of pi/4).
+* ``sqrt``, ``floor`` (as a float) and ``pi`` are the standard library's and NumPy's (LLVM vectorises
+  ``sqrt`` and ``floor`` itself), so that this module can stand for ``math`` in the dynamics.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numba
+import numpy as np
+
+pi = math.pi
+
+# fdlibm k_sin.c: sin(x) ~ x + S1 x^3 + ... + S6 x^13 on [-pi/4, pi/4]
+_S1 = -1.66666666666666324348e-01
+_S2 = 8.33333333332248946124e-03
+_S3 = -1.98412698298579493134e-04
+_S4 = 2.75573137070700676789e-06
+_S5 = -2.50507602534068634195e-08
+_S6 = 1.58969099521155010221e-10
+# fdlibm k_cos.c: cos(x) ~ 1 - x^2/2 + C1 x^4 + ... + C6 x^14 on [-pi/4, pi/4]
+_C1 = 4.16666666666666019037e-02
+_C2 = -1.38888888888741095749e-03
+_C3 = 2.48015872894767294178e-05
+_C4 = -2.75573143513906633035e-07
+_C5 = 2.08757232129817482790e-09
+_C6 = -1.13596475577881948265e-11
+# fdlibm e_rem_pio2.c: 2/pi, and pi/2 = PIO2_1 + PIO2_2 + PIO2_2T (PIO2_1, PIO2_2: 33 significant bits)
+_INVPIO2 = 6.36619772367581382433e-01
+_PIO2_1 = 1.57079632673412561417e00
+_PIO2_2 = 6.07710050630396597660e-11
+_PIO2_2T = 2.02226624879595063154e-21
+# fdlibm s_atan.c: atan(x) ~ x - x^3 (aT0 + aT1 x^2 + ... + aT10 x^20) on |x| <= 7/16
+_AT0 = 3.33333333333329318027e-01
+_AT1 = -1.99999999998764832476e-01
+_AT2 = 1.42857142725034663711e-01
+_AT3 = -1.11111104054623557880e-01
+_AT4 = 9.09088713343650656196e-02
+_AT5 = -7.69187620504482999495e-02
+_AT6 = 6.66107313738753120669e-02
+_AT7 = -5.83357013379057348645e-02
+_AT8 = 4.97687799461593236017e-02
+_AT9 = -3.65315727442169155270e-02
+_AT10 = 1.62858201153657823623e-02
+# atan(1/2) and atan(1) in two parts (fdlibm's atanhi / atanlo)
+_ATAN_HALF_HI = 4.63647609000806093515e-01
+_ATAN_HALF_LO = 2.26987774529616870924e-17
+_ATAN_ONE_HI = 7.85398163397448278999e-01
+_ATAN_ONE_LO = 3.06161699786838301793e-17
+# pi/2 and pi in two parts (fdlibm e_atan2.c's pi_o_2 / pi and pi_lo)
+_PIO2_HI = 1.57079632679489655800e00
+_PIO2_LO = 6.12323399573676603587e-17
+_PI_HI = 3.1415926535897931160e00
+_PI_LO = 1.2246467991473531772e-16
+
+#: Below this |x|, sin x rounds to x (fdlibm's threshold 2^-27).
+_TINY = 7.450580596923828e-09
+
+_jit = numba.njit(cache=True, inline="always", error_model="numpy")
+
+
+@_jit
+def _reduce(x: float) -> tuple[float, float]:
+    """``(q, r)``: ``x = k pi/2 + r`` with |r| <= pi/4 and ``q = k mod 4`` in {0, 1, 2, 3} (as floats)."""
+    k = np.floor(x * _INVPIO2 + 0.5)
+    r = ((x - k * _PIO2_1) - k * _PIO2_2) - k * _PIO2_2T
+    q = k - 4.0 * np.floor(0.25 * k)
+    return q, r
+
+
+@_jit
+def _kernel_sin(r: float) -> float:
+    """fdlibm ``__kernel_sin(r, 0, 0)``: sin r for |r| <= pi/4."""
+    z = r * r
+    v = z * r
+    p = _S2 + z * (_S3 + z * (_S4 + z * (_S5 + z * _S6)))
+    return r + v * (_S1 + z * p)
+
+
+@_jit
+def _kernel_cos(r: float) -> float:
+    """fdlibm ``__kernel_cos(r, 0)``: cos r for |r| <= pi/4 (the 1 - r^2/2 split that keeps it within 1 ulp)."""
+    z = r * r
+    p = z * (_C1 + z * (_C2 + z * (_C3 + z * (_C4 + z * (_C5 + z * _C6)))))
+    hz = 0.5 * z
+    w = 1.0 - hz
+    return w + (((1.0 - w) - hz) + z * p)
+
+
+@_jit
+def sin(x: float) -> float:
+    """``sin x`` within 1 ulp for |x| < 2^20 pi/2, branch-free (see the module docstring)."""
+    q, r = _reduce(x)
+    s = _kernel_sin(r)
+    c = _kernel_cos(r)
+    odd = (q == 1.0) | (q == 3.0)
+    v = c if odd else s
+    v = -v if q >= 2.0 else v
+    return x if abs(x) < _TINY else v  # fdlibm's sin(x) = x below 2^-27: keeps the sign of -0.0
+
+
+@_jit
+def cos(x: float) -> float:
+    """``cos x`` within 1 ulp for |x| < 2^20 pi/2, branch-free (see the module docstring)."""
+    q, r = _reduce(x)
+    s = _kernel_sin(r)
+    c = _kernel_cos(r)
+    odd = (q == 1.0) | (q == 3.0)
+    v = s if odd else c
+    return -v if (q == 1.0) | (q == 2.0) else v
+
+
+@_jit
+def _atan_unit(a: float) -> float:
+    """fdlibm ``atan(a)`` for ``a`` in [0, 1]: its intervals [0, 7/16), [7/16, 11/16), [11/16, 1] as selects."""
+    mid = a >= 0.4375
+    high = a >= 0.6875
+    num = (a - 1.0) if high else ((2.0 * a - 1.0) if mid else a)
+    den = (a + 1.0) if high else ((2.0 + a) if mid else 1.0)
+    hi = _ATAN_ONE_HI if high else (_ATAN_HALF_HI if mid else 0.0)
+    lo = _ATAN_ONE_LO if high else (_ATAN_HALF_LO if mid else 0.0)
+    t = num / den
+    z = t * t
+    w = z * z
+    s1 = z * (_AT0 + w * (_AT2 + w * (_AT4 + w * (_AT6 + w * (_AT8 + w * _AT10)))))
+    s2 = w * (_AT1 + w * (_AT3 + w * (_AT5 + w * (_AT7 + w * _AT9))))
+    # fdlibm: t - t (s1 + s2) on the first interval, hi - ((t (s1 + s2) - lo) - t) on the others; with
+    # hi = lo = 0 the second is the first, bit for bit.
+    return hi - ((t * (s1 + s2) - lo) - t)
+
+
+@_jit
+def atan2(y: float, x: float) -> float:
+    """``atan2(y, x)`` in [-pi, pi], within 2 ulp for finite arguments, branch-free (see the module docstring)."""
+    ax = abs(x)
+    ay = abs(y)
+    big = max(ax, ay)
+    small = min(ax, ay)
+    a = small / (big if big > 0.0 else 1.0)
+    t = _atan_unit(a)
+    t = ((_PIO2_HI - t) + _PIO2_LO) if ay > ax else t  # the octants beyond the diagonal: pi/2 - atan(x/y)
+    t = ((_PI_HI - t) + _PI_LO) if math.copysign(1.0, x) < 0.0 else t  # the left half-plane: pi - theta
+    return math.copysign(t, y)
+
+
+@_jit
+def sqrt(x: float) -> float:
+    """The standard library's ``sqrt`` (an LLVM intrinsic, vectorised as it is)."""
+    return math.sqrt(x)
+
+
+@_jit
+def floor(x: float) -> float:
+    """``floor`` as a float (the standard library's returns an int; the dynamics use it in float arithmetic)."""
+    return np.floor(x)

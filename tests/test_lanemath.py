@@ -1,0 +1,99 @@
+"""The fused engine's branch-free sin/cos/atan2 (``sb3_olpomdp.fused.lanemath``) against libm."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+pytest.importorskip("numba")
+
+import numba  # noqa: E402
+from uris_auv import dynamics  # noqa: E402
+
+from sb3_olpomdp.fused import kernel, lanemath  # noqa: E402
+
+
+@numba.njit(error_model="numpy")
+def _sin_cos(xs: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    s = np.empty_like(xs)
+    c = np.empty_like(xs)
+    for i in range(xs.size):
+        s[i] = lanemath.sin(xs[i])
+        c[i] = lanemath.cos(xs[i])
+    return s, c
+
+
+@numba.njit(error_model="numpy")
+def _atan2(ys: np.ndarray, xs: np.ndarray) -> np.ndarray:
+    out = np.empty_like(xs)
+    for i in range(xs.size):
+        out[i] = lanemath.atan2(ys[i], xs[i])
+    return out
+
+
+def _ulps(got: np.ndarray, ref: np.ndarray) -> float:
+    return float(np.max(np.abs(got - ref) / np.spacing(np.abs(ref))))
+
+
+@pytest.mark.parametrize(("half_width", "max_ulps"), [(4.0, 1.0), (1e-6, 0.0), (1e5, 2.0)])
+def test_sin_cos_within_an_ulp_or_two_of_libm(half_width, max_ulps):
+    xs = np.random.default_rng(0).uniform(-half_width, half_width, 100_000)
+    xs = np.r_[xs, [0.0, math.pi / 4, -math.pi / 4, math.pi / 2, math.pi, -math.pi, 3 * math.pi / 4]]
+    s, c = _sin_cos(xs)
+    ref_s = np.array([math.sin(v) for v in xs])
+    ref_c = np.array([math.cos(v) for v in xs])
+    assert _ulps(s, ref_s) <= max_ulps
+    assert _ulps(c, ref_c) <= max_ulps
+    if max_ulps > 0:  # they are not libm: some last bits differ
+        assert 0.0 < np.mean(s != ref_s) < 0.5
+
+
+def test_sin_cos_special_values():
+    s, c = _sin_cos(np.array([0.0, -0.0, 1e-300, np.inf, -np.inf, np.nan]))
+    assert np.signbit(s[1]) and not np.signbit(s[0])  # sin(-0) = -0, as libm
+    assert s[2] == 1e-300 and c[2] == 1.0
+    assert np.isnan(s[3:]).all() and np.isnan(c[3:]).all()
+    np.testing.assert_array_equal(c[:2], [1.0, 1.0])
+
+
+@pytest.mark.parametrize("scale", [1.0, 1e-8, 1e3])
+def test_atan2_within_two_ulps_of_libm_in_every_octant(scale):
+    rng = np.random.default_rng(1)
+    ys, xs = rng.normal(size=(2, 100_000)) * scale
+    got = _atan2(ys, xs)
+    ref = np.array([math.atan2(a, b) for a, b in zip(ys, xs)])
+    assert _ulps(got, ref) <= 2.0
+    for sy in (1, -1):  # every octant was hit, and gives libm's sign and range
+        for sx in (1, -1):
+            quad = (np.sign(ys) == sy) & (np.sign(xs) == sx)
+            assert quad.sum() > 1000
+            assert (np.sign(got[quad]) == sy).all()
+
+
+def test_atan2_axes_and_zeros_as_libm():
+    pairs = [(0.0, 0.0), (-0.0, 0.0), (0.0, -0.0), (-0.0, -0.0), (1.0, 0.0), (-1.0, 0.0), (0.0, -1.0),
+             (-0.0, -1.0), (1.0, 1.0), (-1.0, -1.0), (2.0, -2.0), (1e-310, 1.0)]  # fmt: skip
+    ys, xs = np.array(pairs).T
+    got = _atan2(ys, xs)
+    ref = np.array([math.atan2(a, b) for a, b in pairs])
+    np.testing.assert_array_equal(got, ref)
+    np.testing.assert_array_equal(np.signbit(got), np.signbit(ref))
+
+
+def test_engine_dynamics_are_the_env_code_with_lanemath():
+    """The engine compiles the env's own code objects, only ``math`` rebound (no copy of the dynamics)."""
+    for compiled, original in ((kernel.rk4_step, dynamics.rk4_step), (kernel.observe, dynamics.observe)):
+        assert compiled.py_func.__code__ is original.__code__
+        assert compiled.py_func.__globals__["math"] is lanemath
+        assert compiled.py_func.__qualname__ == f"{original.__qualname__}_lanemath"
+    args = (3.0, -4.0, 2.5, 1.2, -0.7, 0.0, 1.0, dynamics.SAMPLE_TIME, *dynamics.URISCoefficients().as_tuple())
+    np.testing.assert_allclose(kernel.rk4_step(*args), dynamics.rk4_step(*args), rtol=1e-15, atol=1e-15)
+    obs = (3.0, -4.0, 2.5, 1.2, -0.7, -10.0, 7.0)
+    np.testing.assert_allclose(kernel.observe(*obs), dynamics.observe(*obs), rtol=1e-15, atol=1e-15)
+
+
+def test_rebound_rejects_a_name_the_kernel_does_not_use():
+    with pytest.raises(ValueError, match="rk4_step uses no global named numpy"):
+        dynamics.rebound(dynamics.rk4_step, "x", numpy=np)
