@@ -33,6 +33,22 @@ def _atan2(ys: np.ndarray, xs: np.ndarray) -> np.ndarray:
     return out
 
 
+@numba.njit(error_model="numpy")
+def _exp(xs: np.ndarray) -> np.ndarray:
+    out = np.empty_like(xs)
+    for i in range(xs.size):
+        out[i] = lanemath.exp(xs[i])
+    return out
+
+
+@numba.njit(error_model="numpy")
+def _tanh32(xs: np.ndarray) -> np.ndarray:
+    out = np.empty_like(xs)
+    for i in range(xs.size):
+        out[i] = kernel.tanh32(xs[i])
+    return out
+
+
 def _ulps(got: np.ndarray, ref: np.ndarray) -> float:
     return float(np.max(np.abs(got - ref) / np.spacing(np.abs(ref))))
 
@@ -80,6 +96,30 @@ def test_atan2_axes_and_zeros_as_libm():
     ref = np.array([math.atan2(a, b) for a, b in pairs])
     np.testing.assert_array_equal(got, ref)
     np.testing.assert_array_equal(np.signbit(got), np.signbit(ref))
+
+
+def test_exp_within_an_ulp_of_libm():
+    rng = np.random.default_rng(2)
+    xs = np.r_[rng.uniform(-708, 709, 100_000), rng.uniform(-30, 30, 100_000), [0.0, 1.0, -1.0, 709.78, -708.0]]
+    got = _exp(xs)
+    ref = np.exp(xs)
+    assert _ulps(got, ref) <= 1.0
+    assert 0.0 < np.mean(got != ref) < 0.5
+    edges = _exp(np.array([-708.5, 709.8, np.inf, -np.inf, np.nan, 1e-300]))
+    np.testing.assert_array_equal(edges[:4], [0.0, np.inf, np.inf, 0.0])
+    assert np.isnan(edges[4]) and edges[5] == 1.0
+
+
+def test_tanh32_is_float32_tanh_correctly_rounded():
+    rng = np.random.default_rng(3)
+    xs = np.r_[rng.normal(size=200_000) * 4, [0.0, -0.0, 1e-4, -5e-4, 1e-3, 9.99, 10.0, 11.0, -11.0, 80.0]]
+    xs = xs.astype(np.float32)
+    got = _tanh32(xs)
+    assert got.dtype == np.float32
+    ref = np.tanh(xs.astype(np.float64)).astype(np.float32)  # tanh of the float32 input, rounded once
+    assert np.mean(got != ref) < 1e-4  # only double-rounding ties may differ ...
+    assert _ulps(got.astype(np.float64), ref.astype(np.float64)) <= 1.0  # ... by an ulp
+    assert np.signbit(got[-9]) and got[-3] == 1.0 and got[-2] == -1.0
 
 
 def test_engine_dynamics_are_the_env_code_with_lanemath():

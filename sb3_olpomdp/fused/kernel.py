@@ -166,23 +166,29 @@ def draw_start(protocol: int, rng: np.ndarray, r: int, state: np.ndarray, target
     state[r, 4] = 0.0
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, error_model="numpy", inline="always")
 def tanh32(a: np.float32) -> np.float32:
-    """float32 ``tanh`` (eq. 12) via the float64 ``exp``: within 1 ulp of ``np.tanh`` on float32.
+    """float32 ``tanh`` (eq. 12) via a float64 ``exp``: within 1 ulp of ``np.tanh`` on float32.
 
     libm's ``tanhf`` costs ~90 ns here, four times the rest of a hidden unit; ``(e^2x - 1)/(e^2x + 1)``
-    in float64 (odd Taylor series below 1e-3, where the subtraction would cancel) is correctly rounded
-    to float32 but for rare double-rounding ties.
+    in float64 (odd Taylor series below 1e-3, where the subtraction would cancel; +-1 beyond 10, where
+    tanh rounds to +-1 in float32) is correctly rounded to float32 but for rare double-rounding ties.
+    The three cases are selects and the ``exp`` is :func:`.lanemath.exp`, so a loop over lanes vectorises.
     """
     x = float(a)
     ax = abs(x)
-    if ax < 1e-3:
-        x2 = x * x
-        return np.float32(x * (1.0 - x2 * (1.0 / 3.0 - x2 * (2.0 / 15.0))))
-    if ax > 10.0:  # tanh(10) = 1 - 4e-9 rounds to 1 in float32
-        return np.float32(1.0) if x > 0 else np.float32(-1.0)
-    t = math.exp(2.0 * x)
-    return np.float32((t - 1.0) / (t + 1.0))
+    x2 = x * x
+    series = x * (1.0 - x2 * (1.0 / 3.0 - x2 * (2.0 / 15.0)))
+    t = lanemath.exp(2.0 * min(max(x, -10.0), 10.0))
+    v = series if ax < 1e-3 else (t - 1.0) / (t + 1.0)
+    v = (1.0 if x > 0 else -1.0) if ax > 10.0 else v
+    return np.float32(v)
+
+
+@numba.njit(cache=True, error_model="numpy", inline="always")
+def exp32(a: np.float32) -> np.float32:
+    """float32 ``exp`` of the soft-max (eq. 3) through the float64 :func:`.lanemath.exp` (vectorisable)."""
+    return np.float32(lanemath.exp(float(a)))
 
 
 # ----------------------------------------------------------------------------------------------
@@ -221,7 +227,7 @@ def act(theta: np.ndarray, layout: np.ndarray, acts: np.ndarray, delta: np.ndarr
         m = max(m, delta[last, j])
     total = np.float32(0.0)
     for j in range(n_act):
-        e = np.exp(delta[last, j] - m)
+        e = exp32(delta[last, j] - m)
         if e < SUBNORMAL_FLUSH:  # a probability below 1e-30 is never drawn; keep it out of the subnormals
             e = np.float32(0.0)
         delta[last, j] = e
@@ -876,7 +882,7 @@ def run_block(
                 mx[b] = max(mx[b], delta[last, j, b])
         for j in range(n_act):
             for b in range(n_b):
-                ex = np.exp(delta[last, j, b] - mx[b])
+                ex = exp32(delta[last, j, b] - mx[b])
                 if ex < SUBNORMAL_FLUSH:
                     ex = np.float32(0.0)
                 delta[last, j, b] = ex

@@ -1,4 +1,4 @@
-"""``sin``, ``cos`` and ``atan2`` in plain float64 arithmetic, so that LLVM can vectorise them across runs.
+"""``sin``, ``cos``, ``atan2`` and ``exp`` in plain float64 arithmetic, so that LLVM can vectorise them across runs.
 
 The fused engine compiles the URIS dynamics (``uris_auv.dynamics.rk4_step`` and ``observe``, the code the
 Gymnasium env runs) with the global name ``math`` bound to this module instead of the standard library's
@@ -22,6 +22,7 @@ bit: the engine's vehicle states equal the Gymnasium env's to ~1e-13 rather than
   reduction intervals (0, 7/16, 11/16, 1] and its degree-22 polynomial, then the octant's reflections
   with pi/2 and pi split in two parts.  ``atan2(+-0, +0) = +-0`` and ``atan2(+-0, -0) = +-pi`` as libm;
   infinite arguments give NaN (libm gives multiples of pi/4).
+* :func:`exp` -- fdlibm's ``exp`` with ``2^k`` from a table; for the soft-max and ``tanh`` of the policy.
 * ``sqrt``, ``floor`` (as a float) and ``pi`` are the standard library's and NumPy's (LLVM vectorises
   ``sqrt`` and ``floor`` itself), so that this module can stand for ``math`` in the dynamics.
 """
@@ -77,6 +78,19 @@ _PIO2_LO = 6.12323399573676603587e-17
 _PI_HI = 3.1415926535897931160e00
 _PI_LO = 1.2246467991473531772e-16
 
+# fdlibm e_exp.c: ln2 in two parts (LN2_HI: 32 significant bits), 1/ln2, the Remez coefficients of e^r
+_LN2_HI = 6.93147180369123816490e-01
+_LN2_LO = 1.90821492927058770002e-10
+_INVLN2 = 1.44269504088896338700e00
+_P1 = 1.66666666666666019037e-01
+_P2 = -2.77777777770155933842e-03
+_P3 = 6.61375632143793436117e-05
+_P4 = -1.65339022054652515390e-06
+_P5 = 4.13813679705723846039e-08
+#: 2^k for k = -1022 ... 1023 (the exponents of normal doubles), indexed by k + 1022.
+_POW2 = np.ldexp(1.0, np.arange(-1022, 1024))
+#: Above this, e^x overflows to inf (fdlibm's o_threshold).
+_EXP_OVERFLOW = 7.09782712893383973096e02
 #: Below this |x|, sin x rounds to x (fdlibm's threshold 2^-27).
 _TINY = 7.450580596923828e-09
 
@@ -165,6 +179,27 @@ def atan2(y: float, x: float) -> float:
     t = ((_PIO2_HI - t) + _PIO2_LO) if ay > ax else t  # the octants beyond the diagonal: pi/2 - atan(x/y)
     t = ((_PI_HI - t) + _PI_LO) if math.copysign(1.0, x) < 0.0 else t  # the left half-plane: pi - theta
     return math.copysign(t, y)
+
+
+@_jit
+def exp(x: float) -> float:
+    """``e^x`` within 1 ulp for -708 <= x <= 709.78, branch-free: fdlibm ``__ieee754_exp``.
+
+    ``x = k ln2 + r`` (|r| <= ln2/2, ln2 in two parts), e^r from fdlibm's degree-5 Remez polynomial in the
+    form ``1 - ((lo - r c / (2 - c)) - hi)``, times ``2^k`` from a table (so that the lanes gather it).
+    Below -708 it gives 0 (libm: subnormals down to -745), above 709.78 ``inf``; NaN gives NaN.
+    """
+    xc = min(max(x, -708.0), _EXP_OVERFLOW)
+    k = np.floor(xc * _INVLN2 + 0.5)
+    hi = xc - k * _LN2_HI
+    lo = k * _LN2_LO
+    r = hi - lo
+    t = r * r
+    c = r - t * (_P1 + t * (_P2 + t * (_P3 + t * (_P4 + t * _P5))))
+    y = 1.0 - ((lo - (r * c) / (2.0 - c)) - hi)
+    v = y * _POW2[np.int64(min(k, 1023.0)) + 1022] * (2.0 if k > 1023.0 else 1.0)  # k = 1024 near the top
+    v = 0.0 if x < -708.0 else v
+    return math.inf if x > _EXP_OVERFLOW else v
 
 
 @_jit
