@@ -33,14 +33,16 @@ def startup_seconds(cache_dir: str) -> float:
     return float(out.stdout.strip().splitlines()[-1])
 
 
-def engine_throughput(n_runs: int, n_steps: int, block: int = 16) -> tuple[float, float]:
+def engine_throughput(n_runs: int, n_steps: int, block: int | None = None) -> tuple[float, float]:
     """(wall-clock env-steps/s, env-steps per CPU-second) of the engine, R runs x n_steps each.
 
-    ``block`` 16 is the engine's default lock-step structure-of-arrays layout; 1 is one scalar loop per run.
+    ``block`` None is the engine's default lock-step structure-of-arrays layout (blocks of up to 64 runs, padded
+    to whole vectors); 1 is one scalar loop per run.
     """
     from sb3_olpomdp.fused import FusedOLPOMDP
 
-    engine = FusedOLPOMDP(n_runs=n_runs, learning_rate=1e-5, beta=0.999, net_arch=[3], protocol="fixed", block=block)
+    layout = {} if block is None else {"block": block}
+    engine = FusedOLPOMDP(n_runs=n_runs, learning_rate=1e-5, beta=0.999, net_arch=[3], protocol="fixed", **layout)
     engine.learn_steps(1000)  # compile / load, warm up
     wall, cpu = time.perf_counter(), time.process_time()
     engine.learn_steps(n_steps)
@@ -77,7 +79,11 @@ def main() -> None:
     parser.add_argument("--skip-startup", action="store_true")
     parser.add_argument("--repeats", type=int, default=1, help="interleaved repeats; the best of each is kept")
     parser.add_argument(
-        "--blocks", type=int, nargs="*", default=[], help="other lock-step block sizes to run alongside 16 and 1"
+        "--blocks",
+        type=int,
+        nargs="*",
+        default=[],
+        help="other lock-step block sizes to run alongside the default and 1",
     )
     args = parser.parse_args()
     import numba
@@ -93,11 +99,11 @@ def main() -> None:
     best: dict[str, tuple[float, float]] = {}
     for _ in range(args.repeats):  # interleaved, so machine noise hits every contender alike
         contenders = [
-            ("fused engine (blocks of 16 runs)", lambda: engine_throughput(args.runs, args.steps, 16)),
+            ("fused engine (default blocks)", lambda: engine_throughput(args.runs, args.steps)),
             ("fused engine (one loop per run)", lambda: engine_throughput(args.runs, args.steps, 1)),
             ("SB3 path (OLPOMDP.learn, n_envs=1)", lambda: sb3_throughput(args.sb3_steps)),
         ]
-        for b in sorted(set(args.blocks) - {1, 16}):
+        for b in sorted(set(args.blocks) - {1}):
             run_b = lambda b=b: engine_throughput(args.runs, args.steps, b)  # noqa: E731
             contenders.append((f"fused engine (blocks of {b} runs)", run_b))
         for name, run in contenders:

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 from uris_auv.dynamics import ARENA_HALF_WIDTH
 
-from sb3_olpomdp.fused import FusedOLPOMDP, evaluate, net_layout, replay
+from sb3_olpomdp.fused import FusedOLPOMDP, evaluate, kernel, net_layout, replay
 from sb3_olpomdp.fused.engine import action_probabilities, init_weights
 
 
@@ -68,12 +68,29 @@ def _assert_lock_step_equal(engines: list[FusedOLPOMDP], state_names) -> None:
                 np.testing.assert_array_equal(getattr(e, name), getattr(engines[0], name), err_msg=name)
 
 
+@pytest.mark.parametrize("n_runs", [37, 100])
+def test_vector_lanes_remainders_and_padding_change_no_number(n_runs):
+    """Blocks whose lanes fill whole vectors, leave a remainder or are padded (37 runs: 19 + 18 padded to 32;
+    100: 50 padded to 64, or 4 x 25 with block 32) give what one scalar loop per run gives."""
+    engines = [
+        FusedOLPOMDP(n_runs=n_runs, learning_rate=1e-3, beta=0.99, net_arch=[3], protocol="random", seed=5, block=b)
+        for b in (1, 32, 64)
+    ]
+    _assert_lock_step_equal(engines, FusedOLPOMDP.STATE_ARRAYS)
+
+
+def test_padded_width():
+    assert [kernel.padded_width(n, 16) for n in (1, 3, 4, 5, 16, 17, 19, 50, 64)] == [1, 3, 16, 16, 16, 32, 32, 64, 64]
+    assert kernel.padded_width(5, 1) == 5
+
+
 @pytest.mark.parametrize("protocol, net_arch", [("fixed", [3]), ("chase", [5, 2]), ("random", [3])])
 def test_lock_step_blocks_are_bit_identical_to_one_loop_per_run(protocol, net_arch):
-    """The structure-of-arrays block kernel changes the memory layout, never a number (7 runs: uneven blocks)."""
+    """The structure-of-arrays block kernel changes the memory layout, never a number (7 runs: uneven blocks;
+    block 16 and 64: blocks of 4 padded to 16 lanes)."""
     engines = [
         FusedOLPOMDP(n_runs=7, learning_rate=1e-3, beta=0.99, net_arch=net_arch, protocol=protocol, seed=4, block=b)
-        for b in (1, 3, 16)
+        for b in (1, 3, 16, 64)
     ]
     _assert_lock_step_equal(engines, FusedOLPOMDP.STATE_ARRAYS)
     assert np.abs(engines[0].theta - engines[0].state_dict()["theta"]).max() == 0

@@ -224,8 +224,10 @@ class FusedOLPOMDP:
     :param initial_theta: optional start weights, (K,) for all runs or (R, K); default: drawn as ``init`` says
     :param coefficients: model coefficients of eq. (10)-(11) (the assumed defaults if None)
     :param episode_steps: reset period in steps (500 = 50 s, Sec. 3.1)
-    :param block: runs advanced in lock-step by one thread (structure of arrays, so the compiler vectorises
-        the network across them; 1 = one scalar loop per run).  The results do not depend on it.
+    :param block: at most this many runs are advanced in lock-step by one thread (structure of arrays, so the
+        compiler vectorises the whole step across them; 1 = one scalar loop per run).  The runs are shared
+        evenly among blocks, a multiple of the numba threads, and a block is padded to a multiple of 16
+        lanes where that is faster.  The results do not depend on it.
     :param baseline: ``None`` (Table 1 as printed) or ``"average"``: OLGARB (Weaver & Tao 2001), line 8 with
         ``r - b``, ``b`` the running average of the run's rewards, updated after its use in each step
     :param baseline_rate: ``None``: ``b`` is the plain running mean (``b <- b + (r - b) / t``); a number in
@@ -258,7 +260,7 @@ class FusedOLPOMDP:
         initial_theta: np.ndarray | None = None,
         coefficients: URISCoefficients | None = None,
         episode_steps: int = dynamics.EPISODE_STEPS,
-        block: int = 16,
+        block: int = 64,
         baseline: str | None = None,
         baseline_rate: float | None = None,
         trace_reset: bool = False,
@@ -387,7 +389,7 @@ class FusedOLPOMDP:
         :return: ``(returns, n_finished)``: (R, cap) float32 returns of the episodes finished in this call
             (``cap = max_episodes`` or ``n_steps // episode_steps + 1``) and (R,) how many finished
         """
-        from sb3_olpomdp.fused.kernel import train_blocks, train_runs
+        from sb3_olpomdp.fused.kernel import LANE_MULTIPLE, train_blocks, train_runs
 
         cap = int(max_episodes if max_episodes is not None else n_steps // self.episode_steps + 1)
         out = np.zeros((self.n_runs, cap), dtype=np.float32)
@@ -400,7 +402,9 @@ class FusedOLPOMDP:
         second = self.adam_v if self.step_rule == "adam" else self.rmsprop_v
         variant = (self.adam_m, second, self.baseline_value, self._variant(), int(self.num_timesteps))
         if self.block > 1 and np.all(self.ep_step == self.ep_step[0]):
-            train_blocks(*args, self._balanced_block(), *variant)  # lock-step blocks (bit-identical to train_runs)
+            train_blocks(
+                *args, self._balanced_block(), LANE_MULTIPLE, *variant
+            )  # lock-step blocks (bit-identical to train_runs)
         else:
             train_runs(*args, *variant)
         self.num_timesteps += int(n_steps)

@@ -27,7 +27,7 @@ Per environment step the kernels compute, for every run (one iteration of Table 
   (eq. 6); every weight's score is ``delta_j * y`` and ``z <- beta z + score``;
 * line 8 / eq. (7) -- ``theta <- theta + alpha (r z)``.
 
-Layout: :func:`train_blocks` (what the engine uses) cuts the runs into blocks of up to 16, one block per
+Layout: :func:`train_blocks` (what the engine uses) cuts the runs into blocks of up to 64, one block per
 ``prange`` iteration, and advances a block in lock-step with a structure-of-arrays layout (parameters and
 traces ``(K, B)``, vehicle states ``(5, B)``, one lane per run): every loop over lanes is independent and free of
 calls and branches (the chosen action's one-hot and thrust are selects and gathers), so LLVM vectorises
@@ -996,6 +996,45 @@ def run_block(
     return es
 
 
+#: A block of fewer runs than a multiple of this is padded up to one with copies of its first run: the
+#: compiler's vector loop takes 16 lanes at a time (4 doubles x 4 interleaved), and lanes beyond the last
+#: multiple of 16 run in a scalar remainder loop at a quarter of the speed (see ``benchmarks/``).
+LANE_MULTIPLE = 16
+
+
+@numba.njit(cache=True)
+def padded_width(n: int, lanes: int) -> int:
+    """Lanes a block of ``n`` runs is given: ``n`` rounded up to a multiple of ``lanes`` (when ``lanes > 1``)
+    if at least a quarter of the padded lanes are real runs (below that the scalar remainder is faster)."""
+    if lanes <= 1:
+        return n
+    w = -(-n // lanes) * lanes
+    return w if 4 * n >= w else n
+
+
+@numba.njit(cache=True)
+def lane_major(rows: np.ndarray, width: int) -> np.ndarray:
+    """``rows`` (n, K) as a contiguous (K, width) array, lanes ``n ..`` filled with copies of row 0."""
+    n, k = rows.shape
+    out = np.empty((k, width), dtype=rows.dtype)
+    for b in range(width):
+        src = b if b < n else 0
+        for i in range(k):
+            out[i, b] = rows[src, i]
+    return out
+
+
+@numba.njit(cache=True)
+def padded_rows(rows: np.ndarray, width: int) -> np.ndarray:
+    """A copy of ``rows`` (n, ...) with ``width`` rows, rows ``n ..`` copies of row 0."""
+    n = rows.shape[0]
+    out = np.empty((width,) + rows.shape[1:], dtype=rows.dtype)
+    out[:n] = rows
+    for b in range(n, width):
+        out[b] = rows[0]
+    return out
+
+
 @numba.njit(parallel=True, cache=True)
 def train_blocks(
     theta: np.ndarray,
@@ -1018,6 +1057,7 @@ def train_blocks(
     returns_out: np.ndarray,
     n_done: np.ndarray,
     block: int,
+    lanes: int,
     moment1: np.ndarray,
     moment2: np.ndarray,
     baseline: np.ndarray,
@@ -1026,6 +1066,7 @@ def train_blocks(
 ) -> None:
     """:func:`train_runs` with the runs cut into lock-step blocks of up to ``block`` learners (parallel over
     blocks); the arguments are those of :func:`train_runs`, and every run must be at the same ``ep_step``.
+    A block's lanes are padded as :func:`padded_width` says for ``lanes`` (:data:`LANE_MULTIPLE`; 1: never).
     """
     b32 = np.float32(beta)
     n_runs = theta.shape[0]
@@ -1033,33 +1074,35 @@ def train_blocks(
     for blk in prange(n_blocks):
         lo = blk * block
         hi = min(n_runs, lo + block)
-        th = np.ascontiguousarray(theta[lo:hi].T)
-        zr = np.ascontiguousarray(z[lo:hi].T)
-        m1 = np.ascontiguousarray(moment1[lo:hi].T)
-        m2 = np.ascontiguousarray(moment2[lo:hi].T)
-        bl = baseline[lo:hi].copy()
-        st = state[lo:hi].copy()
-        tg = target[lo:hi].copy()
-        gen = rng[lo:hi].copy()
-        stb = np.zeros(hi - lo, dtype=np.int64)
-        for b in range(hi - lo):
-            stb[b] = 1 if started[lo + b] else 0
-        nd = n_done[lo:hi].copy()
-        ret = ep_return[lo:hi].copy()
-        rows = returns_out[lo:hi].copy()
+        n = hi - lo
+        w = padded_width(n, lanes)  # private, lane-major copies of the block's rows (padded lanes are discarded)
+        th = lane_major(theta[lo:hi], w)
+        zr = lane_major(z[lo:hi], w)
+        m1 = lane_major(moment1[lo:hi], w)
+        m2 = lane_major(moment2[lo:hi], w)
+        bl = padded_rows(baseline[lo:hi], w)
+        st = padded_rows(state[lo:hi], w)
+        tg = padded_rows(target[lo:hi], w)
+        gen = padded_rows(rng[lo:hi], w)
+        stb = np.zeros(w, dtype=np.int64)
+        for b in range(w):
+            stb[b] = 1 if started[lo + (b if b < n else 0)] else 0
+        nd = padded_rows(n_done[lo:hi], w)
+        ret = padded_rows(ep_return[lo:hi], w)
+        rows = padded_rows(returns_out[lo:hi], w)
         es = run_block(th, zr, st, tg, gen, stb, nd, ret, ep_step[lo], layout, width, coef, obs_scale, alpha, b32,
                        protocol, episode_steps, n_steps, rows, m1, m2, bl, opts, t0)  # fmt: skip
-        theta[lo:hi] = th.T
-        z[lo:hi] = zr.T
-        moment1[lo:hi] = m1.T
-        moment2[lo:hi] = m2.T
-        baseline[lo:hi] = bl
-        state[lo:hi] = st
-        target[lo:hi] = tg
-        rng[lo:hi] = gen
-        for b in range(hi - lo):
+        theta[lo:hi] = th[:, :n].T
+        z[lo:hi] = zr[:, :n].T
+        moment1[lo:hi] = m1[:, :n].T
+        moment2[lo:hi] = m2[:, :n].T
+        baseline[lo:hi] = bl[:n]
+        state[lo:hi] = st[:n]
+        target[lo:hi] = tg[:n]
+        rng[lo:hi] = gen[:n]
+        for b in range(n):
             started[lo + b] = stb[b] == 1
             ep_step[lo + b] = es
-        n_done[lo:hi] = nd
-        ep_return[lo:hi] = ret
-        returns_out[lo:hi] = rows
+        n_done[lo:hi] = nd[:n]
+        ep_return[lo:hi] = ret[:n]
+        returns_out[lo:hi] = rows[:n]
