@@ -67,11 +67,16 @@ from sb3_olpomdp.fused import lanemath
 
 #: The dynamics of ``uris_auv``, compiled (not copied) with ``math`` bound to :mod:`.lanemath` (branch-free
 #: ``sin``/``cos``/``atan2`` within 1 ulp of libm, which LLVM vectorises across the runs of a block).
-_compile_dynamics = numba.njit(cache=True, error_model="numpy", inline="always")
+_compile_dynamics = numba.njit(cache=True, error_model="numpy")
 #: eq. (10)-(11) + kinematics, one RK4 step.
 rk4_step = _compile_dynamics(dynamics.rebound(dynamics.rk4_step, "lanemath", math=lanemath))
 #: The four network inputs of Sec. 3.3 from the state.
 observe = _compile_dynamics(dynamics.rebound(dynamics.observe, "lanemath", math=lanemath))
+#: The same two, inlined into the loop over a block's lanes (:func:`run_block`) so that it vectorises; the
+#: scalar kernels call the ones above (inlining everywhere doubles the compile time).  Same code, same numbers.
+_inline_dynamics = numba.njit(cache=True, error_model="numpy", inline="always")
+rk4_step_inline = _inline_dynamics(dynamics.rebound(dynamics.rk4_step, "lanemath_inline", math=lanemath))
+observe_inline = _inline_dynamics(dynamics.rebound(dynamics.observe, "lanemath_inline", math=lanemath))
 #: r(i_{t+1}) of Sec. 3.1 from the distance after the step.
 reward = numba.njit(cache=True)(dynamics.reward)
 
@@ -844,7 +849,7 @@ def run_block(
             tv[:, :] = tg.T
         # line 4: y_t (Sec. 3.3)
         for b in range(n_b):
-            d, e, d_dot, e_dot = observe(sv[0, b], sv[1, b], sv[2, b], sv[3, b], sv[4, b], tv[0, b], tv[1, b])
+            d, e, d_dot, e_dot = observe_inline(sv[0, b], sv[1, b], sv[2, b], sv[3, b], sv[4, b], tv[0, b], tv[1, b])
             acts[0, 0, b] = np.float32(d) * obs_scale[0]
             acts[0, 1, b] = np.float32(e) * obs_scale[1]
             acts[0, 2, b] = np.float32(d_dot) * obs_scale[2]
@@ -905,7 +910,7 @@ def run_block(
                 delta[last, j, b] = (dj + np.float32(1.0)) if action[b] == j else dj
         # line 6: one RK4 sample of eq. (10)-(11), r(i_{t+1}) from the distance after it
         for b in range(n_b):
-            x, y, psi, vx, vpsi = rk4_step(
+            x, y, psi, vx, vpsi = rk4_step_inline(
                 sv[0, b], sv[1, b], sv[2, b], sv[3, b], sv[4, b], tau_x[b], tau_psi[b], _DT,
                 coef[0], coef[1], coef[2], coef[3], coef[4], coef[5], coef[6], coef[7],
             )  # fmt: skip

@@ -94,7 +94,7 @@ _EXP_OVERFLOW = 7.09782712893383973096e02
 #: Below this |x|, sin x rounds to x (fdlibm's threshold 2^-27).
 _TINY = 7.450580596923828e-09
 
-_jit = numba.njit(cache=True, inline="always", error_model="numpy")
+_jit = numba.njit(cache=True, error_model="numpy")
 
 
 @_jit
