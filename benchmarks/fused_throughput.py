@@ -1,6 +1,7 @@
 """Throughput of the fused OLPOMDP engine vs the SB3 path, in the same process (issue 4, "Speed").
 
     python benchmarks/fused_throughput.py [--runs 64] [--steps 100000] [--sb3-steps 20000] [--threads N] [--repeats 3]
+        [--blocks 16 32]
 
 Prints env-steps/s of the engine (4-3-4 network, fixed protocol, aggregated over all numba threads),
 of ``OLPOMDP("MlpPolicy", "URIS/TargetFollowingFixed-v0", policy_kwargs=dict(net_arch=[3])).learn``

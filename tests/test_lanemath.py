@@ -16,13 +16,24 @@ from sb3_olpomdp.fused import kernel, lanemath  # noqa: E402
 
 
 @numba.njit(error_model="numpy")
-def _sin_cos(xs: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    s = np.empty_like(xs)
-    c = np.empty_like(xs)
+def _map(f, xs: np.ndarray) -> np.ndarray:
+    """``f`` (a jitted scalar function) on every element, compiled as the kernels call it."""
+    out = np.empty_like(xs)
     for i in range(xs.size):
-        s[i] = lanemath.sin(xs[i])
-        c[i] = lanemath.cos(xs[i])
-    return s, c
+        out[i] = f(xs[i])
+    return out
+
+
+def _sin_cos(xs: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    return _map(lanemath.sin, xs), _map(lanemath.cos, xs)
+
+
+def _exp(xs: np.ndarray) -> np.ndarray:
+    return _map(lanemath.exp, xs)
+
+
+def _tanh32(xs: np.ndarray) -> np.ndarray:
+    return _map(kernel.tanh32, xs)
 
 
 @numba.njit(error_model="numpy")
@@ -30,22 +41,6 @@ def _atan2(ys: np.ndarray, xs: np.ndarray) -> np.ndarray:
     out = np.empty_like(xs)
     for i in range(xs.size):
         out[i] = lanemath.atan2(ys[i], xs[i])
-    return out
-
-
-@numba.njit(error_model="numpy")
-def _exp(xs: np.ndarray) -> np.ndarray:
-    out = np.empty_like(xs)
-    for i in range(xs.size):
-        out[i] = lanemath.exp(xs[i])
-    return out
-
-
-@numba.njit(error_model="numpy")
-def _tanh32(xs: np.ndarray) -> np.ndarray:
-    out = np.empty_like(xs)
-    for i in range(xs.size):
-        out[i] = kernel.tanh32(xs[i])
     return out
 
 
