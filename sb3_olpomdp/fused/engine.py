@@ -226,8 +226,9 @@ class FusedOLPOMDP:
     :param episode_steps: reset period in steps (500 = 50 s, Sec. 3.1)
     :param block: at most this many runs are advanced in lock-step by one thread (structure of arrays, so the
         compiler vectorises the whole step across them; 1 = one scalar loop per run).  The runs are shared
-        evenly among blocks, a multiple of the numba threads, and a block is padded to a multiple of 16
-        lanes where that is faster.  The results do not depend on it.
+        evenly among blocks, a multiple of the numba threads; a block of 4-15 runs is padded to 16 lanes,
+        and blocks of 1-3 runs take the scalar loops, which are faster there.  The results do not depend
+        on it.
     :param baseline: ``None`` (Table 1 as printed) or ``"average"``: OLGARB (Weaver & Tao 2001), line 8 with
         ``r - b``, ``b`` the running average of the run's rewards, updated after its use in each step
     :param baseline_rate: ``None``: ``b`` is the plain running mean (``b <- b + (r - b) / t``); a number in
@@ -375,7 +376,8 @@ class FusedOLPOMDP:
         )
 
     def _balanced_block(self) -> int:
-        """At most ``block`` runs per block, with the number of blocks a multiple of the numba threads."""
+        """At most ``block`` runs per block, with the number of blocks a multiple of the numba threads (1 if
+        ``block`` is 1)."""
         import numba
 
         threads = numba.get_num_threads()
@@ -389,7 +391,7 @@ class FusedOLPOMDP:
         :return: ``(returns, n_finished)``: (R, cap) float32 returns of the episodes finished in this call
             (``cap = max_episodes`` or ``n_steps // episode_steps + 1``) and (R,) how many finished
         """
-        from sb3_olpomdp.fused.kernel import LANE_MULTIPLE, train_blocks, train_runs
+        from sb3_olpomdp.fused.kernel import LANE_MULTIPLE, padded_width, train_blocks, train_runs
 
         cap = int(max_episodes if max_episodes is not None else n_steps // self.episode_steps + 1)
         out = np.zeros((self.n_runs, cap), dtype=np.float32)
@@ -401,10 +403,12 @@ class FusedOLPOMDP:
         )  # fmt: skip
         second = self.adam_v if self.step_rule == "adam" else self.rmsprop_v
         variant = (self.adam_m, second, self.baseline_value, self._variant(), int(self.num_timesteps))
-        if self.block > 1 and np.all(self.ep_step == self.ep_step[0]):
-            train_blocks(
-                *args, self._balanced_block(), LANE_MULTIPLE, *variant
-            )  # lock-step blocks (bit-identical to train_runs)
+        block = self._balanced_block()
+        # lock-step blocks (bit-identical to train_runs) where they fill a vector: blocks of 1-3 runs are not
+        # padded, and their lanes would all run in the block kernel's scalar remainder, slower than train_runs
+        vectors = padded_width(block, LANE_MULTIPLE) >= LANE_MULTIPLE
+        if vectors and np.all(self.ep_step == self.ep_step[0]):
+            train_blocks(*args, block, LANE_MULTIPLE, *variant)
         else:
             train_runs(*args, *variant)
         self.num_timesteps += int(n_steps)
