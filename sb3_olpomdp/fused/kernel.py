@@ -12,7 +12,8 @@ the Gymnasium env runs -- are compiled here with ``numba.njit``, the global name
 :mod:`sb3_olpomdp.fused.lanemath` (``uris_auv.dynamics.rebound``): fdlibm's ``sin``, ``cos`` and ``atan2``
 written branch-free, within 1 ulp of libm, which LLVM can vectorise where libm calls cannot be.  So the
 engine's states equal the env's to ~1e-13, not bit for bit (``tests/test_fused_equivalence.py`` pins 1e-12).
-``reward`` is compiled as it is.
+``reward`` is compiled as it is.  The policy's ``tanh`` and soft-max ``exp`` use :func:`.lanemath.exp` for
+the same reason (:func:`tanh32`, :func:`exp32`).
 
 Per environment step the kernels compute, for every run (one iteration of Table 1, lines 4-8):
 
