@@ -1019,18 +1019,6 @@ def padded_width(n: int, lanes: int) -> int:
 
 
 @numba.njit(cache=True)
-def lane_major(rows: np.ndarray, width: int) -> np.ndarray:
-    """``rows`` (n, K) as a contiguous (K, width) array, lanes ``n ..`` filled with copies of row 0."""
-    n, k = rows.shape
-    out = np.empty((k, width), dtype=rows.dtype)
-    for b in range(width):
-        src = b if b < n else 0
-        for i in range(k):
-            out[i, b] = rows[src, i]
-    return out
-
-
-@numba.njit(cache=True)
 def padded_rows(rows: np.ndarray, width: int) -> np.ndarray:
     """A copy of ``rows`` (n, ...) with ``width`` rows, rows ``n ..`` copies of row 0."""
     n = rows.shape[0]
@@ -1082,17 +1070,15 @@ def train_blocks(
         hi = min(n_runs, lo + block)
         n = hi - lo
         w = padded_width(n, lanes)  # private, lane-major copies of the block's rows (padded lanes are discarded)
-        th = lane_major(theta[lo:hi], w)
-        zr = lane_major(z[lo:hi], w)
-        m1 = lane_major(moment1[lo:hi], w)
-        m2 = lane_major(moment2[lo:hi], w)
+        th = np.ascontiguousarray(padded_rows(theta[lo:hi], w).T)
+        zr = np.ascontiguousarray(padded_rows(z[lo:hi], w).T)
+        m1 = np.ascontiguousarray(padded_rows(moment1[lo:hi], w).T)
+        m2 = np.ascontiguousarray(padded_rows(moment2[lo:hi], w).T)
         bl = padded_rows(baseline[lo:hi], w)
         st = padded_rows(state[lo:hi], w)
         tg = padded_rows(target[lo:hi], w)
         gen = padded_rows(rng[lo:hi], w)
-        stb = np.zeros(w, dtype=np.int64)
-        for b in range(w):
-            stb[b] = 1 if started[lo + (b if b < n else 0)] else 0
+        stb = padded_rows(started[lo:hi], w).astype(np.int64)
         nd = padded_rows(n_done[lo:hi], w)
         ret = padded_rows(ep_return[lo:hi], w)
         rows = padded_rows(returns_out[lo:hi], w)
