@@ -46,6 +46,29 @@ def check_obs_scale(obs_scale: Any, n_inputs: int) -> list[float] | None:
     return values
 
 
+#: Initial-weight schemes (the paper does not say which it used): SB3's orthogonal one, PyTorch's ``nn.Linear``
+#: default, and libpg's (Baxter & Aberdeen's OLPOMDP library: every weight and bias uniform in [-s, s]).
+INITS: tuple[str, ...] = ("ortho", "default", "uniform")
+
+
+def check_init(init: Any, init_scale: Any) -> tuple[str, float | None]:
+    """``(init, init_scale)`` validated: ``init`` one of :data:`INITS`; ``init_scale`` a finite number > 0 with
+    ``"uniform"`` (the half-width ``s`` of ``U(-s, s)``) and None otherwise.  ``ValueError`` naming what is wrong."""
+    if not isinstance(init, str) or init not in INITS:
+        raise ValueError(f"init={init!r} is not allowed: choose one of {list(INITS)}")
+    if init != "uniform":
+        if init_scale is not None:
+            raise ValueError(f"init_scale={init_scale!r} is only used with init='uniform', got init={init!r}")
+        return init, None
+    ok = isinstance(init_scale, (int, float, np.integer, np.floating)) and not isinstance(init_scale, bool)
+    if not (ok and np.isfinite(init_scale) and init_scale > 0):
+        raise ValueError(
+            f"init_scale={init_scale!r} is not allowed: init='uniform' needs a finite number > 0 "
+            "(every weight and bias is drawn from U(-init_scale, init_scale))"
+        )
+    return init, float(init_scale)
+
+
 class OLPOMDPPolicy(BasePolicy):
     """
     Stochastic MLP policy: soft-max over actions (paper eq. 3) or a diagonal Gaussian.
@@ -57,7 +80,12 @@ class OLPOMDPPolicy(BasePolicy):
     :param activation_fn: Activation of the hidden layers (the paper uses ``nn.Tanh``, eq. 12)
     :param ortho_init: Orthogonal initialisation as in SB3's actor-critic policies
         (gain sqrt(2) for hidden layers, 0.01 for the output layer, so the initial policy is nearly uniform).
-        With ``False`` PyTorch's default ``nn.Linear`` initialisation is kept.
+        With ``False`` PyTorch's default ``nn.Linear`` initialisation is kept.  Ignored when ``init`` is given.
+    :param init: Initial weights, one of :data:`INITS`: ``"ortho"`` (``ortho_init=True``), ``"default"``
+        (``ortho_init=False``) or ``"uniform"``: every weight and bias of the network uniform in
+        ``[-init_scale, init_scale]``, as libpg (Baxter & Aberdeen's OLPOMDP library) draws them.  None (the
+        default) follows ``ortho_init``.  The fused engine draws the same law into the same flat layout.
+    :param init_scale: The half-width ``s`` of ``init="uniform"`` (e.g. 1.0); only with ``"uniform"``
     :param log_std_init: Initial log standard deviation of the Gaussian policy (``Box`` actions only)
     :param obs_scale: Fixed per-input factors the (flattened) observation is multiplied by before the first
         layer, e.g. ``[1/20, 1/pi, 1/3, 1/3]`` for URIS (the inputs' typical magnitudes), so that tanh units
@@ -78,6 +106,8 @@ class OLPOMDPPolicy(BasePolicy):
         ortho_init: bool = True,
         log_std_init: float = 0.0,
         obs_scale: list[float] | None = None,
+        init: str | None = None,
+        init_scale: float | None = None,
         features_extractor_class: type[BaseFeaturesExtractor] = FlattenExtractor,
         features_extractor_kwargs: dict[str, Any] | None = None,
         normalize_images: bool = True,
@@ -99,6 +129,9 @@ class OLPOMDPPolicy(BasePolicy):
         self.net_arch = [int(n) for n in net_arch]
         self.activation_fn = activation_fn
         self.ortho_init = ortho_init
+        if init is None:
+            init = "ortho" if ortho_init else "default"
+        self.init, self.init_scale = check_init(init, init_scale)
         self.log_std_init = log_std_init
 
         self.features_extractor = self.make_features_extractor()
@@ -132,11 +165,20 @@ class OLPOMDPPolicy(BasePolicy):
                 "allowed are Discrete (soft-max policy) and Box (Gaussian policy)"
             )
 
-        if ortho_init:
+        self._init_network()
+
+    def _init_network(self) -> None:
+        """Draw theta_0 (Table 1, line 1) as :attr:`init` says (``"default"``: ``nn.Linear``'s own draw, kept)."""
+        if self.init == "ortho":
             for module in self.mlp_extractor:
                 if isinstance(module, nn.Linear):
                     self.init_weights(module, gain=float(np.sqrt(2)))
             self.init_weights(self.action_net, gain=0.01)
+        elif self.init == "uniform":
+            for module in (*self.mlp_extractor, self.action_net):
+                if isinstance(module, nn.Linear):
+                    nn.init.uniform_(module.weight, -self.init_scale, self.init_scale)
+                    nn.init.uniform_(module.bias, -self.init_scale, self.init_scale)
 
     @property
     def is_gaussian(self) -> bool:
@@ -150,6 +192,8 @@ class OLPOMDPPolicy(BasePolicy):
                 net_arch=self.net_arch,
                 activation_fn=self.activation_fn,
                 ortho_init=self.ortho_init,
+                init=self.init,
+                init_scale=self.init_scale,
                 log_std_init=self.log_std_init,
                 obs_scale=self.obs_scale,
             )

@@ -281,7 +281,7 @@ def test_variant_state_dict_resumes_bit_identically(variant, tmp_path):
         ({"step_rule_kwargs": {"eps": 1e-8}}, "step_rule_kwargs"),
         ({"step_rule": "adam", "step_rule_kwargs": {"beta1": 1.0}}, r"beta1 must be a number in \[0, 1\)"),
         ({"step_rule": "rmsprop", "step_rule_kwargs": {"eps": 0.0}}, "eps must be a number > 0"),
-        ({"init": "xavier"}, r"init='xavier' is not allowed: choose one of \['ortho', 'default'\]"),
+        ({"init": "xavier"}, r"init='xavier' is not allowed: choose one of \['ortho', 'default', 'uniform'\]"),
     ],
 )
 def test_bad_variant_arguments(kwargs, match):

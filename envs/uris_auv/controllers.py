@@ -7,7 +7,9 @@ when the predicted stopping distance reaches the remaining distance, and holds i
 inside the target circle (braking drift, otherwise only yawing, which does not translate).
 It gives a yardstick for learnt policies: with the shipped (assumed) coefficients it scores about
 -110 per episode on the fixed protocol and about -82 on the random one
-(200 episodes of 500 steps, seed 0).
+(200 episodes of 500 steps, seed 0).  ``actions="combined"`` is the same law for the env's combined action
+set (every action applies a surge and a yaw force): the surge sign the single-force law would choose (or
+toward the target when it would only turn) with the yaw sign of its heading PD law.
 """
 
 from __future__ import annotations
@@ -18,7 +20,7 @@ from typing import Any
 import gymnasium as gym
 import numpy as np
 
-from .dynamics import DISCRETE_THRUSTS, TARGET_RADIUS
+from .dynamics import DISCRETE_THRUSTS, TARGET_RADIUS, action_thrusts
 
 #: Discrete action indices (see ``dynamics.DISCRETE_THRUSTS``).
 SURGE_FORWARD, SURGE_BACKWARD, YAW_POSITIVE, YAW_NEGATIVE = range(len(DISCRETE_THRUSTS))
@@ -35,6 +37,8 @@ class PursuitController:
         brake_decel: deceleration (units/s^2) assumed when predicting the stopping distance
             ``v^2 / (2 * brake_decel)`` from the closing speed ``-d_dot``.
         hold_radius: inside this distance the controller only holds position.
+        actions: the env's discrete action set, ``"single"`` (one force per action) or ``"combined"``
+            (both forces per action; see ``uris_auv.dynamics.ACTION_SETS``).
     """
 
     def __init__(
@@ -44,8 +48,11 @@ class PursuitController:
         yaw_damping: float = 0.6,
         brake_decel: float = 3.5,
         hold_radius: float = 0.6 * TARGET_RADIUS,
+        actions: str = "single",
     ) -> None:
         self.continuous = bool(continuous)
+        self.actions = actions
+        self._thrusts = action_thrusts(actions)
         self.align_angle = float(align_angle)
         self.yaw_damping = float(yaw_damping)
         self.brake_decel = float(brake_decel)
@@ -74,6 +81,18 @@ class PursuitController:
         if abs(turn) > self.align_angle:
             return YAW_POSITIVE if turn > 0.0 else YAW_NEGATIVE
         return SURGE_FORWARD
+
+    def act_combined(self, d: float, e: float, d_dot: float, e_dot: float) -> int:
+        """The action (0..3) of the combined action set for one observation: the single-force law's surge sign
+        (toward the target while it would only turn) and its heading PD law's yaw sign, applied together."""
+        turn = e + self.yaw_damping * e_dot
+        single = self.act_discrete(d, e, d_dot, e_dot)
+        if single == SURGE_FORWARD or single == SURGE_BACKWARD:
+            tau_x = 1.0 if single == SURGE_FORWARD else -1.0
+        else:
+            tau_x = 1.0 if math.cos(e) > 0.0 else -1.0
+        tau_psi = 1.0 if turn > 0.0 else -1.0
+        return self._thrusts.index((tau_x, tau_psi))
 
     def act_continuous(self, d: float, e: float, d_dot: float, e_dot: float) -> tuple[float, float]:
         """The continuous thrust ``(tau_x, tau_psi)`` for one observation."""
@@ -108,7 +127,8 @@ class PursuitController:
         if self.continuous:
             actions = np.array([self.act_continuous(*row) for row in batch], dtype=np.float32)
         else:
-            actions = np.array([self.act_discrete(*row) for row in batch], dtype=np.int64)
+            act = self.act_combined if self.actions == "combined" else self.act_discrete
+            actions = np.array([act(*row) for row in batch], dtype=np.int64)
         return (actions if obs.ndim == 2 else actions[0]), None
 
     def __call__(self, observation: np.ndarray) -> Any:
@@ -116,6 +136,8 @@ class PursuitController:
         d, e, d_dot, e_dot = (float(v) for v in np.asarray(observation, dtype=np.float64).reshape(4))
         if self.continuous:
             return np.array(self.act_continuous(d, e, d_dot, e_dot), dtype=np.float32)
+        if self.actions == "combined":
+            return self.act_combined(d, e, d_dot, e_dot)
         return self.act_discrete(d, e, d_dot, e_dot)
 
 

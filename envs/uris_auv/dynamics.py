@@ -60,6 +60,29 @@ DISCRETE_THRUSTS: tuple[tuple[float, float], ...] = (
     (0.0, -1.0),
 )
 
+#: The other reading of Sec. 3.1/3.3 ("the vehicle's thrust combinations"): every action applies a surge and a
+#: yaw force together.  0 = (+tau_x, +tau_psi), 1 = (+tau_x, -tau_psi), 2 = (-tau_x, +tau_psi), 3 = (-tau_x, -tau_psi).
+COMBINED_THRUSTS: tuple[tuple[float, float], ...] = (
+    (1.0, 1.0),
+    (1.0, -1.0),
+    (-1.0, 1.0),
+    (-1.0, -1.0),
+)
+#: The action sets of the env kwarg ``actions``: ``"single"`` (one force per action, the default) or
+#: ``"combined"`` (both forces per action).
+ACTION_SETS: dict[str, tuple[tuple[float, float], ...]] = {"single": DISCRETE_THRUSTS, "combined": COMBINED_THRUSTS}
+
+
+def action_thrusts(actions: str) -> tuple[tuple[float, float], ...]:
+    """The ``(tau_x, tau_psi)`` of each discrete action of the action set ``actions`` (see :data:`ACTION_SETS`).
+
+    :raises ValueError: naming the value and the allowed ones
+    """
+    if not isinstance(actions, str) or actions not in ACTION_SETS:
+        raise ValueError(f"actions={actions!r} is not allowed: choose one of {list(ACTION_SETS)}")
+    return ACTION_SETS[actions]
+
+
 _TWO_PI: float = 2.0 * math.pi
 _PI: float = math.pi
 #: Distance below which the bearing rate e_dot is computed with this floor instead of d.

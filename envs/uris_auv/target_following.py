@@ -12,10 +12,10 @@ import numpy as np
 from gymnasium import spaces
 
 from .dynamics import (
-    DISCRETE_THRUSTS,
     EPISODE_STEPS,
     SAMPLE_TIME,
     URISCoefficients,
+    action_thrusts,
     observe,
     reward,
     rk4_step,
@@ -66,7 +66,7 @@ def make_spaces(continuous: bool) -> tuple[spaces.Box, spaces.Discrete | spaces.
     if continuous:
         action_space: spaces.Discrete | spaces.Box = spaces.Box(-1.0, 1.0, shape=(2,), dtype=np.float32)
     else:
-        action_space = spaces.Discrete(len(DISCRETE_THRUSTS))
+        action_space = spaces.Discrete(len(action_thrusts("single")))  # both action sets have 4 actions
     # e is wrapped to [-pi, pi); float32(pi) bounds stay inclusive-safe after rounding.
     low = np.array([0.0, -math.pi, -np.inf, -np.inf], dtype=np.float32)
     high = np.array([np.inf, math.pi, np.inf, np.inf], dtype=np.float32)
@@ -111,6 +111,10 @@ class URISTargetFollowingEnv(gym.Env[np.ndarray, Any]):
     - 1: negative surge force (tau_x = -1)
     - 2: positive yaw torque (tau_psi = +1)
     - 3: negative yaw torque (tau_psi = -1)
+
+    The paper's text also reads as four "thrust combinations" (Sec. 3.3), each applying both forces;
+    `actions="combined"` gives that reading: 0 = (+1, +1), 1 = (+1, -1), 2 = (-1, +1), 3 = (-1, -1)
+    as (tau_x, tau_psi).  `actions="single"` (above) is the default.
 
     With `continuous=True` (beyond the paper) the action is a `Box(-1, 1, (2,), float32)`
     ``(tau_x, tau_psi)`` applied together; values are clipped to [-1, 1].
@@ -170,6 +174,7 @@ class URISTargetFollowingEnv(gym.Env[np.ndarray, Any]):
     |------------------------|---------------------------|------------|-----------------------------------------------|
     | `protocol`             | str                       | `"random"` | `"random"`, `"fixed"` or `"chase"`            |
     | `continuous`           | bool                      | `False`    | `Box([-1, 1]^2)` thrust instead of 4 actions  |
+    | `actions`              | str                       | `"single"` | the 4 actions' thrusts (see Action Space)     |
     | `coefficients`         | URISCoefficients or dict  | `None`     | model coefficients (defaults: see below)      |
     | `max_episode_steps`    | int                       | `500`      | truncation horizon (50 s at 0.1 s)            |
     | `render_mode`          | str or None               | `None`     | `"rgb_array"` or `"human"`                    |
@@ -207,10 +212,18 @@ class URISTargetFollowingEnv(gym.Env[np.ndarray, Any]):
         coefficients: URISCoefficients | Mapping[str, float] | None = None,
         max_episode_steps: int = EPISODE_STEPS,
         render_mode: str | None = None,
+        actions: str = "single",
         **coefficient_overrides: float,
     ) -> None:
         self.protocol = check_protocol(protocol)
         self.continuous = bool(continuous)
+        if self.continuous and actions != "single":
+            raise ValueError(
+                f"actions={actions!r} is for the discrete action space; with continuous=True the action is the "
+                "thrust (tau_x, tau_psi) itself, so actions must stay 'single'"
+            )
+        self.actions = actions
+        self.thrusts = action_thrusts(actions)
         self.coefficients = make_coefficients(coefficients, **coefficient_overrides)
         self._coef = self.coefficients.as_tuple()
         self.max_episode_steps = check_max_episode_steps(max_episode_steps)
@@ -241,9 +254,9 @@ class URISTargetFollowingEnv(gym.Env[np.ndarray, Any]):
             index = int(action)
         except TypeError:
             index = int(np.asarray(action).reshape(()))
-        if not 0 <= index < len(DISCRETE_THRUSTS):
-            raise ValueError(f"action must be in 0..{len(DISCRETE_THRUSTS) - 1}, got {action!r}")
-        return DISCRETE_THRUSTS[index]
+        if not 0 <= index < len(self.thrusts):
+            raise ValueError(f"action must be in 0..{len(self.thrusts) - 1}, got {action!r}")
+        return self.thrusts[index]
 
     def _observation(self, state: Sequence[float]) -> tuple[np.ndarray, float]:
         x, y, psi, vx, vpsi = state

@@ -18,10 +18,10 @@ from gymnasium.vector import AutoresetMode, VectorEnv
 from gymnasium.vector.utils import batch_space
 
 from .dynamics import (
-    DISCRETE_THRUSTS,
     EPISODE_STEPS,
     SAMPLE_TIME,
     URISCoefficients,
+    action_thrusts,
     observe,
     observe_array,
     reward,
@@ -40,9 +40,6 @@ KERNELS: tuple[str, ...] = ("auto", "array", "scalar")
 #: Where "auto" switches to the array kernels. An array RK4 step is ~140 NumPy calls of ~0.5 us each whatever
 #: the number of vehicles, a float one ~2.5 us per vehicle: measured (numpy 2.4), the array step wins from ~20.
 ARRAY_KERNELS_FROM: int = 20
-
-_TAU_X = np.array([thrust[0] for thrust in DISCRETE_THRUSTS], dtype=np.float64)
-_TAU_PSI = np.array([thrust[1] for thrust in DISCRETE_THRUSTS], dtype=np.float64)
 
 
 def _observation(d: np.ndarray, e: np.ndarray, d_dot: np.ndarray, e_dot: np.ndarray) -> np.ndarray:
@@ -160,6 +157,7 @@ class URISTargetFollowingVectorEnv(VectorEnv):
     | `num_envs`                | int                      | `1`         | number of vehicles                        |
     | `protocol`                | str                      | `"random"`  | `"random"`, `"fixed"` or `"chase"`        |
     | `continuous`              | bool                     | `False`     | `Box([-1, 1]^2)` thrust per vehicle       |
+    | `actions`                 | str                      | `"single"`  | `"single"` or `"combined"` (scalar env)   |
     | `coefficients`            | URISCoefficients or dict | `None`      | model coefficients (shared by all)        |
     | `max_episode_steps`       | int                      | `500`       | truncation horizon                        |
     | `render_mode`             | str or None              | `None`      | `"rgb_array"`: `render()` gives N frames  |
@@ -192,6 +190,7 @@ class URISTargetFollowingVectorEnv(VectorEnv):
         render_mode: str | None = None,
         autoreset_mode: AutoresetMode | str = AutoresetMode.SAME_STEP,
         kernels: str = "auto",
+        actions: str = "single",
         **coefficient_overrides: float,
     ) -> None:
         if isinstance(num_envs, bool) or not isinstance(num_envs, (int, np.integer)) or num_envs < 1:
@@ -199,6 +198,16 @@ class URISTargetFollowingVectorEnv(VectorEnv):
         self.num_envs = int(num_envs)
         self.protocol = check_protocol(protocol)
         self.continuous = bool(continuous)
+        if self.continuous and actions != "single":
+            raise ValueError(
+                f"actions={actions!r} is for the discrete action space; with continuous=True the action is the "
+                "thrust (tau_x, tau_psi) itself, so actions must stay 'single'"
+            )
+        self.actions = actions
+        #: the (tau_x, tau_psi) of each discrete action, and the same as two arrays (for the array kernels)
+        self.thrusts = action_thrusts(actions)
+        self._tau_x = np.array([thrust[0] for thrust in self.thrusts], dtype=np.float64)
+        self._tau_psi = np.array([thrust[1] for thrust in self.thrusts], dtype=np.float64)
         self.coefficients = make_coefficients(coefficients, **coefficient_overrides)
         self.max_episode_steps = check_max_episode_steps(max_episode_steps)
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
@@ -368,10 +377,10 @@ class URISTargetFollowingVectorEnv(VectorEnv):
             if self.continuous:
                 tau_x, tau_psi = np.ascontiguousarray(actions[:, 0]), np.ascontiguousarray(actions[:, 1])
             else:
-                tau_x, tau_psi = _TAU_X[actions], _TAU_PSI[actions]
+                tau_x, tau_psi = self._tau_x[actions], self._tau_psi[actions]
             self._state = rk4_step_array(*self._state, tau_x, tau_psi, self._dt, *self._coef)
             return None
-        thrusts = actions.tolist() if self.continuous else [DISCRETE_THRUSTS[a] for a in actions.tolist()]
+        thrusts = actions.tolist() if self.continuous else [self.thrusts[a] for a in actions.tolist()]
         coef = self._coef_floats
         moved = [
             rk4_step(*state, tau_x, tau_psi, SAMPLE_TIME, *coef)
@@ -427,7 +436,7 @@ class URISTargetFollowingVectorEnv(VectorEnv):
         ):
             # for integers, a & -4 == 0 <=> 0 <= a < 4
             raise ValueError(
-                f"actions must be {n} integers in 0..{len(DISCRETE_THRUSTS) - 1} (one per vehicle), got {actions!r}"
+                f"actions must be {n} integers in 0..{len(self.thrusts) - 1} (one per vehicle), got {actions!r}"
             )
         return a
 

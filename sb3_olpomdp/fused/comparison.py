@@ -45,7 +45,9 @@ VARIANT_DEFAULTS: dict[str, Any] = {
 
 
 def _parse(env_id: str, env_kwargs: dict, hyperparams: dict) -> dict[str, Any]:
-    from uris_auv.dynamics import EPISODE_STEPS
+    from uris_auv.dynamics import EPISODE_STEPS, action_thrusts
+
+    from sb3_olpomdp.policies import check_init
     from uris_auv.target_following import make_coefficients
 
     if env_id not in ENV_PROTOCOLS:
@@ -55,6 +57,8 @@ def _parse(env_id: str, env_kwargs: dict, hyperparams: dict) -> dict[str, Any]:
     if kwargs.pop("continuous", False):
         raise ValueError("engine 'fused' supports Discrete(4) actions only, got env_kwargs continuous=True")
     episode_steps = int(kwargs.pop("max_episode_steps", EPISODE_STEPS))
+    actions = kwargs.pop("actions", "single")
+    action_thrusts(actions)  # ValueError naming a bad action set
     coefficients = make_coefficients(kwargs.pop("coefficients", None), **kwargs)  # the rest: coefficient overrides
     hp = dict(hyperparams or {})
     unknown = sorted(set(hp) - _HYPERPARAMS)
@@ -66,13 +70,17 @@ def _parse(env_id: str, env_kwargs: dict, hyperparams: dict) -> dict[str, Any]:
         raise ValueError(f"engine 'fused' trains the softmax MlpPolicy only, got policy={hp['policy']!r}")
     policy_kwargs = dict(hp.get("policy_kwargs") or {})
     net_arch = policy_kwargs.pop("net_arch", [64, 64])
-    extra = sorted(set(policy_kwargs) - {"ortho_init", "activation_fn", "obs_scale"})
+    extra = sorted(set(policy_kwargs) - {"ortho_init", "activation_fn", "obs_scale", "init", "init_scale"})
     ortho_init = policy_kwargs.get("ortho_init", True)
     if extra or not isinstance(ortho_init, bool):
         raise ValueError(
-            "engine 'fused' supports policy_kwargs net_arch, ortho_init (True or False) and obs_scale only, with "
+            "engine 'fused' supports policy_kwargs net_arch, ortho_init (True or False), init, init_scale and obs_scale "
+            "only, with "
             f"tanh hidden layers; got {hyperparams['policy_kwargs']!r}"
         )
+    init, init_scale = check_init(
+        policy_kwargs.get("init") or ("ortho" if ortho_init else "default"), policy_kwargs.get("init_scale")
+    )
     obs_scale = policy_kwargs.get("obs_scale")
     obs_scale_array(obs_scale)  # ValueError naming a bad obs_scale
     lr = hp.get("learning_rate", 1e-4)
@@ -84,7 +92,7 @@ def _parse(env_id: str, env_kwargs: dict, hyperparams: dict) -> dict[str, Any]:
     return {
         "protocol": protocol, "episode_steps": episode_steps, "coefficients": coefficients, "net_arch": list(net_arch),
         "learning_rate": float(lr), "beta": float(hp.get("beta", 0.99)),
-        "init": "ortho" if ortho_init else "default", "obs_scale": obs_scale, **variant,
+        "init": init, "init_scale": init_scale, "actions": actions, "obs_scale": obs_scale, **variant,
     }  # fmt: skip
 
 
@@ -108,7 +116,7 @@ def train_fused(
     plus ``rollout/ep_rew_mean`` (training episodes finished since the last evaluation).
 
     :param env_id: a URIS discrete env id (its protocol); ``env_kwargs`` may set ``protocol``,
-        ``max_episode_steps``, ``coefficients`` and coefficient overrides
+        ``max_episode_steps``, ``actions``, ``coefficients`` and coefficient overrides
     :param hyperparams: ``learning_rate`` (float), ``beta``, ``policy_kwargs.net_arch`` (default [64, 64],
         like ``OLPOMDPPolicy``), ``policy_kwargs.ortho_init`` (``False``: PyTorch's default init) and
         ``policy_kwargs.obs_scale``, and
@@ -138,7 +146,8 @@ def train_fused(
     engine = FusedOLPOMDP(
         n_runs=1, learning_rate=cfg["learning_rate"], beta=cfg["beta"], net_arch=cfg["net_arch"],
         protocol=cfg["protocol"], seed=seed, coefficients=cfg["coefficients"], episode_steps=cfg["episode_steps"],
-        init=cfg["init"], obs_scale=cfg["obs_scale"], **{key: cfg[key] for key in VARIANT_DEFAULTS},
+        init=cfg["init"], init_scale=cfg["init_scale"], actions=cfg["actions"], obs_scale=cfg["obs_scale"],
+        **{key: cfg[key] for key in VARIANT_DEFAULTS},
     )  # fmt: skip
     out = Path(log_dir)
     out.mkdir(parents=True, exist_ok=True)
@@ -157,7 +166,7 @@ def train_fused(
                     engine.theta[0], n_eval_episodes, cfg["net_arch"], eval_cfg["protocol"],
                     seed=int(seed) * 1_000_003 + n_evals, deterministic=deterministic,
                     coefficients=eval_cfg["coefficients"], episode_steps=eval_cfg["episode_steps"],
-                    obs_scale=cfg["obs_scale"],
+                    obs_scale=cfg["obs_scale"], actions=eval_cfg["actions"],
                 )[0]  # fmt: skip
                 n_evals += 1
                 final_mean = float(ev.mean())

@@ -16,7 +16,8 @@ same learner whether 5 or 100 runs are trained.
 The variants of ``sb3_olpomdp.OLPOMDP`` are options here too, with its semantics and defaults (Table 1 as
 printed): ``baseline="average"`` (OLGARB, + ``baseline_rate``), ``trace_reset=True`` and
 ``step_rule="adam" | "rmsprop"`` (+ ``step_rule_kwargs``); ``init="default"`` starts from PyTorch's
-``nn.Linear`` initialisation instead of SB3's orthogonal one::
+``nn.Linear`` initialisation instead of SB3's orthogonal one, ``init="uniform", init_scale=s`` every weight uniform
+in [-s, s] (libpg's), and ``actions="combined"`` the env's other action set (each action applies both forces)::
 
     engine = FusedOLPOMDP(n_runs=20, learning_rate=1e-3, baseline="average", step_rule="adam", seed=0)
 """
@@ -25,13 +26,14 @@ from __future__ import annotations
 
 import itertools
 import math
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
 from uris_auv import dynamics
 from uris_auv.dynamics import URISCoefficients
+from uris_auv.target_following import make_coefficients
 
 #: Observation size (Sec. 3.3: d, e, d_dot, e_dot) and number of actions (Sec. 3.1) of the URIS task.
 N_INPUTS = 4
@@ -39,7 +41,7 @@ N_ACTIONS = len(dynamics.DISCRETE_THRUSTS)
 #: The options of the variants (as ``sb3_olpomdp.OLPOMDP``'s) and of the initial weights.
 BASELINES = (None, "average")
 STEP_RULES = ("sgd", "adam", "rmsprop")
-INITS = ("ortho", "default")
+INITS = ("ortho", "default", "uniform")
 #: The state arrays each variant adds to :meth:`FusedOLPOMDP.state_dict`.
 VARIANT_STATE = {"baseline_value": "baseline", "adam_m": "adam", "adam_v": "adam", "rmsprop_v": "rmsprop"}
 
@@ -97,17 +99,23 @@ def linear_init_bounds(n_in: int) -> tuple[float, float]:
     return math.sqrt(3.0) * (gain / math.sqrt(n_in)), 1.0 / math.sqrt(n_in)
 
 
-def init_weights(net: NetLayout, rng: np.random.Generator, init: str = "ortho") -> np.ndarray:
+def init_weights(
+    net: NetLayout, rng: np.random.Generator, init: str = "ortho", init_scale: float | None = None
+) -> np.ndarray:
     """Initial ``theta_0`` (Table 1, line 1) as ``OLPOMDPPolicy`` draws it; the numbers come from ``rng``, not torch.
 
     :param init: ``"ortho"`` (``ortho_init=True``, SB3's scheme): orthogonal weights with gain sqrt(2) on the
         hidden layers and 0.01 on the output layer, zero biases, so the initial policy is nearly uniform.
         ``"default"`` (``ortho_init=False``): PyTorch's default ``nn.Linear`` initialisation, every weight and
         bias of a layer with ``n_in`` inputs uniform in about ``+-1/sqrt(n_in)`` (:func:`linear_init_bounds`),
-        per layer the weights (row-major) then the biases.
+        per layer the weights (row-major) then the biases.  ``"uniform"`` (``OLPOMDPPolicy(init="uniform")``, as
+        libpg draws them): every entry of ``theta`` uniform in ``[-init_scale, init_scale]``.
     """
-    if init not in INITS:
-        raise ValueError(f"init={init!r} is not allowed: choose one of {list(INITS)}")
+    from sb3_olpomdp.policies import check_init
+
+    init, init_scale = check_init(init, init_scale)
+    if init == "uniform":
+        return rng.uniform(-init_scale, init_scale, net.n_params).astype(np.float32)
     theta = np.zeros(net.n_params, dtype=np.float32)
     last = len(net.layout) - 1
     for k, (w_off, b_off, n_in, n_out) in enumerate(net.layout):
@@ -191,8 +199,14 @@ def _rng_states(seqs: Sequence[np.random.SeedSequence], stream: int) -> np.ndarr
     return np.array([s.generate_state(2, np.uint64)[stream] for s in seqs], dtype=np.uint64)
 
 
-def _coef_array(coefficients: URISCoefficients | None) -> np.ndarray:
-    return np.array((coefficients or URISCoefficients()).as_tuple(), dtype=np.float64)
+def env_parameters(coefficients: URISCoefficients | Mapping[str, float] | None = None, actions: str = "single") -> np.ndarray:
+    """The kernels' ``coef``: the eight coefficients of eq. (10)-(11), then the action set's ``(tau_x, tau_psi)``
+    per action (``uris_auv.dynamics.ACTION_SETS``; see :data:`sb3_olpomdp.fused.kernel.THRUSTS`).
+
+    :raises ValueError: for an unknown action set
+    """
+    thrusts = dynamics.action_thrusts(actions)
+    return np.array(make_coefficients(coefficients).as_tuple() + sum(thrusts, ()), dtype=np.float64)
 
 
 def obs_scale_array(obs_scale: Sequence[float] | None) -> np.ndarray:
@@ -222,7 +236,10 @@ class FusedOLPOMDP:
     :param protocol: ``"fixed"`` (Sec. 4 plots), ``"random"`` (Sec. 3.1 training) or ``"chase"`` (Fig. 9)
     :param seed: master seed; run r uses ``SeedSequence(seed).spawn(n_runs)[r]``
     :param initial_theta: optional start weights, (K,) for all runs or (R, K); default: drawn as ``init`` says
-    :param coefficients: model coefficients of eq. (10)-(11) (the assumed defaults if None)
+    :param coefficients: model coefficients of eq. (10)-(11): a ``URISCoefficients``, or a dict of overrides of
+        the assumed defaults (as the env's kwargs), or None for the defaults
+    :param actions: the env's action set: ``"single"`` (one force per action, the default) or ``"combined"``
+        (each action applies a surge and a yaw force; ``uris_auv.dynamics.ACTION_SETS``)
     :param episode_steps: reset period in steps (500 = 50 s, Sec. 3.1)
     :param block: at most this many runs are advanced in lock-step by one thread (structure of arrays, so the
         compiler vectorises the whole step across them; 1 = one scalar loop per run).  The runs are shared
@@ -241,7 +258,9 @@ class FusedOLPOMDP:
         in ``sb3_olpomdp.step_rules``)
     :param init: initial weights when ``initial_theta`` is None: ``"ortho"`` (``OLPOMDPPolicy(ortho_init=True)``,
         SB3's orthogonal scheme) or ``"default"`` (``ortho_init=False``: PyTorch's ``nn.Linear`` default,
-        uniform in about ``+-1/sqrt(fan_in)``), drawn from the run's generator (see :func:`init_weights`)
+        uniform in about ``+-1/sqrt(fan_in)``) or ``"uniform"`` (every weight and bias in
+        ``[-init_scale, init_scale]``, libpg's), drawn from the run's generator (see :func:`init_weights`)
+    :param init_scale: the half-width of ``init="uniform"``
     :param obs_scale: fixed factors of the four inputs (``OLPOMDPPolicy``'s ``obs_scale``), e.g.
         ``[1/20, 1/pi, 1/3, 1/3]``; None (the paper) leaves them unscaled
 
@@ -259,7 +278,7 @@ class FusedOLPOMDP:
         protocol: str = "fixed",
         seed: int = 0,
         initial_theta: np.ndarray | None = None,
-        coefficients: URISCoefficients | None = None,
+        coefficients: URISCoefficients | Mapping[str, float] | None = None,
         episode_steps: int = dynamics.EPISODE_STEPS,
         block: int = 64,
         baseline: str | None = None,
@@ -269,6 +288,8 @@ class FusedOLPOMDP:
         step_rule_kwargs: dict | None = None,
         init: str = "ortho",
         obs_scale: Sequence[float] | None = None,
+        actions: str = "single",
+        init_scale: float | None = None,
     ) -> None:
         if not (isinstance(n_runs, (int, np.integer)) and n_runs >= 1):
             raise ValueError(f"n_runs={n_runs!r} is not allowed: it must be an integer >= 1")
@@ -278,14 +299,16 @@ class FusedOLPOMDP:
             raise ValueError(f"beta={beta!r} is not allowed: the trace discount must be in [0, 1)")
         if not (isinstance(block, (int, np.integer)) and block >= 1):
             raise ValueError(f"block={block!r} is not allowed: it must be an integer >= 1")
-        if init not in INITS:
-            raise ValueError(f"init={init!r} is not allowed: choose one of {list(INITS)}")
+        from sb3_olpomdp.policies import check_init
+
+        init, init_scale = check_init(init, init_scale)
         self.step_rule_kwargs = check_variant(baseline, baseline_rate, trace_reset, step_rule, step_rule_kwargs)
         self.baseline = baseline
         self.baseline_rate = None if baseline_rate is None else float(baseline_rate)
         self.trace_reset = bool(trace_reset)
         self.step_rule = step_rule
         self.init = init
+        self.init_scale = init_scale
         self.obs_scale = obs_scale_array(obs_scale)
         self.block = int(block)
         self.n_runs = int(n_runs)
@@ -296,12 +319,14 @@ class FusedOLPOMDP:
         self.protocol = protocol
         self._protocol = _protocol_code(protocol)
         self.seed = int(seed)
-        self.coef = _coef_array(coefficients)
+        self.actions = actions
+        self.coefficients = make_coefficients(coefficients)
+        self.coef = env_parameters(self.coefficients, actions)
         self.episode_steps = int(episode_steps)
         seqs = run_seeds(self.seed, self.n_runs)
         k = self.net.n_params
         if initial_theta is None:
-            self.theta = np.stack([init_weights(self.net, np.random.default_rng(s), init) for s in seqs])
+            self.theta = np.stack([init_weights(self.net, np.random.default_rng(s), init, init_scale) for s in seqs])
         else:
             init = np.asarray(initial_theta, dtype=np.float32)
             if init.shape not in ((k,), (self.n_runs, k)):
@@ -458,12 +483,14 @@ def evaluate(
     coefficients: URISCoefficients | None = None,
     episode_steps: int = dynamics.EPISODE_STEPS,
     obs_scale: Sequence[float] | None = None,
+    actions: str = "single",
 ) -> np.ndarray:
     """Returns of ``n_episodes`` fresh episodes per row of ``theta`` (no learning), (R, n_episodes).
 
     :param theta: (K,) or (R, K) weights
     :param deterministic: greedy (most probable) actions instead of sampling from eq. (3)
     :param obs_scale: the input factors the weights were trained with (see :class:`FusedOLPOMDP`)
+    :param actions: the env's action set (see :class:`FusedOLPOMDP`)
     """
     from sb3_olpomdp.fused.kernel import evaluate_runs
 
@@ -474,8 +501,8 @@ def evaluate(
     rng = _rng_states(run_seeds(seed, th.shape[0]), 1)
     out = np.zeros((th.shape[0], int(n_episodes)), dtype=np.float64)
     evaluate_runs(
-        np.ascontiguousarray(th), rng, net.layout, net.width, _coef_array(coefficients), obs_scale_array(obs_scale),
-        _protocol_code(protocol), int(episode_steps), bool(deterministic), out,
+        np.ascontiguousarray(th), rng, net.layout, net.width, env_parameters(coefficients, actions),
+        obs_scale_array(obs_scale), _protocol_code(protocol), int(episode_steps), bool(deterministic), out,
     )  # fmt: skip
     return out
 
@@ -495,6 +522,7 @@ def replay(
     step_rule: str = "sgd",
     step_rule_kwargs: dict | None = None,
     obs_scale: Sequence[float] | None = None,
+    actions: str = "single",
 ) -> dict[str, np.ndarray]:
     """One learner driven by given draws: the kernel math of :class:`FusedOLPOMDP`, for equivalence tests.
 
@@ -504,6 +532,7 @@ def replay(
     :param baseline, baseline_rate, trace_reset, step_rule, step_rule_kwargs: the variant (see
         :class:`FusedOLPOMDP`), from a fresh learner (``b = 0``, zero moments, update count 0)
     :param obs_scale: the input factors (see :class:`FusedOLPOMDP`)
+    :param actions: the env's action set (see :class:`FusedOLPOMDP`)
     :return: dict with ``theta`` and ``z`` after k steps, ``states`` (k, 5) after each step,
         ``actions`` (k,), ``rewards`` (k,), and the variant's state: ``baseline_value`` (float64 ``b``),
         ``adam_m`` / ``adam_v`` or ``rmsprop_v`` ((K,) moments)
@@ -522,18 +551,19 @@ def replay(
         raise ValueError(f"{k} steps need {-(-k // episode_steps)} start states, got {st.shape[0]}")
     z = np.zeros_like(th)
     states = np.zeros((k, 5))
-    actions = np.zeros(k, dtype=np.int64)
+    taken = np.zeros(k, dtype=np.int64)
     rewards = np.zeros(k)
     m1 = np.zeros(th.shape[0] if step_rule == "adam" else 0, dtype=np.float32)
     m2 = np.zeros(th.shape[0] if step_rule != "sgd" else 0, dtype=np.float32)
     bl = np.zeros(1)
     variant = _kernel_variant(baseline, baseline_rate, trace_reset, step_rule, rule_kwargs)
     replay_kernel(
-        th, z, net.layout, net.width, _coef_array(coefficients), obs_scale_array(obs_scale), float(learning_rate),
+        th, z, net.layout, net.width, env_parameters(coefficients, actions), obs_scale_array(obs_scale),
+        float(learning_rate),
         float(beta), st, u,
-        int(episode_steps), states, actions, rewards, m1, m2, bl, variant,
+        int(episode_steps), states, taken, rewards, m1, m2, bl, variant,
     )  # fmt: skip
-    out = {"theta": th, "z": z, "states": states, "actions": actions, "rewards": rewards}
+    out = {"theta": th, "z": z, "states": states, "actions": taken, "rewards": rewards}
     if baseline is not None:
         out["baseline_value"] = bl[0]
     if step_rule == "adam":

@@ -55,10 +55,12 @@ def chase_trajectory(
     seed: int = 0,
     deterministic: bool = False,
     obs_scale: Sequence[float] | None = None,
+    env_kwargs: dict | None = None,
 ) -> tuple[np.ndarray, np.ndarray, list[float]]:
     """Roll the trained controller on the real ``uris_auv`` env, chase protocol (Fig. 9: only the target jumps).
 
     :param obs_scale: the input factors the controller was trained with (None: unscaled, the paper)
+    :param env_kwargs: the env it was trained on, e.g. ``{"actions": "combined", "coefficients": {...}}``
 
     :return: ``(path, targets, returns)``: (n_jumps * 500 + n_jumps, 2) positions, (n_jumps, 2) targets,
         per-episode returns
@@ -67,7 +69,7 @@ def chase_trajectory(
 
     from sb3_olpomdp.fused.engine import action_probabilities
 
-    env = URISTargetFollowingEnv(protocol="chase")
+    env = URISTargetFollowingEnv(protocol="chase", **(env_kwargs or {}))
     rng = np.random.default_rng(seed)
     obs, info = env.reset(seed=seed)
     path, targets, returns = [], [], []
@@ -95,10 +97,11 @@ def plot_trajectory(
     seed: int = 0,
     title: str = "",
     obs_scale: Sequence[float] | None = None,
+    env_kwargs: dict | None = None,
 ) -> list[float]:
     """Fig. 9-style plot: the vehicle's path while the target jumps ``n_jumps`` times; returns the returns."""
     plt = _pyplot()
-    xy, targets, returns = chase_trajectory(theta, net_arch, n_jumps, seed, obs_scale=obs_scale)
+    xy, targets, returns = chase_trajectory(theta, net_arch, n_jumps, seed, obs_scale=obs_scale, env_kwargs=env_kwargs)
     fig, ax = plt.subplots(figsize=(6, 6))
     steps = len(xy) // n_jumps
     for k in range(n_jumps):

@@ -88,7 +88,11 @@ _DT = dynamics.SAMPLE_TIME
 _HALF = dynamics.ARENA_HALF_WIDTH
 _PI = np.pi
 _N_ACTIONS = len(dynamics.DISCRETE_THRUSTS)
-_TAU = np.array(dynamics.DISCRETE_THRUSTS, dtype=np.float64)
+#: Every kernel's ``coef`` is the env's parameters: the eight coefficients of eq. (10)-(11)
+#: (``URISCoefficients.as_tuple()``), then from index ``THRUSTS`` the ``(tau_x, tau_psi)`` of each discrete
+#: action of the env's action set (``uris_auv.dynamics.ACTION_SETS``), so an action ``a`` applies
+#: ``coef[THRUSTS + 2a]`` and ``coef[THRUSTS + 2a + 1]``.
+THRUSTS = 8
 #: Trace entries and soft-max numerators below this magnitude are set to 0 (see :func:`update`).
 SUBNORMAL_FLUSH = np.float32(1e-30)
 #: Smallest normal float32: the moments of the adaptive step rules below it are set to 0 (see :func:`adaptive_delta`).
@@ -439,7 +443,7 @@ def env_step(state: np.ndarray, target: np.ndarray, r: int, a: int, coef: np.nda
     """
     x, y, psi, vx, vpsi = rk4_step(
         state[r, 0], state[r, 1], state[r, 2], state[r, 3], state[r, 4],
-        _TAU[a, 0], _TAU[a, 1], _DT,
+        coef[THRUSTS + 2 * a], coef[THRUSTS + 2 * a + 1], _DT,
         coef[0], coef[1], coef[2], coef[3], coef[4], coef[5], coef[6], coef[7],
     )  # fmt: skip
     state[r, 0] = x
@@ -534,7 +538,7 @@ def run_learner(
         a = act(th, layout, acts, delta, uniform_f32(gen, 0), False)
         # line 6: one RK4 sample of eq. (10)-(11); r(i_{t+1}) from the distance after it
         x, y, psi, vx, vpsi = rk4_step(
-            x, y, psi, vx, vpsi, _TAU[a, 0], _TAU[a, 1], _DT,
+            x, y, psi, vx, vpsi, coef[THRUSTS + 2 * a], coef[THRUSTS + 2 * a + 1], _DT,
             coef[0], coef[1], coef[2], coef[3], coef[4], coef[5], coef[6], coef[7],
         )  # fmt: skip
         ddx = tx - x
@@ -595,7 +599,8 @@ def train_runs(
     :param rng: (R,) uint64 SplitMix64 states
     :param layout: (L, 4) int64 ``(w_offset, b_offset, n_in, n_out)`` per layer
     :param width: the widest layer (scratch size)
-    :param coef: (8,) float64 ``URISCoefficients.as_tuple()``
+    :param coef: (16,) float64 env parameters: ``URISCoefficients.as_tuple()`` then the action set's thrusts
+        (see :data:`THRUSTS`)
     :param obs_scale: (4,) float32 factors of the inputs (``OLPOMDPPolicy``'s ``obs_scale``; ones: unscaled)
     :param alpha: step size of Table 1 line 8; ``beta``: trace discount of line 7
     :param protocol: code from :data:`PROTOCOL_CODES`
@@ -903,8 +908,8 @@ def run_block(
         for b in range(n_b):
             a = min(action[b], n_act - 1)
             action[b] = a
-            tau_x[b] = _TAU[a, 0]
-            tau_psi[b] = _TAU[a, 1]
+            tau_x[b] = coef[THRUSTS + 2 * a]
+            tau_psi[b] = coef[THRUSTS + 2 * a + 1]
         for j in range(n_act):  # ... d_j = 1 for the chosen action (a select, so that the loop vectorises)
             for b in range(n_b):
                 dj = delta[last, j, b]

@@ -19,8 +19,14 @@ averaged in bins of 50 episodes; mean and spread over runs.  Written under ``--o
 Beyond the paper, the variants of ``sb3_olpomdp.OLPOMDP`` run on the engine too: ``--baseline average``
 (OLGARB, Weaver & Tao 2001; ``--baseline-rate`` for an exponential average), ``--trace-reset``,
 ``--step-rule adam|rmsprop`` (``--step-rule-kwargs '{"beta1": 0.9}'``) and ``--init default`` (PyTorch's
-``nn.Linear`` init instead of SB3's orthogonal one) and ``--obs-scale 0.05 0.318 0.333 0.333`` (fixed factors of
-the four inputs, ``OLPOMDPPolicy``'s ``obs_scale``).  A setting's ``meta`` records the options that differ
+``nn.Linear`` init instead of SB3's orthogonal one; ``--init uniform --init-scale S``: every weight uniform in
+[-S, S], libpg's) and ``--obs-scale 0.05 0.318 0.333 0.333`` (fixed factors of the four inputs,
+``OLPOMDPPolicy``'s ``obs_scale``).  What the paper leaves open about the task is an option too: ``--actions
+combined`` (every action applies a surge and a yaw force, the env's other action set), ``--coefficients
+'{"gamma_x": 6.0}'`` (model coefficients of eq. 10-11, as ``uris_auv`` env kwargs) and ``--eval-protocol fixed``
+(train on ``--protocol``, e.g. ``random``, and plot fixed-corner episodes: every ``--eval-every`` training
+episodes the current policy plays ``--bin`` evaluation episodes, no learning, whose mean is one point of the
+curves).  A setting's ``meta`` records the options that differ
 from the paper's algorithm (so settings of the paper's algorithm read as they always did), and one
 ``--out`` directory holds one variant: another variant needs its own directory.
 """
@@ -58,6 +64,31 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--runs", type=int, default=100, help="independent runs per setting (paper: 100)")
     p.add_argument("--episodes", type=int, default=100_000, help="episodes per run (paper: 100,000)")
     p.add_argument("--protocol", choices=["fixed", "random", "chase"], default="fixed", help="start protocol")
+    p.add_argument(
+        "--eval-protocol",
+        choices=["fixed", "random", "chase"],
+        default=None,
+        help="plot evaluation episodes of this protocol instead of the training episodes (see --eval-every)",
+    )
+    p.add_argument(
+        "--eval-every",
+        type=int,
+        default=1000,
+        help="with --eval-protocol: training episodes between evaluations of --bin episodes (one curve point)",
+    )
+    p.add_argument(
+        "--actions",
+        choices=["single", "combined"],
+        default="single",
+        help="the env's action set: single (one force per action) or combined (surge and yaw force together)",
+    )
+    p.add_argument(
+        "--coefficients",
+        type=str,
+        default=None,
+        metavar="JSON",
+        help='model coefficients of eq. (10)-(11) as JSON, e.g. \'{"gamma_x": 6.0, "gamma_psi": 5.2}\'',
+    )
     p.add_argument("--seed", type=int, default=0, help="master seed (run r uses SeedSequence(seed).spawn(R)[r])")
     p.add_argument("--out", type=Path, default=Path("reproduce"), help="output directory")
     p.add_argument("--bin", type=int, default=50, help="episodes per bin (paper: 50)")
@@ -90,10 +121,11 @@ def build_parser() -> argparse.ArgumentParser:
     )
     p.add_argument(
         "--init",
-        choices=["ortho", "default"],
+        choices=["ortho", "default", "uniform"],
         default="ortho",
-        help="initial weights: ortho (SB3's, ortho_init=True) or default (PyTorch's nn.Linear)",
+        help="initial weights: ortho (SB3's, ortho_init=True), default (PyTorch's nn.Linear) or uniform (libpg's)",
     )
+    p.add_argument("--init-scale", type=float, default=None, metavar="S", help="with --init uniform: U(-S, S)")
     p.add_argument(
         "--obs-scale",
         type=float,
@@ -131,20 +163,37 @@ def _check(args: argparse.Namespace) -> None:
         raise UsageError(f"--chunk {args.chunk} is not allowed: it must be >= 1")
     if args.baseline_rate is not None and args.baseline != "average":
         raise UsageError(f"--baseline-rate {args.baseline_rate:g} needs --baseline average")
-    if args.step_rule_kwargs is not None:
-        try:
-            kwargs = json.loads(args.step_rule_kwargs)
-        except json.JSONDecodeError as err:
-            raise UsageError(f"--step-rule-kwargs {args.step_rule_kwargs!r} is not JSON: {err}") from None
-        if not isinstance(kwargs, dict):
-            raise UsageError(f"--step-rule-kwargs {args.step_rule_kwargs!r} must be a JSON object")
+    _json_object(args.step_rule_kwargs, "--step-rule-kwargs")
+    if args.eval_protocol is not None and (args.eval_every < 1 or args.episodes % args.eval_every):
+        raise UsageError(f"--episodes {args.episodes} must be a positive multiple of --eval-every {args.eval_every}")
+    coefficients = _json_object(args.coefficients, "--coefficients")
     try:
-        from sb3_olpomdp.fused.engine import check_variant, obs_scale_array
+        from uris_auv.target_following import make_coefficients
 
-        check_variant(**{k: v for k, v in engine_variant(args).items() if k not in ("init", "obs_scale")})
+        from sb3_olpomdp.fused.engine import check_variant, obs_scale_array
+        from sb3_olpomdp.policies import check_init
+
+        variant = engine_variant(args)
+        check_variant(**{k: variant[k] for k in ("baseline", "baseline_rate", "trace_reset", "step_rule")},
+                      step_rule_kwargs=variant["step_rule_kwargs"])  # fmt: skip
         obs_scale_array(args.obs_scale)
-    except ValueError as err:  # the engine's message names the argument and the allowed values
-        raise UsageError(str(err)) from None
+        check_init(args.init, args.init_scale)
+        make_coefficients(coefficients)
+    except (ValueError, TypeError) as err:  # the messages name the argument and the allowed values
+        raise UsageError(str(err).replace("init_scale=", "--init-scale ")) from None
+
+
+def _json_object(text: str | None, flag: str) -> dict | None:
+    """A JSON object given on the command line (None if not given); ``UsageError`` naming ``flag`` otherwise."""
+    if text is None:
+        return None
+    try:
+        value = json.loads(text)
+    except json.JSONDecodeError as err:
+        raise UsageError(f"{flag} {text!r} is not JSON: {err}") from None
+    if not isinstance(value, dict):
+        raise UsageError(f"{flag} {text!r} must be a JSON object")
+    return value
 
 
 #: Options of the variants as ``meta`` keys, with the value of the paper's algorithm.
@@ -156,11 +205,16 @@ VARIANT_DEFAULTS = {
     "step_rule_kwargs": None,
     "init": "ortho",
     "obs_scale": None,
+    "init_scale": None,
+    "actions": "single",
+    "coefficients": None,
+    "eval_protocol": None,
+    "eval_every": None,
 }
 
 
 def engine_variant(args: argparse.Namespace) -> dict:
-    """The variant options of :class:`FusedOLPOMDP` that the arguments ask for (every key of VARIANT_DEFAULTS).
+    """The options of :class:`FusedOLPOMDP` that the arguments ask for (the engine's keys of VARIANT_DEFAULTS).
 
     ``step_rule_kwargs`` keeps only the values that differ from the step rule's defaults (None if none does).
     """
@@ -179,12 +233,25 @@ def engine_variant(args: argparse.Namespace) -> dict:
         "step_rule_kwargs": kwargs or None,
         "init": args.init,
         "obs_scale": None if args.obs_scale is None else [float(s) for s in args.obs_scale],
+        "init_scale": args.init_scale,
+        "actions": args.actions,
+        "coefficients": _json_object(args.coefficients, "--coefficients") or None,
     }
+
+
+def curve_options(args: argparse.Namespace) -> dict:
+    """What the curves show: training episodes, or ``--bin`` episodes of ``--eval-protocol`` every ``--eval-every``."""
+    if args.eval_protocol is None:
+        return {"eval_protocol": None, "eval_every": None}
+    return {"eval_protocol": args.eval_protocol, "eval_every": int(args.eval_every)}
 
 
 def variant_meta(meta_or_args: dict | argparse.Namespace) -> dict:
     """The variant options that differ from the paper's algorithm: what a setting's ``meta`` records."""
-    found = engine_variant(meta_or_args) if isinstance(meta_or_args, argparse.Namespace) else meta_or_args
+    if isinstance(meta_or_args, argparse.Namespace):
+        found = engine_variant(meta_or_args) | curve_options(meta_or_args)
+    else:
+        found = meta_or_args
     return {k: found[k] for k, default in VARIANT_DEFAULTS.items() if k in found and found[k] != default}
 
 
@@ -248,9 +315,10 @@ def run_setting(
         **engine_variant(args),
     )
     meta = _meta(args, alpha, beta)
-    n_bins = args.episodes // args.bin
+    curve = curve_options(args)
+    n_bins = args.episodes // (curve["eval_every"] or args.bin)
     binned = np.zeros((args.runs, n_bins), dtype=np.float32)
-    chunk = max(args.bin, (args.chunk // args.bin) * args.bin)
+    chunk = curve["eval_every"] or max(args.bin, (args.chunk // args.bin) * args.bin)
     done, seconds_before = 0, 0.0
     if checkpoint is not None and checkpoint.exists():
         with np.load(checkpoint) as data:
@@ -267,8 +335,11 @@ def run_setting(
     while done < args.episodes:
         n = min(chunk, args.episodes - done)
         returns = engine.learn_episodes(n, chunk_episodes=n)
-        b0 = done // args.bin
-        binned[:, b0 : b0 + n // args.bin] = returns.reshape(args.runs, -1, args.bin).mean(axis=2)
+        if curve["eval_protocol"] is None:
+            b0 = done // args.bin
+            binned[:, b0 : b0 + n // args.bin] = returns.reshape(args.runs, -1, args.bin).mean(axis=2)
+        else:  # one point: --bin episodes of the current policy on the evaluation protocol, no learning
+            binned[:, done // chunk] = evaluation_bin(engine, args, done // chunk)
         done += n
         chunks += 1
         if bar is not None:
@@ -284,6 +355,19 @@ def run_setting(
         if stop:
             return None
     return binned, engine.theta, seconds_before + time.perf_counter() - start
+
+
+def evaluation_bin(engine, args: argparse.Namespace, k: int) -> np.ndarray:
+    """(R,) mean return of ``--bin`` fresh ``--eval-protocol`` episodes of each run's current (stochastic)
+    policy, the ``k``-th evaluation (its own seed, so every point has new starts)."""
+    from sb3_olpomdp.fused.engine import evaluate
+
+    returns = evaluate(
+        engine.theta, args.bin, engine.net_arch, args.eval_protocol, seed=args.seed * 1_000_003 + k,
+        coefficients=engine.coefficients, episode_steps=engine.episode_steps, obs_scale=args.obs_scale,
+        actions=engine.actions,
+    )  # fmt: skip
+    return returns.mean(axis=1)
 
 
 def _write_npz(path: Path, compressed: bool, **arrays) -> None:
@@ -309,7 +393,7 @@ def aggregate(out: Path, settings: Sequence[tuple[dict, np.ndarray, np.ndarray]]
 
     curves, rows = [], []
     for meta, binned, _ in settings:
-        b = meta["bin"]
+        b = meta.get("eval_every") or meta["bin"]  # training episodes per curve point
         episodes = (np.arange(binned.shape[1]) + 1) * b
         mean = binned.mean(axis=0)
         std = binned.std(axis=0, ddof=1) if binned.shape[0] > 1 else np.zeros_like(mean)
@@ -350,10 +434,11 @@ def aggregate(out: Path, settings: Sequence[tuple[dict, np.ndarray, np.ndarray]]
         plot_learning_curves(curves_df, out)
         best = max(range(len(rows)), key=lambda i: rows[i]["converged_mean"])
         meta, binned, theta = settings[best]
-        run = int(np.argmax(binned[:, -max(1, CONVERGED_EPISODES // meta["bin"]) :].mean(axis=1)))
+        run = int(np.argmax(binned[:, -max(1, CONVERGED_EPISODES // meta.get("eval_every", meta["bin"])) :].mean(axis=1)))
         returns = plot_trajectory(
             theta[run], meta["net_arch"], out / "fig9_trajectory.png", n_jumps=6, seed=0,
             obs_scale=meta.get("obs_scale"),
+            env_kwargs={"actions": meta.get("actions", "single"), "coefficients": meta.get("coefficients")},
             title=f"Fig. 9: run {run} of alpha={meta['alpha']:g}, beta={meta['beta']:g}; target jumps every 50 s",
         )  # fmt: skip
         (out / "fig9_trajectory.json").write_text(
