@@ -231,7 +231,7 @@ def test_reproduce_eval_protocol_points_are_fixed_corner_evaluations(tmp_path):
     expected = []
     for k in range(2):
         engine.learn_episodes(20)
-        ev = evaluate(engine.theta, 10, [3], "fixed", seed=k, coefficients=coefs, actions="combined")
+        ev = evaluate(engine.theta, 10, [3], "fixed", seed=1_000 + k, coefficients=coefs, actions="combined")
         expected.append(ev.mean(axis=1))
     np.testing.assert_allclose(binned, np.stack(expected, axis=1), rtol=0, atol=1e-4)
     curves = (out / "curves.csv").read_text().splitlines()

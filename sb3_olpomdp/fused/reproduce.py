@@ -359,11 +359,11 @@ def run_setting(
 
 def evaluation_bin(engine, args: argparse.Namespace, k: int) -> np.ndarray:
     """(R,) mean return of ``--bin`` fresh ``--eval-protocol`` episodes of each run's current (stochastic)
-    policy, the ``k``-th evaluation (its own seed, so every point has new starts)."""
+    policy, the ``k``-th evaluation (its own seed ``1000 + k`` for ``--seed 0``, so every point has new starts)."""
     from sb3_olpomdp.fused.engine import evaluate
 
     returns = evaluate(
-        engine.theta, args.bin, engine.net_arch, args.eval_protocol, seed=args.seed * 1_000_003 + k,
+        engine.theta, args.bin, engine.net_arch, args.eval_protocol, seed=args.seed * 1_000_003 + 1_000 + k,
         coefficients=engine.coefficients, episode_steps=engine.episode_steps, obs_scale=args.obs_scale,
         actions=engine.actions,
     )  # fmt: skip
