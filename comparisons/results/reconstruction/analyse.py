@@ -96,6 +96,32 @@ def heatmaps(df: pd.DataFrame, value: str, title: str, fname: str, fmt: str = ".
         plt.close(fig)
 
 
+def race_figure(df: pd.DataFrame) -> None:
+    """Median episodes to collapse (max prob >= 0.99) against alpha, per init: the race the signal must win."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    g1 = df[df["coefs"] == "default"]
+    fig, axes = plt.subplots(1, 2, figsize=(12, 4.5), sharey=True)
+    for ax, protocol in zip(axes, ("fixed", "random->fixed")):
+        for (actions, init, obs), g in g1[g1["protocol"] == protocol].groupby(["actions", "init", "obs_scale"]):
+            g = g.sort_values("alpha")
+            ax.plot(g["alpha"], g["median_episodes_to_collapse"], marker="o", lw=1,
+                    ls="-" if actions == "single" else "--", label=f"{actions}, {init}, {obs}")  # fmt: skip
+        ax.set_xscale("log")
+        ax.set_yscale("log")
+        ax.set_xlabel("alpha")
+        ax.set_title(f"{protocol}: median episodes until the policy collapses", fontsize=10)
+        ax.grid(alpha=0.3)
+    axes[0].set_ylabel("episodes (NaN: fewer than one run collapsed)")
+    axes[1].legend(fontsize=6, ncol=2)
+    fig.tight_layout()
+    fig.savefig(HERE / "fig_race.png", dpi=100)
+    plt.close(fig)
+
+
 def analyse() -> pd.DataFrame:
     df = load_summary().sort_values(["coefs", "protocol", "obs_scale", "actions", "init", "alpha"])
     df.to_csv(HERE / "summary.csv", index=False, float_format="%.4g")
@@ -109,6 +135,7 @@ def analyse() -> pd.DataFrame:
     heatmaps(df, "median_final", "median final bin (return per episode)", "fig_median_final.png", ".0f")
     heatmaps(df, "frac_collapsed_before_improving", "fraction of runs collapsing (max prob >= 0.99) before improving",
              "fig_collapse_first.png")  # fmt: skip
+    race_figure(df)
     probe = HERE / "probe.csv"
     if probe.exists():
         (HERE / "probe.md").write_text(pd.read_csv(probe).to_markdown(index=False, floatfmt=".3g") + "\n")

@@ -101,7 +101,7 @@ def reproduce_command(c: dict, episodes: int) -> str:
     if c["init_scale"] is not None:
         parts.append(f"--init-scale {c['init_scale']:g}")
     if c["obs_scale"]:
-        parts.append("--obs-scale " + " ".join(f"{s:.6g}" for s in VARIANT_OBS_SCALE))
+        parts.append("--obs-scale " + " ".join(repr(s) for s in VARIANT_OBS_SCALE))  # exact: the same float32
     overrides = coefficient_sets()[c["coefs"]]
     if overrides:
         parts.append(f"--coefficients '{json.dumps(overrides)}'")
