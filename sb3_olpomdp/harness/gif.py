@@ -8,6 +8,7 @@ from collections.abc import Sequence
 from pathlib import Path
 
 from sb3_olpomdp.errors import UsageError
+from sb3_olpomdp.harness.expressions import parse_expression
 
 
 def _parser() -> argparse.ArgumentParser:
@@ -45,7 +46,7 @@ def record_gif(argv: Sequence[str], gif_path: str) -> Path:
     env_kwargs = {}
     for item in args.env_kwargs:
         key, _, value = item.partition(":")
-        env_kwargs[key] = eval(value)  # same convention as rl-zoo3's StoreDict
+        env_kwargs[key] = parse_expression(key, value)  # rl-zoo3's StoreDict convention, parsed, never executed
     env = gym.make(args.env, render_mode="rgb_array", **env_kwargs)
     model = ALGOS[args.algo].load(model_path, device="cpu")
     obs, _ = env.reset(seed=args.seed)

@@ -10,6 +10,7 @@ from typing import Any
 import yaml
 
 from sb3_olpomdp.errors import UsageError
+from sb3_olpomdp.harness.expressions import parse_expression
 
 #: rl-zoo3 keys that are not constructor arguments and that ``compare`` handles itself
 RUN_KEYS = ("n_timesteps", "n_envs", "policy")
@@ -65,16 +66,6 @@ def _linear(initial: float):  # noqa: ANN202 - an SB3 schedule
     return schedule
 
 
-def _eval_string(key: str, value: str) -> Any:
-    import torch as th  # noqa: F401  (names visible to the expression, as in rl-zoo3)
-    from torch import nn  # noqa: F401
-
-    try:
-        return eval(value)  # rl-zoo3 stores policy_kwargs etc. as Python expressions
-    except Exception as err:  # noqa: BLE001
-        raise UsageError(f"hyperparameter {key}: cannot evaluate {value!r} ({err})") from None
-
-
 def normalize_kwargs(hyperparams: dict[str, Any]) -> dict[str, Any] | None:
     """rl-zoo3's ``normalize`` key as ``VecNormalize`` keyword arguments (``None``: no normalisation).
 
@@ -88,7 +79,7 @@ def normalize_kwargs(hyperparams: dict[str, Any]) -> dict[str, Any] | None:
     """
     value = hyperparams.get("normalize", False)
     if isinstance(value, str):
-        value = _eval_string("normalize", value)
+        value = parse_expression("normalize", value)
     if value is False or value is None:
         return None
     if value is True:
@@ -107,7 +98,8 @@ def normalize_kwargs(hyperparams: dict[str, Any]) -> dict[str, Any] | None:
 def to_model_kwargs(hyperparams: dict[str, Any]) -> tuple[str, int, dict[str, Any]]:
     """Split an rl-zoo3 section into ``(policy, n_envs, constructor kwargs)``.
 
-    ``policy_kwargs``/``replay_buffer_kwargs`` strings are evaluated as in rl-zoo3, ``lin_<x>``
+    ``policy_kwargs``/``replay_buffer_class``/``replay_buffer_kwargs``/``train_freq`` strings are parsed (as data,
+    never executed: :func:`~sb3_olpomdp.harness.expressions.parse_expression`), ``lin_<x>``
     learning rates and clip ranges become linear schedules; ``normalize`` is validated and removed (see
     :func:`normalize_kwargs`, which the runner applies to the env).
     """
@@ -120,9 +112,9 @@ def to_model_kwargs(hyperparams: dict[str, Any]) -> tuple[str, int, dict[str, An
     policy = hp.pop("policy", "MlpPolicy")
     n_envs = int(hp.pop("n_envs", 1))
     hp.pop("n_timesteps", None)
-    for key in ("policy_kwargs", "replay_buffer_kwargs", "train_freq"):
+    for key in ("policy_kwargs", "replay_buffer_class", "replay_buffer_kwargs", "train_freq"):
         if isinstance(hp.get(key), str):
-            hp[key] = _eval_string(key, hp[key])
+            hp[key] = parse_expression(key, hp[key])
     for key in ("learning_rate", "clip_range", "clip_range_vf"):
         value = hp.get(key)
         if isinstance(value, str) and value.startswith("lin_"):

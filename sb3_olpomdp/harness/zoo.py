@@ -22,6 +22,7 @@ from pathlib import Path
 import yaml
 
 from sb3_olpomdp.errors import UsageError
+from sb3_olpomdp.harness.zoo_guard import guarded_zoo
 
 #: name under which OLPOMDP is known to rl-zoo3
 ALGO_NAME = "olpomdp"
@@ -192,7 +193,7 @@ def train_main(argv: Sequence[str]) -> int:
         raise UsageError(f"--conf-file {conf!r} does not exist")
     from rl_zoo3.train import train
 
-    with _argv("sb3-olpomdp train", argv), _argparse_errors_as_usage_errors():
+    with _argv("sb3-olpomdp train", argv), _argparse_errors_as_usage_errors(), guarded_zoo():
         try:
             train()
         except ValueError as err:
@@ -234,12 +235,12 @@ def enjoy_main(argv: Sequence[str]) -> int:
     if gif is not None:
         from sb3_olpomdp.harness.gif import record_gif
 
-        with _argparse_errors_as_usage_errors():
+        with _argparse_errors_as_usage_errors(), guarded_zoo():
             path = record_gif(argv, gif)
         print(f"wrote {path}")
         return 0
     from rl_zoo3.enjoy import enjoy
 
-    with _argv("sb3-olpomdp enjoy", argv), _argparse_errors_as_usage_errors():
+    with _argv("sb3-olpomdp enjoy", argv), _argparse_errors_as_usage_errors(), guarded_zoo():
         enjoy()
     return 0

@@ -1,0 +1,122 @@
+"""A spec is data: hyperparameter strings are parsed, never executed; every user error is one line, status 2."""
+
+from __future__ import annotations
+
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+import yaml
+
+from sb3_olpomdp.errors import UsageError
+from sb3_olpomdp.harness.expressions import parse_expression
+from sb3_olpomdp.harness.zoo_guard import ZOO_EXPRESSION_KEYS
+
+EVIL = "__import__('os').system('echo X > {marker}')"
+TINY = {
+    "name": "t",
+    "env": "CartPole-v1",
+    "algos": {"olpomdp": {}},
+    "seeds": 1,
+    "n_timesteps": 200,
+    "eval": {"freq": 100, "n_episodes": 1},
+    "threshold": 0,
+}
+
+
+def _cli(*args: str, cwd: Path | None = None, timeout: float = 180) -> subprocess.CompletedProcess:
+    return subprocess.run(
+        [sys.executable, "-m", "sb3_olpomdp.cli", *args], capture_output=True, text=True, timeout=timeout, cwd=cwd
+    )
+
+
+def _one_line_error(proc: subprocess.CompletedProcess, *words: str) -> str:
+    assert proc.returncode == 2, (proc.stdout, proc.stderr)
+    assert "Traceback" not in proc.stderr, proc.stderr
+    lines = proc.stderr.strip().splitlines()
+    assert len(lines) == 1, proc.stderr
+    for word in words:
+        assert word in lines[0], lines[0]
+    return lines[0]
+
+
+def _zoo_strings() -> list[tuple[str, str]]:
+    """Every string value rl-zoo3 would eval in our zoo_configs/ and in rl-zoo3's own hyperparams/."""
+    from sb3_olpomdp.harness.hyperparams import rl_zoo3_hyperparams_dir
+    from sb3_olpomdp.harness.zoo import zoo_configs_dir
+
+    found = []
+    for folder in (zoo_configs_dir(), rl_zoo3_hyperparams_dir()):
+        for path in sorted(Path(folder).glob("*.yml")):
+            for section in (yaml.safe_load(path.read_text()) or {}).values():
+                for key in ZOO_EXPRESSION_KEYS:
+                    if isinstance(section, dict) and isinstance(section.get(key), str):
+                        found.append((key, section[key]))
+    return found
+
+
+def test_shipped_and_rl_zoo3_strings_parse_to_what_eval_gives() -> None:
+    import torch as th
+    from stable_baselines3 import HerReplayBuffer
+    from stable_baselines3.common.sb2_compat.rmsprop_tf_like import RMSpropTFLike
+    from torch import nn
+
+    names = {"th": th, "nn": nn, "HerReplayBuffer": HerReplayBuffer, "RMSpropTFLike": RMSpropTFLike}
+    strings = _zoo_strings()
+    assert len(strings) > 50  # rl-zoo3's own files are in there
+    assert any("nn.ReLU" in s for _, s in strings) and any("RMSpropTFLike" in s for _, s in strings)
+    for key, text in strings:
+        assert parse_expression(key, text) == eval(text, names), text  # the reference is rl-zoo3's own eval
+
+
+@pytest.mark.parametrize(
+    "text",
+    [
+        "__import__('os').system('true')",
+        "nn.Module.__subclasses__()",
+        "nn.__class__",
+        "os.system",
+        "(lambda: 1)()",
+        "[x for x in range(3)]",
+        "dict(**{'a': 1})",
+        "getattr(nn, 'ReLU')",
+        "nn.functional.relu",
+        "open('/etc/passwd').read()",
+    ],
+)
+def test_code_is_rejected_naming_the_key(text: str) -> None:
+    with pytest.raises(UsageError, match="'policy_kwargs'"):
+        parse_expression("policy_kwargs", text)
+
+
+def test_allowed_names_and_literals() -> None:
+    import torch as th
+
+    value = parse_expression("policy_kwargs", "dict(net_arch=dict(pi=[8], vf=[8]), activation_fn=th.nn.ReLU, "
+                                              "optimizer_class=th.optim.Adam, obs_scale=[1/20, -0.5])")
+    assert value == {"net_arch": {"pi": [8], "vf": [8]}, "activation_fn": th.nn.ReLU,
+                     "optimizer_class": th.optim.Adam, "obs_scale": [0.05, -0.5]}  # fmt: skip
+
+
+def test_compare_does_not_run_spec_strings(tmp_path: Path) -> None:
+    marker = tmp_path / "PWNED"
+    spec = {**TINY, "algos": {"olpomdp": {"policy_kwargs": EVIL.format(marker=marker)}}}
+    (tmp_path / "s.yml").write_text(yaml.safe_dump(spec))
+    proc = _cli("compare", str(tmp_path / "s.yml"), "--out", str(tmp_path / "out"), "--no-progress")
+    _one_line_error(proc, "policy_kwargs")
+    assert not marker.exists() and not (tmp_path / "out").exists()
+
+
+def test_train_does_not_run_config_or_command_line_strings(tmp_path: Path) -> None:
+    marker = tmp_path / "PWNED"
+    conf = tmp_path / "conf.yml"
+    conf.write_text(yaml.safe_dump({"CartPole-v1": {"policy": "MlpPolicy", "n_timesteps": 64,
+                                                     "policy_kwargs": EVIL.format(marker=marker)}}))  # fmt: skip
+    logs = str(tmp_path / "logs")
+    _one_line_error(_cli("train", "--algo", "ppo", "--env", "CartPole-v1", "--conf-file", str(conf), "-f", logs),
+                    "policy_kwargs")  # fmt: skip
+    evil_arg = "policy_kwargs:" + EVIL.format(marker=marker)
+    _one_line_error(_cli("train", "--algo", "olpomdp", "--env", "CartPole-v1", "-n", "64", "--hyperparams", evil_arg,
+                         "-f", logs), "policy_kwargs")  # fmt: skip
+    assert not marker.exists()
