@@ -241,6 +241,7 @@ class OLPOMDP(BaseAlgorithm):
         self._theta = self.policy.flatten_parameters()
         theta = self._theta.numpy()
         traces = self.traces
+        next_traces = np.empty_like(traces)  # line 7 is computed here, adopted once the step proves finite
         self._score = score = make_score_function(self.policy, theta, self.n_envs, self._rng, self.closed_form)
         env, beta, n_envs = self.env, np.float32(self.beta), self.n_envs
         constant_lr = isinstance(self.learning_rate, (int, float))
@@ -257,23 +258,29 @@ class OLPOMDP(BaseAlgorithm):
                 alpha = float(self.lr_schedule(self._current_progress_remaining))
             self._last_alpha = alpha
             obs = self._last_obs
+            _check_finite_obs(obs, self.num_timesteps)
             # Lines 4-5: observe y_t and draw u_t ~ mu(theta, y_t); the score grad mu_u / mu_u at theta_t
             actions, env_actions = score(obs)
             # Line 6: observe r(i_{t+1})
             new_obs, rewards, dones, infos = env.step(env_actions)
             self.num_timesteps += n_envs
             # Line 7: z_{t+1} = beta z_t + grad mu_u / mu_u  (eq. 2)
-            traces *= beta
-            traces += score.grad
+            np.multiply(traces, beta, out=next_traces)
+            next_traces += score.grad
             # Line 8: theta_{t+1} = theta_t + alpha r(i_{t+1}) z_{t+1}, summed over envs  (eq. 7)
             signal = rewards.astype(np.float32, copy=False)
-            if use_baseline:  # OLGARB: r - b, then b takes in this step's rewards
+            if use_baseline:  # OLGARB: r - b (b takes in this step's rewards once the step proves finite)
                 signal = signal - np.float32(self.baseline_value)
-                self._update_baseline(rewards)
-            np.dot(signal, traces, out=direction)
+            np.dot(signal, next_traces, out=direction)
             step_delta = step_rule.delta(direction, alpha)
-            if not math.isfinite(float(step_delta.sum())):  # checked before applying: theta stays usable
+            if not math.isfinite(float(step_delta.sum())):  # checked before any state changes: all stays usable
                 self._raise_non_finite(rewards, alpha)
+            # the step is finite: adopt the new traces, baseline and step-rule statistics, then move theta
+            traces, next_traces = next_traces, traces
+            self.traces = traces
+            if use_baseline:
+                self._update_baseline(rewards)
+            step_rule.commit()
             theta += step_delta
             self._n_steps_since_dump += 1
             if dones.any():
@@ -313,11 +320,13 @@ class OLPOMDP(BaseAlgorithm):
         if not np.all(np.isfinite(rewards)):
             raise NonFiniteError(
                 f"OLPOMDP: non-finite reward {rewards.tolist()} at step {self.num_timesteps}; "
-                "check the environment (VecCheckNan finds where it comes from)"
+                "check the environment (VecCheckNan finds where it comes from); the learner state (parameters, "
+                "traces, baseline, step-rule statistics) was left at its last finite values"
             )
         raise NonFiniteError(
             f"OLPOMDP: the update at step {self.num_timesteps} would make the policy parameters non-finite "
-            f"(learning_rate={alpha:g}, beta={self.beta:g}); they were left at their last finite values. "
+            f"(learning_rate={alpha:g}, beta={self.beta:g}); they and the rest of the learner state were left at "
+            "their last finite values. "
             "Lower the learning rate or scale the rewards"
         )
 
@@ -354,6 +363,16 @@ class OLPOMDP(BaseAlgorithm):
         self._n_updates += self._n_steps_since_dump
         self._n_episodes_at_dump = self._episode_num
         self._start_stats()
+
+
+def _check_finite_obs(obs: Any, step: int) -> None:
+    """Raise :class:`NonFiniteError` naming the observation if a float observation holds NaN or inf."""
+    for value in obs.values() if isinstance(obs, dict) else (obs,):
+        if isinstance(value, np.ndarray) and value.dtype.kind == "f" and not math.isfinite(float(value.sum())):
+            raise NonFiniteError(
+                f"OLPOMDP: non-finite observation {np.array2string(value, threshold=16)} at step {step}; check the env "
+                "(VecCheckNan finds where it comes from); the learner state was left at its last finite values"
+            )
 
 
 def _check_step_size(learning_rate: Any) -> None:

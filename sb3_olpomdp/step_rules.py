@@ -4,7 +4,9 @@ Table 1, line 8 is plain stochastic gradient ascent, ``theta <- theta + alpha * 
 default). The adaptive rules keep per-parameter statistics of ``g_t`` and scale each coordinate's step by
 them — the paper's stated future work is faster convergence, and a per-parameter step is one way to get
 it. All work in place on NumPy arrays (views of the torch parameters) with preallocated buffers, and
-return the change they applied so the caller can check it is finite *before* applying (see ``step``).
+return the change so the caller can check it is finite *before* applying it: :meth:`StepRule.delta` leaves the
+rule's statistics as they were (the new ones go to scratch buffers) and :meth:`StepRule.commit` adopts them,
+so a non-finite step leaves the whole learner state at its last finite values.
 """
 
 from __future__ import annotations
@@ -13,16 +15,30 @@ import numpy as np
 
 
 class StepRule:
-    """Base class: ``delta(direction, alpha)`` computes the change; ``theta += delta`` applies it."""
+    """Base class: ``delta(direction, alpha)`` computes the change (state untouched); ``commit()`` then adopts
+    the statistics it computed, and ``theta += delta`` applies it."""
 
     name = "base"
+    #: per-step scratch buffers: not saved, recreated on load (so models saved before a buffer existed load)
+    _scratch: tuple[str, ...] = ("_delta",)
 
     def __init__(self, n_params: int):
         self.n_params = n_params
         self._delta = np.zeros(n_params, dtype=np.float32)
 
+    def __getstate__(self) -> dict:
+        return {k: v for k, v in self.__dict__.items() if k not in self._scratch}
+
+    def __setstate__(self, state: dict) -> None:
+        self.__dict__.update(state)
+        for name in self._scratch:
+            setattr(self, name, np.zeros(self.n_params, dtype=np.float32))
+
     def delta(self, direction: np.ndarray, alpha: float) -> np.ndarray:
         raise NotImplementedError
+
+    def commit(self) -> None:
+        """Adopt the statistics of the last :meth:`delta` (nothing to adopt for a stateless rule)."""
 
 
 class SGD(StepRule):
@@ -46,6 +62,7 @@ class Adam(StepRule):
     """
 
     name = "adam"
+    _scratch = ("_delta", "_tmp", "_m_next", "_v_next")
 
     def __init__(self, n_params: int, beta1: float = 0.9, beta2: float = 0.999, eps: float = 1e-8):
         super().__init__(n_params)
@@ -54,21 +71,29 @@ class Adam(StepRule):
         self.v = np.zeros(n_params, dtype=np.float32)
         self.t = 0
         self._tmp = np.zeros(n_params, dtype=np.float32)
+        self._m_next = np.zeros(n_params, dtype=np.float32)
+        self._v_next = np.zeros(n_params, dtype=np.float32)
 
     def delta(self, direction: np.ndarray, alpha: float) -> np.ndarray:
-        self.t += 1
-        self.m *= np.float32(self.beta1)
-        self.m += np.float32(1 - self.beta1) * direction
-        self.v *= np.float32(self.beta2)
+        t = self.t + 1
+        m, v = self._m_next, self._v_next
+        np.multiply(self.m, np.float32(self.beta1), out=m)
+        m += np.float32(1 - self.beta1) * direction
+        np.multiply(self.v, np.float32(self.beta2), out=v)
         np.multiply(direction, direction, out=self._tmp)
         self._tmp *= np.float32(1 - self.beta2)
-        self.v += self._tmp
-        step = alpha * np.sqrt(1 - self.beta2**self.t) / (1 - self.beta1**self.t)
-        np.sqrt(self.v, out=self._tmp)
-        self._tmp += np.float32(self.eps * np.sqrt(1 - self.beta2**self.t))
-        np.divide(self.m, self._tmp, out=self._delta)
+        v += self._tmp
+        step = alpha * np.sqrt(1 - self.beta2**t) / (1 - self.beta1**t)
+        np.sqrt(v, out=self._tmp)
+        self._tmp += np.float32(self.eps * np.sqrt(1 - self.beta2**t))
+        np.divide(m, self._tmp, out=self._delta)
         self._delta *= np.float32(step)
         return self._delta
+
+    def commit(self) -> None:
+        self.m, self._m_next = self._m_next, self.m
+        self.v, self._v_next = self._v_next, self.v
+        self.t += 1
 
 
 class RMSprop(StepRule):
@@ -81,23 +106,29 @@ class RMSprop(StepRule):
     """
 
     name = "rmsprop"
+    _scratch = ("_delta", "_tmp", "_v_next")
 
     def __init__(self, n_params: int, rho: float = 0.99, eps: float = 1e-8):
         super().__init__(n_params)
         self.rho, self.eps = rho, eps
         self.v = np.zeros(n_params, dtype=np.float32)
         self._tmp = np.zeros(n_params, dtype=np.float32)
+        self._v_next = np.zeros(n_params, dtype=np.float32)
 
     def delta(self, direction: np.ndarray, alpha: float) -> np.ndarray:
-        self.v *= np.float32(self.rho)
+        v = self._v_next
+        np.multiply(self.v, np.float32(self.rho), out=v)
         np.multiply(direction, direction, out=self._tmp)
         self._tmp *= np.float32(1 - self.rho)
-        self.v += self._tmp
-        np.sqrt(self.v, out=self._tmp)
+        v += self._tmp
+        np.sqrt(v, out=self._tmp)
         self._tmp += np.float32(self.eps)
         np.divide(direction, self._tmp, out=self._delta)
         self._delta *= np.float32(alpha)
         return self._delta
+
+    def commit(self) -> None:
+        self.v, self._v_next = self._v_next, self.v
 
 
 STEP_RULES: dict[str, type[StepRule]] = {rule.name: rule for rule in (SGD, Adam, RMSprop)}
