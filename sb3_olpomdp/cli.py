@@ -4,7 +4,8 @@
 :mod:`sb3_olpomdp.harness.zoo`); the other subcommands are this project's. Every subcommand lives in its
 own module and is imported only when used, so ``sb3-olpomdp --help`` stays fast.
 
-A :class:`~sb3_olpomdp.errors.UsageError` (bad input) is printed as one line and exits with status 2.
+A :class:`~sb3_olpomdp.errors.UsageError` (bad input), or a file or folder the command cannot read or write,
+is printed as one line and exits with status 2; Ctrl-C outside a sweep prints one line and exits with 130.
 """
 
 from __future__ import annotations
@@ -53,6 +54,12 @@ def main(argv: Sequence[str] | None = None) -> int:
         return int(func(rest) or 0)
     except UsageError as err:
         print(f"sb3-olpomdp {name}: error: {err}", file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        print(f"sb3-olpomdp {name}: interrupted", file=sys.stderr)
+        return 130
+    except (PermissionError, IsADirectoryError, NotADirectoryError, FileExistsError) as err:
+        print(f"sb3-olpomdp {name}: error: cannot use {err.filename!r}: {err.strerror}", file=sys.stderr)
         return 2
     except ModuleNotFoundError as err:
         if err.name and not err.name.startswith("sb3_olpomdp"):

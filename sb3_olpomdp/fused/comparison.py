@@ -104,7 +104,8 @@ def train_fused(
 
     Every ``eval_freq`` steps the current weights play ``n_eval_episodes`` fresh episodes (their own
     generator, no learning) and TensorBoard gets, at step = env steps so far, ``eval/mean_reward``,
-    ``eval/std_reward`` and ``eval/elapsed_seconds`` (wall clock since the start, training included),
+    ``eval/std_reward`` and ``eval/elapsed_seconds`` (wall clock since learning started, training and evaluations
+    included; the kernels are compiled before the clock starts, see :func:`_warm_up`),
     plus ``rollout/ep_rew_mean`` (training episodes finished since the last evaluation).
 
     :param env_id: a URIS discrete env id (its protocol); ``env_kwargs`` may set ``protocol``,
@@ -122,13 +123,15 @@ def train_fused(
     :param log_dir: TensorBoard directory (also gets ``fused_theta.npy`` and ``fused_run.json``)
     :param eval_env_kwargs: overrides of ``env_kwargs`` for the evaluation episodes (e.g. ``{"protocol":
         "fixed"}`` to train on random starts and evaluate from the fixed corners); None: the training env's
-    :return: ``{"final_mean_reward": mean of the last evaluation, "elapsed_seconds": wall clock}``
+    :return: ``{"final_mean_reward": mean of the last evaluation, "elapsed_seconds": wall clock of learning,
+        "startup_seconds": parsing, engine construction and the kernels' compilation (outside the clock),
+        "last_eval_step": env steps at the last evaluation}``
     """
     from torch.utils.tensorboard import SummaryWriter
 
     from sb3_olpomdp.fused.engine import FusedOLPOMDP, evaluate
 
-    start = time.perf_counter()
+    t_call = time.perf_counter()
     cfg = _parse(env_id, env_kwargs, hyperparams)
     eval_cfg = _parse(env_id, {**(env_kwargs or {}), **(eval_env_kwargs or {})}, hyperparams)
     if int(n_timesteps) < 1 or int(eval_freq) < 1 or int(n_eval_episodes) < 1:
@@ -140,6 +143,8 @@ def train_fused(
         protocol=cfg["protocol"], seed=seed, coefficients=cfg["coefficients"], episode_steps=cfg["episode_steps"],
         init=cfg["init"], obs_scale=cfg["obs_scale"], **{key: cfg[key] for key in VARIANT_DEFAULTS},
     )  # fmt: skip
+    _warm_up(engine, cfg, eval_cfg, deterministic)
+    start = time.perf_counter()  # the clock starts when learning starts: compilation and warm-up are outside it
     out = Path(log_dir)
     out.mkdir(parents=True, exist_ok=True)
     final_mean = float("nan")
@@ -176,4 +181,21 @@ def train_fused(
             indent=1,
         )
     )  # fmt: skip
-    return {"final_mean_reward": final_mean, "elapsed_seconds": elapsed}
+    last_eval_step = int(n_timesteps) // int(eval_freq) * int(eval_freq)
+    return {"final_mean_reward": final_mean, "elapsed_seconds": elapsed, "startup_seconds": start - t_call,
+            "last_eval_step": last_eval_step}  # fmt: skip
+
+
+def _warm_up(engine: Any, cfg: dict[str, Any], eval_cfg: dict[str, Any], deterministic: bool) -> None:
+    """Compile (or load from numba's cache) the kernels this run calls, on a throwaway copy of ``engine``, so
+    that no run's clock includes compilation: one training step and one 1-step evaluation episode."""
+    from sb3_olpomdp.fused.engine import FusedOLPOMDP, evaluate
+
+    twin = FusedOLPOMDP(
+        n_runs=engine.n_runs, learning_rate=cfg["learning_rate"], beta=cfg["beta"], net_arch=cfg["net_arch"],
+        protocol=cfg["protocol"], seed=0, coefficients=cfg["coefficients"], episode_steps=cfg["episode_steps"],
+        init=cfg["init"], obs_scale=cfg["obs_scale"], **{key: cfg[key] for key in VARIANT_DEFAULTS},
+    )  # fmt: skip
+    twin.learn_steps(1)
+    evaluate(twin.theta[0], 1, cfg["net_arch"], eval_cfg["protocol"], seed=0, deterministic=deterministic,
+             coefficients=eval_cfg["coefficients"], episode_steps=1, obs_scale=cfg["obs_scale"])  # fmt: skip

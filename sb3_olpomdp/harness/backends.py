@@ -3,6 +3,12 @@ fresh ``python -m sb3_olpomdp.harness.runner`` process per run) or ``ray`` (one 
 ``ray.init(address=...)`` or on a local Ray started here). Either way a run that crashes or is killed
 is recorded as failed and the others go on.
 
+Every run process starts in its own session (so a terminal's Ctrl-C reaches ``compare`` alone, which then
+stops the sweep: see :mod:`sb3_olpomdp.harness.interrupts`). On :class:`SweepInterrupted` the local backend
+starts no further run and ends the running ones; the Ray backend cancels its tasks, whose
+:func:`run_in_subprocess` then ends its run process. An interrupted run leaves ``status: interrupted`` (or no
+``result.json``), never a ``failed`` record of its own interruption.
+
 On a multi-node Ray cluster, ``--out`` must be a folder every node sees (a shared filesystem).
 """
 
@@ -12,11 +18,13 @@ import json
 import os
 import subprocess
 import sys
+import threading
 import time
 from concurrent.futures import ThreadPoolExecutor, as_completed
 from pathlib import Path
 from typing import Any
 
+from sb3_olpomdp.harness.interrupts import GRACE_SECONDS, end_process, reinstall
 from sb3_olpomdp.harness.runner import RESULT_FILE, TASK_FILE, read_result, write_json_atomic
 
 BACKENDS = ("local", "ray")
@@ -29,9 +37,28 @@ def _progress(total: int, enabled: bool):  # noqa: ANN202
     return tqdm(total=total, desc="runs", unit="run", disable=not enabled, dynamic_ncols=True)
 
 
-def run_in_subprocess(task: dict[str, Any]) -> dict[str, Any]:
+def _wait(proc: subprocess.Popen, stop: threading.Event | None) -> int | None:
+    """``proc``'s exit code; ``None`` if ``stop`` was set first (``proc`` is then ended). Any exception while
+    waiting (Ray cancels a task with ``KeyboardInterrupt``) ends ``proc`` too before it propagates."""
+    try:
+        while True:
+            try:
+                return proc.wait(timeout=0.2)
+            except subprocess.TimeoutExpired:
+                if stop is not None and stop.is_set():
+                    end_process(proc)
+                    return None
+    except BaseException:
+        end_process(proc)
+        raise
+
+
+def run_in_subprocess(task: dict[str, Any], stop: threading.Event | None = None) -> dict[str, Any] | None:
     """Run one task in a fresh Python process; return its ``result.json`` (a ``failed`` one is written
-    here if the process died before writing its own)."""
+    here if the process died before writing its own). With ``stop`` set (before or during the run) the run is
+    not started, or is ended, and ``None`` is returned."""
+    if stop is not None and stop.is_set():
+        return None
     run_dir = Path(task["run_dir"])
     run_dir.mkdir(parents=True, exist_ok=True)
     write_json_atomic(run_dir / TASK_FILE, task)
@@ -41,22 +68,25 @@ def run_in_subprocess(task: dict[str, Any]) -> dict[str, Any]:
     env.setdefault("SDL_VIDEODRIVER", "dummy")
     t0 = time.time()
     with open(run_dir / LOG_FILE, "w") as log:
-        proc = subprocess.run(
+        proc = subprocess.Popen(
             [sys.executable, "-m", "sb3_olpomdp.harness.runner", str(run_dir / TASK_FILE)],
             stdout=log,
             stderr=subprocess.STDOUT,
             env=env,
-            check=False,
+            start_new_session=True,  # Ctrl-C in a terminal reaches compare only; compare ends its runs
         )
+        returncode = _wait(proc, stop)
+    if returncode is None:
+        return None
     result = read_result(run_dir)
-    if result is None or (proc.returncode != 0 and result.get("status") == "ok"):
+    if result is None or (returncode != 0 and result.get("status") == "ok"):
         tail = (run_dir / LOG_FILE).read_text(errors="replace").strip().splitlines()[-5:]
         result = {
             "label": task["label"],
             "algo": task["algo"],
             "seed": task["seed"],
             "status": "failed",
-            "error": f"run process exited with code {proc.returncode}: " + " | ".join(tail),
+            "error": f"run process exited with code {returncode}: " + " | ".join(tail),
             "started_at": t0,
             "finished_at": time.time(),
             "wall_seconds": time.time() - t0,
@@ -68,13 +98,22 @@ def run_in_subprocess(task: dict[str, Any]) -> dict[str, Any]:
 def run_local(tasks: list[dict[str, Any]], jobs: int = 1, progress: bool = True) -> list[dict[str, Any]]:
     """Run ``tasks`` with at most ``jobs`` processes at once."""
     results = []
-    with _progress(len(tasks), progress) as bar, ThreadPoolExecutor(max_workers=jobs) as pool:
-        futures = {pool.submit(run_in_subprocess, t): t for t in tasks}
-        for fut in as_completed(futures):
-            result = fut.result()
-            results.append(result)
-            bar.set_postfix_str(f"{result['label']}/seed-{result['seed']}: {result['status']}")
-            bar.update(1)
+    stop = threading.Event()
+    pool = ThreadPoolExecutor(max_workers=jobs)
+    try:
+        with _progress(len(tasks), progress) as bar:
+            futures = {pool.submit(run_in_subprocess, t, stop): t for t in tasks}
+            for fut in as_completed(futures):
+                result = fut.result()
+                results.append(result)
+                bar.set_postfix_str(f"{result['label']}/seed-{result['seed']}: {result['status']}")
+                bar.update(1)
+    except BaseException:  # SweepInterrupted (or a bug): start nothing more, end the running runs
+        stop.set()
+        pool.shutdown(wait=True, cancel_futures=True)
+        raise
+    finally:
+        pool.shutdown(wait=True)
     return results
 
 
@@ -97,6 +136,8 @@ def run_ray(
         else:
             ray.init(num_cpus=max(jobs, 1), include_dashboard=False, log_to_driver=False)
             started_here = True
+        reinstall()  # ray.init replaced the SIGTERM handler of the sweep
+    pending: dict[Any, dict[str, Any]] = {}
     try:
         remote = ray.remote(num_cpus=1, max_retries=0)(_ray_task)
         pending = {remote.remote(t): t for t in tasks}
@@ -119,6 +160,11 @@ def run_ray(
                 bar.set_postfix_str(f"{result['label']}/seed-{result['seed']}: {result['status']}")
                 bar.update(1)
         return results
+    except BaseException:  # SweepInterrupted: cancel every task; a running one ends its run process first
+        for ref in pending:
+            ray.cancel(ref, force=False)
+        ray.wait(list(pending), num_returns=len(pending), timeout=2 * GRACE_SECONDS)
+        raise
     finally:
         if started_here:
             ray.shutdown()

@@ -3,12 +3,16 @@
 Every (algo, seed) of the spec is one run in its own process, logging to ``OUT/<algo>/seed-<k>/``
 (see :mod:`sb3_olpomdp.harness.runner`). The resolved spec is stored as ``OUT/spec.yml`` for ``report``.
 A failed run is recorded in its ``result.json`` and the others go on; ``--resume`` reruns only the
-runs whose ``result.json`` is missing or not ``ok``.
+runs whose ``result.json`` is missing or not ``ok``, and only if the spec is the stored one plus added algos
+or seeds (:mod:`sb3_olpomdp.harness.resume`). SIGINT/SIGTERM stop the whole sweep
+(:mod:`sb3_olpomdp.harness.interrupts`): finished runs stay, the command says what was interrupted and exits
+with 130/143.
 """
 
 from __future__ import annotations
 
 import argparse
+import sys
 from collections.abc import Sequence
 from dataclasses import asdict
 from pathlib import Path
@@ -18,7 +22,9 @@ import yaml
 
 from sb3_olpomdp.errors import UsageError
 from sb3_olpomdp.harness.backends import BACKENDS, run_local, run_ray
-from sb3_olpomdp.harness.runner import RunTask, clear_run_dir, read_result, run_dir_for
+from sb3_olpomdp.harness.interrupts import SweepInterrupted, stop_on_signals
+from sb3_olpomdp.harness.resume import resume_conflicts
+from sb3_olpomdp.harness.runner import RunTask, clear_run_dir, read_result, run_dir_for, write_text_atomic
 from sb3_olpomdp.harness.spec import ComparisonSpec, load_spec
 
 SPEC_COPY = "spec.yml"
@@ -79,6 +85,39 @@ def make_tasks(spec: ComparisonSpec, out: Path) -> list[RunTask]:
     return tasks
 
 
+def _stored_spec(out: Path) -> dict[str, Any] | None:
+    try:
+        with open(out / SPEC_COPY) as f:
+            stored = yaml.safe_load(f)
+    except (OSError, yaml.YAMLError):
+        return None
+    return stored if isinstance(stored, dict) else None
+
+
+def check_resume(spec: ComparisonSpec, out: Path, tasks: list[RunTask], todo: list[RunTask]) -> None:
+    """Refuse a resume that would mix experiments: one line naming every key that differs."""
+    todo_dirs = {t.run_dir for t in todo}
+    kept = [t for t in tasks if t.run_dir not in todo_dirs]
+    new_spec = yaml.safe_load(yaml.safe_dump(spec.to_dict(), sort_keys=False))
+    keys = resume_conflicts(_stored_spec(out), new_spec, kept)
+    if keys:
+        raise UsageError(
+            f"--resume would mix two experiments in {out}: the spec differs from the one its finished runs were "
+            f"made with in {', '.join(keys)}; only adding algos or seeds is allowed (use a new --out, or restore "
+            "the spec)"
+        )
+
+
+def check_writable(out: Path) -> None:
+    """:class:`UsageError` unless ``out`` is (or can be made) a folder this process can write in."""
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+        write_text_atomic(out / ".write-test", "")
+        (out / ".write-test").unlink()
+    except OSError as err:
+        raise UsageError(f"--out {str(out)!r} cannot be written: {err.strerror or err}") from None
+
+
 def select_tasks(tasks: list[RunTask], resume: bool) -> list[RunTask]:
     """Tasks still to run. Without ``resume``, any existing run folder is an error (never overwritten)."""
     todo = []
@@ -111,9 +150,10 @@ def run_compare(
     out = Path(out)
     tasks = make_tasks(spec, out)
     todo = select_tasks(tasks, resume)
-    out.mkdir(parents=True, exist_ok=True)
-    with open(out / SPEC_COPY, "w") as f:
-        yaml.safe_dump(spec.to_dict(), f, sort_keys=False)
+    if resume:
+        check_resume(spec, out, tasks, todo)
+    check_writable(out)
+    write_text_atomic(out / SPEC_COPY, yaml.safe_dump(spec.to_dict(), sort_keys=False))
     for task in todo:
         clear_run_dir(Path(task.run_dir))
     if todo:
@@ -133,7 +173,15 @@ def compare_main(argv: Sequence[str]) -> int:
         raise UsageError("--ray-address needs --backend ray")
     spec = load_spec(resolve_spec_path(args.spec))
     out = Path(args.out) if args.out else Path("runs") / spec.name
-    results = run_compare(spec, out, args.jobs, args.backend, args.ray_address, args.resume, not args.no_progress)
+    try:
+        with stop_on_signals():
+            results = run_compare(
+                spec, out, args.jobs, args.backend, args.ray_address, args.resume, not args.no_progress
+            )
+    except SweepInterrupted as err:
+        print(f"sb3-olpomdp compare: {interrupted_summary(err, make_tasks(spec, out))}; continue with: "
+              f"sb3-olpomdp compare {args.spec} --out {out} --resume", file=sys.stderr)  # fmt: skip
+        return err.exit_code
     failed = [r for r in results if r.get("status") != "ok"]
     n = len(results)
     hint = f"; report with: sb3-olpomdp report {out}" if not failed else ""
@@ -143,3 +191,21 @@ def compare_main(argv: Sequence[str]) -> int:
     if failed:
         print(f"rerun the failed/missing runs with: sb3-olpomdp compare {args.spec} --out {out} --resume")
     return 1 if failed else 0
+
+
+def interrupted_summary(err: SweepInterrupted, tasks: list[RunTask]) -> str:
+    """``interrupted by SIGINT: 3 of 6 runs finished and kept, 1 interrupted (ppo/seed-0), 2 not started``."""
+    finished, interrupted, not_started = [], [], []
+    for task in tasks:
+        status = (read_result(Path(task.run_dir)) or {}).get("status")
+        name = f"{task.label}/seed-{task.seed}"
+        if status in ("ok", "failed"):
+            finished.append(name)
+        elif status == "interrupted" or Path(task.run_dir).exists():
+            interrupted.append(name)
+        else:
+            not_started.append(name)
+    parts = [f"{len(finished)} of {len(tasks)} runs finished and kept"]
+    parts.append(f"{len(interrupted)} interrupted" + (f" ({', '.join(interrupted)})" if interrupted else ""))
+    parts.append(f"{len(not_started)} not started")
+    return f"interrupted by {err}: " + ", ".join(parts)

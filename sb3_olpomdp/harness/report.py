@@ -29,14 +29,9 @@ import pandas as pd
 import yaml
 
 from sb3_olpomdp.errors import UsageError
-from sb3_olpomdp.harness.runner import read_result
+from sb3_olpomdp.harness.run_data import RunProblem, load_runs, startup_note, with_all_seeds
 
 REPORT_DIR = "report"
-EVAL_TAGS = {
-    "eval/mean_reward": "mean_reward",
-    "eval/std_reward": "std_reward",
-    "eval/elapsed_seconds": "elapsed_seconds",
-}
 N_BOOT = 2000
 BOOT_SEED = 0
 
@@ -47,51 +42,13 @@ class _Parser(argparse.ArgumentParser):
 
 
 # ---------------------------------------------------------------------------------------------- reading
-def _run_of(dir_name: str) -> tuple[str, int] | None:
-    """``"<algo>/seed-<k>/..."`` -> ``(algo, k)`` (``None`` for anything else)."""
-    parts = Path(dir_name).parts
-    if len(parts) < 2 or parts[0] == REPORT_DIR or not parts[1].startswith("seed-"):
-        return None
-    try:
-        return parts[0], int(parts[1][len("seed-") :])
-    except ValueError:
-        return None
-
-
-def load_eval_table(out: Path, only_ok: bool = True) -> pd.DataFrame:
-    """All evaluation scalars under ``out`` as one tidy table, sorted by (algo, seed, step).
-
-    :param only_ok: keep only runs whose ``result.json`` says ``ok`` (failed runs' partial curves are dropped).
-    """
-    from tbparse import SummaryReader
-
-    frames = []
-    for algo_dir in sorted(p for p in Path(out).iterdir() if p.is_dir() and p.name != REPORT_DIR):
-        for run_dir in sorted(algo_dir.glob("seed-*")):
-            run = _run_of(str(run_dir.relative_to(out)))
-            if run is None:
-                continue
-            result = read_result(run_dir)
-            if only_ok and (result is None or result.get("status") != "ok"):
-                continue
-            df = SummaryReader(str(run_dir), event_types={"scalars"}).scalars
-            if df.empty:
-                continue
-            df = df[df["tag"].isin(EVAL_TAGS)]
-            df = df.drop_duplicates(["step", "tag"], keep="last")
-            wide = df.pivot(index="step", columns="tag", values="value").rename(columns=EVAL_TAGS).reset_index()
-            wide.insert(0, "seed", run[1])
-            wide.insert(0, "algo", run[0])
-            frames.append(wide)
-    if not frames:
+def load_eval_table(out: Path) -> pd.DataFrame:
+    """All evaluation scalars of the runs under ``out`` read in full (see :func:`run_data.load_runs`), as one
+    tidy table sorted by (algo, seed, step)."""
+    table, _problems = load_runs(out, load_spec_copy(out))
+    if table.empty:
         raise UsageError(f"no evaluation scalars (eval/mean_reward) of completed runs under {str(out)!r}")
-    table = pd.concat(frames, ignore_index=True)
-    for col in ("mean_reward", "std_reward", "elapsed_seconds"):
-        if col not in table:
-            table[col] = np.nan
-    table = table[["algo", "seed", "step", "elapsed_seconds", "mean_reward", "std_reward"]]
-    table["step"] = table["step"].astype(int)
-    return table.sort_values(["algo", "seed", "step"], ignore_index=True)
+    return table
 
 
 def load_spec_copy(out: Path) -> dict[str, Any]:
@@ -292,21 +249,45 @@ def to_markdown(df: pd.DataFrame, floatfmt: str = "{:.4g}") -> str:
     return "\n".join(lines)
 
 
-def write_report(out: Path) -> Path:
-    """Write ``OUT/report/`` and return its path."""
+def _check_problems(out: Path, problems: list[RunProblem], strict: bool) -> None:
+    if strict and problems:
+        raise UsageError(
+            f"--strict: {len(problems)} run(s) under {str(out)!r} could not be read in full: "
+            + "; ".join(map(str, problems))
+        )
+
+
+def write_report(out: Path, strict: bool = False) -> Path:
+    """Write ``OUT/report/`` and return its path.
+
+    :param strict: any run of the spec that could not be read in full (failed, unfinished, a missing,
+        empty, truncated or corrupt event file) is an error instead of a listed, left-out run
+    """
+    return _write_report(out, strict)[0]
+
+
+def _write_report(out: Path, strict: bool) -> tuple[Path, list[RunProblem]]:
     out = Path(out)
     if not out.is_dir():
         raise UsageError(f"{str(out)!r} is not a folder (pass the --out folder of 'sb3-olpomdp compare')")
     spec = load_spec_copy(out)
     threshold = float(spec["threshold"])
+    table, problems = load_runs(out, spec)
+    _check_problems(out, problems, strict)
+    if table.empty:
+        raise UsageError(
+            f"no run under {str(out)!r} could be read in full: " + "; ".join(map(str, problems or ["no runs"]))
+        )
     report_dir = out / REPORT_DIR
-    report_dir.mkdir(exist_ok=True)
+    try:
+        report_dir.mkdir(exist_ok=True)
+    except OSError as err:
+        raise UsageError(f"cannot write the report to {str(report_dir)!r}: {err.strerror or err}") from None
 
-    table = load_eval_table(out)
     table.to_csv(report_dir / "eval.csv", index=False)
     per_seed = first_crossings(table, threshold)
     per_seed.to_csv(report_dir / "convergence_per_seed.csv", index=False)
-    conv = convergence_table(per_seed)
+    conv = with_all_seeds(convergence_table(per_seed), spec, problems)
     conv.to_csv(report_dir / "convergence.csv", index=False)
     agg, poi = rliable_tables(per_seed)
     agg.to_csv(report_dir / "rliable.csv", index=False)
@@ -317,12 +298,6 @@ def write_report(out: Path) -> Path:
     (report_dir / "convergence.md").write_text(
         f"Threshold: evaluation mean >= {threshold:g}. Medians/IQR/CIs over converged seeds only.\n\n{conv_md}\n"
     )
-    failed = []
-    for label_dir in sorted(p for p in out.iterdir() if p.is_dir() and p.name != REPORT_DIR):
-        for run_dir in sorted(label_dir.glob("seed-*")):
-            r = read_result(run_dir)
-            if r is None or r.get("status") != "ok":
-                failed.append(f"- {label_dir.name}/{run_dir.name}: {(r or {}).get('error', 'no result.json')}")
     md = [
         f"# Report: {spec.get('name', out.name)}",
         "",
@@ -333,7 +308,10 @@ def write_report(out: Path) -> Path:
         "## Convergence (first evaluation with mean >= threshold)",
         "",
         "Medians, IQR (q25-q75) and 95% bootstrap CIs of the median are over the seeds that converged; "
-        "seeds that never reached the threshold count only in `fraction_converged`.",
+        "seeds that never reached the threshold count only in `fraction_converged`. `n_seeds` is what the spec "
+        "asked for: runs that could not be read in full (`n_unread`, listed below) count as not converged.",
+        "",
+        startup_note(out, spec),
         "",
         conv_md,
         "",
@@ -354,18 +332,22 @@ def write_report(out: Path) -> Path:
         "![learning curves vs wall-clock](learning_curves_seconds.png)",
         "",
     ]
-    if failed:
-        md += ["## Runs left out (not ok)", "", *failed, ""]
+    if problems:
+        md += ["## Runs left out (could not be read in full)", "", *(f"- {p}" for p in problems), ""]
     (report_dir / "report.md").write_text("\n".join(md))
-    return report_dir
+    return report_dir, problems
 
 
 def report_main(argv: Sequence[str]) -> int:
     """CLI entry: ``sb3-olpomdp report OUT``."""
     p = _Parser(prog="sb3-olpomdp report", description="learning curves, convergence table, rliable aggregates")
     p.add_argument("out", help="the --out folder of 'sb3-olpomdp compare'")
+    p.add_argument("--strict", action="store_true", help="fail (exit 2) if any run could not be read in full")
     args = p.parse_args(list(argv))
-    report_dir = write_report(Path(args.out))
+    report_dir, problems = _write_report(Path(args.out), strict=args.strict)
     print((report_dir / "convergence.md").read_text())
+    if problems:
+        print(f"{len(problems)} run(s) left out (could not be read in full; see report.md):")
+        print("\n".join(f"  {p}" for p in problems))
     print(f"report written to {report_dir}")
     return 0

@@ -5,26 +5,36 @@ atomically.
 Evaluation scalars (TensorBoard, ``step`` = env steps so far; also logged at step 0 and at the end):
 
 * ``eval/mean_reward``, ``eval/std_reward`` over ``eval.n_episodes`` episodes;
-* ``eval/elapsed_seconds``: wall-clock seconds since the run started (model construction, training and
-  the evaluations so far included);
+* ``eval/elapsed_seconds``: wall-clock seconds since learning started (training and the evaluations so far
+  included; imports, env and model construction and the fused engine's compilation are not: they are
+  ``startup_seconds`` in ``result.json``);
 * ``eval/eval_seconds``: of which spent in evaluations (subtract it for training-only time).
 
-Run as ``python -m sb3_olpomdp.harness.runner TASK.json`` (what the local backend does: one process per
-run), or call :func:`run_task` (what a Ray task does).
+``result.json`` also records ``settings_hash`` (a hash of the run's own settings, see
+:meth:`RunTask.settings_hash`: ``compare --resume`` keeps a finished run only if it matches) and
+``last_eval_step``; a run ended by SIGTERM/SIGINT records ``status: interrupted``.
+
+Run as ``python -m sb3_olpomdp.harness.runner TASK.json`` (what both backends do: one process per run), or
+call :func:`run_task` in-process.
 """
 
 from __future__ import annotations
 
+import hashlib
 import json
 import os
 import shutil
+import signal
 import sys
 import tempfile
+import threading
 import time
 import traceback
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
 from typing import Any
+
+from sb3_olpomdp.harness.interrupts import SweepInterrupted, stop_on_signals
 
 RESULT_FILE = "result.json"
 TASK_FILE = "task.json"
@@ -50,6 +60,11 @@ class RunTask:
     #: overrides of ``env_kwargs`` for the evaluation env (the spec's ``eval_env_kwargs``)
     eval_env_kwargs: dict[str, Any] = field(default_factory=dict)
 
+    def settings_hash(self) -> str:
+        """SHA-256 (first 16 hex digits) of every setting that shapes the run (all fields but ``run_dir``)."""
+        settings = {k: v for k, v in asdict(self).items() if k != "run_dir"}
+        return hashlib.sha256(json.dumps(settings, sort_keys=True, default=str).encode()).hexdigest()[:16]
+
 
 def run_dir_for(out: Path, label: str, seed: int) -> Path:
     """``OUT/<label>/seed-<seed>``."""
@@ -57,13 +72,19 @@ def run_dir_for(out: Path, label: str, seed: int) -> Path:
 
 
 def write_json_atomic(path: Path, data: dict[str, Any]) -> None:
-    """Write ``data`` to ``path`` through a temporary file in the same folder and :func:`os.replace`."""
+    """Write ``data`` as JSON to ``path`` atomically (see :func:`write_text_atomic`)."""
+    write_text_atomic(path, json.dumps(data, indent=2, default=str))
+
+
+def write_text_atomic(path: Path, text: str) -> None:
+    """Write ``text`` to ``path`` through a temporary file in the same folder and :func:`os.replace`: a reader
+    (or a kill) never sees a half-written file."""
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
     try:
         with os.fdopen(fd, "w") as f:
-            json.dump(data, f, indent=2, default=str)
+            f.write(text)
             f.flush()
             os.fsync(f.fileno())
         os.replace(tmp, path)
@@ -90,7 +111,7 @@ def read_result(run_dir: Path) -> dict[str, Any] | None:
         return None
 
 
-def _make_eval_callback(eval_env: Any, task: RunTask, t0: float):  # noqa: ANN202
+def _make_eval_callback(eval_env: Any, task: RunTask):  # noqa: ANN202
     from stable_baselines3.common.callbacks import BaseCallback
     from stable_baselines3.common.evaluation import evaluate_policy
     from stable_baselines3.common.vec_env import sync_envs_normalization
@@ -103,6 +124,8 @@ def _make_eval_callback(eval_env: Any, task: RunTask, t0: float):  # noqa: ANN20
             self.last_eval_step: int | None = None
             self.eval_seconds = 0.0
             self.last_mean: float | None = None
+            #: ``perf_counter()`` when learning started: the clock of ``eval/elapsed_seconds``
+            self.t0: float | None = None
 
         def _evaluate(self) -> None:
             t = time.perf_counter()
@@ -120,11 +143,12 @@ def _make_eval_callback(eval_env: Any, task: RunTask, t0: float):  # noqa: ANN20
             self.last_mean = float(mean)
             self.logger.record("eval/mean_reward", float(mean))
             self.logger.record("eval/std_reward", float(std))
-            self.logger.record("eval/elapsed_seconds", time.perf_counter() - t0)
+            self.logger.record("eval/elapsed_seconds", time.perf_counter() - self.t0)
             self.logger.record("eval/eval_seconds", self.eval_seconds)
             self.logger.dump(self.num_timesteps)
 
         def _on_training_start(self) -> None:
+            self.t0 = time.perf_counter()
             self._evaluate()
 
         def _on_step(self) -> bool:
@@ -140,7 +164,7 @@ def _make_eval_callback(eval_env: Any, task: RunTask, t0: float):  # noqa: ANN20
     return TimedEvalCallback()
 
 
-def _train_sb3(task: RunTask, t0: float) -> dict[str, Any]:
+def _train_sb3(task: RunTask, t_start: float) -> dict[str, Any]:
     import gymnasium as gym
     import torch as th
     import uris_auv  # noqa: F401
@@ -163,15 +187,20 @@ def _train_sb3(task: RunTask, t0: float) -> dict[str, Any]:
         eval_env.seed(task.seed + 10_000)
     cls = algo_class(task.algo)
     model = cls(policy, env, seed=task.seed, tensorboard_log=task.run_dir, verbose=0, device="cpu", **kwargs)
-    callback = _make_eval_callback(eval_env, task, t0)
+    callback = _make_eval_callback(eval_env, task)
     model.learn(task.n_timesteps, callback=callback, tb_log_name="tb", progress_bar=False)
     model.save(Path(task.run_dir) / "model.zip")
     if normalize is not None:
         env.save(str(Path(task.run_dir) / "vecnormalize.pkl"))
-    return {"final_mean_reward": callback.last_mean, "eval_seconds": callback.eval_seconds}
+    return {
+        "final_mean_reward": callback.last_mean,
+        "eval_seconds": callback.eval_seconds,
+        "startup_seconds": callback.t0 - t_start,
+        "last_eval_step": callback.last_eval_step,
+    }
 
 
-def _train_fused(task: RunTask) -> dict[str, Any]:
+def _train_fused(task: RunTask, t_start: float) -> dict[str, Any]:
     from sb3_olpomdp.fused.comparison import train_fused
     from sb3_olpomdp.harness.hyperparams import normalize_kwargs, to_model_kwargs
 
@@ -180,7 +209,8 @@ def _train_fused(task: RunTask) -> dict[str, Any]:
         raise ValueError("engine 'fused' feeds the paper's raw observations; it cannot run 'normalize'")
     if n_envs != 1:
         raise ValueError(f"engine 'fused' trains one env per run, got n_envs={n_envs}")
-    return dict(
+    t_call = time.perf_counter()
+    result = dict(
         train_fused(
             task.env,
             task.env_kwargs,
@@ -195,6 +225,8 @@ def _train_fused(task: RunTask) -> dict[str, Any]:
         )
         or {}
     )
+    result["startup_seconds"] = t_call - t_start + float(result.get("startup_seconds", 0.0))  # + compile
+    return result
 
 
 def run_task(task: RunTask | dict[str, Any]) -> dict[str, Any]:
@@ -206,7 +238,7 @@ def run_task(task: RunTask | dict[str, Any]) -> dict[str, Any]:
     run_dir.mkdir(parents=True, exist_ok=True)
     write_json_atomic(run_dir / TASK_FILE, asdict(task))
     started = time.time()
-    t0 = time.perf_counter()
+    t_start = time.perf_counter()
     result: dict[str, Any] = {
         "label": task.label,
         "algo": task.algo,
@@ -216,16 +248,23 @@ def run_task(task: RunTask | dict[str, Any]) -> dict[str, Any]:
         "n_timesteps": task.n_timesteps,
         "started_at": started,
         "pid": os.getpid(),
+        "settings_hash": task.settings_hash(),
     }
+    interrupted = None
     try:
-        extra = _train_fused(task) if task.engine == "fused" else _train_sb3(task, t0)
+        extra = (_train_fused if task.engine == "fused" else _train_sb3)(task, t_start)
         result.update(extra)
         result.update(status="ok", error=None)
+    except SweepInterrupted as err:  # SIGTERM/SIGINT: recorded as interrupted (--resume reruns it), then re-raised
+        interrupted = err
+        result.update(status="interrupted", error=f"interrupted by {err}")
     except Exception as err:  # noqa: BLE001 - a failed run is recorded, the sweep goes on
         result.update(status="failed", error=f"{type(err).__name__}: {err}", traceback=traceback.format_exc())
     result["finished_at"] = time.time()
-    result["wall_seconds"] = time.perf_counter() - t0
+    result["wall_seconds"] = time.perf_counter() - t_start
     write_json_atomic(run_dir / RESULT_FILE, result)
+    if interrupted is not None:
+        raise interrupted
     return result
 
 
@@ -235,12 +274,32 @@ def clear_run_dir(run_dir: Path) -> None:
         shutil.rmtree(run_dir)
 
 
+def _stop_when_orphaned(interval: float = 0.5) -> None:
+    """Send this process SIGTERM once its parent is gone (e.g. a ``compare`` or Ray worker that was killed),
+    so an orphaned run never keeps writing into OUT."""
+    parent = os.getppid()
+
+    def watch() -> None:
+        while os.getppid() == parent:
+            time.sleep(interval)
+        os.kill(os.getpid(), signal.SIGTERM)
+
+    threading.Thread(target=watch, name="orphan-watchdog", daemon=True).start()
+
+
 def main(argv: list[str] | None = None) -> int:
-    """``python -m sb3_olpomdp.harness.runner TASK.json``: exit 0 if the run succeeded, 1 if it failed."""
+    """``python -m sb3_olpomdp.harness.runner TASK.json``: exit 0 if the run succeeded, 1 if it failed,
+    128 + the signal number if SIGINT/SIGTERM interrupted it."""
     args = sys.argv[1:] if argv is None else argv
     with open(args[0]) as f:
         task = RunTask(**json.load(f))
-    result = run_task(task)
+    _stop_when_orphaned()
+    try:
+        with stop_on_signals():
+            result = run_task(task)
+    except SweepInterrupted as err:
+        print(f"run {task.label}/seed-{task.seed} interrupted by {err}", file=sys.stderr)
+        return err.exit_code
     if result["status"] != "ok":
         print(result.get("traceback", result["error"]), file=sys.stderr)
         return 1

@@ -1,0 +1,158 @@
+"""The runs of a sweep as ``report`` reads them: every evaluation of every run read in full, and every run
+that could not be (with why).
+
+A run the spec asked for is read in full when its ``result.json`` says ``ok``, each of its TensorBoard event
+files is whole (every TFRecord's length and CRC check out: :func:`event_file_problem`) and its curve reaches
+the last evaluation the run recorded (``last_eval_step``). Anything else is a :class:`RunProblem`: the run is
+left out of the curves and tables, still counts in the convergence table's ``n_seeds`` (as not converged),
+and is listed by ``report`` (``--strict``: an error).
+"""
+
+from __future__ import annotations
+
+import struct
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pandas as pd
+
+from sb3_olpomdp.harness.runner import read_result
+
+EVAL_TAGS = {
+    "eval/mean_reward": "mean_reward",
+    "eval/std_reward": "std_reward",
+    "eval/elapsed_seconds": "elapsed_seconds",
+}
+COLUMNS = ["algo", "seed", "step", "elapsed_seconds", "mean_reward", "std_reward"]
+
+
+@dataclass(frozen=True)
+class RunProblem:
+    """A run of the spec that ``report`` could not read in full."""
+
+    algo: str
+    seed: int
+    reason: str
+
+    def __str__(self) -> str:
+        return f"{self.algo}/seed-{self.seed}: {self.reason}"
+
+
+def event_file_problem(path: Path) -> str | None:
+    """Why the TFRecord file ``path`` is not whole (empty, truncated, a bad CRC), or ``None`` if it is."""
+    from tensorboard.compat.tensorflow_stub.pywrap_tensorflow import masked_crc32c
+
+    data = Path(path).read_bytes()
+    if not data:
+        return f"event file {Path(path).name} is empty"
+    name, size, pos = Path(path).name, len(data), 0
+    truncated = f"event file {name} is truncated (a record at byte {{}} of {size} is cut off)"
+    corrupt = f"event file {name} is corrupt (bad CRC in the record at byte {{}})"
+    while pos < size:  # TFRecord: uint64 length, uint32 masked CRC of it, payload, uint32 masked CRC of it
+        if size - pos < 12:
+            return truncated.format(pos)
+        (length,) = struct.unpack_from("<Q", data, pos)
+        (length_crc,) = struct.unpack_from("<I", data, pos + 8)
+        if masked_crc32c(data[pos : pos + 8]) != length_crc:
+            return corrupt.format(pos)
+        end = pos + 12 + length + 4
+        if end > size:
+            return truncated.format(pos)
+        (payload_crc,) = struct.unpack_from("<I", data, end - 4)
+        if masked_crc32c(data[pos + 12 : end - 4]) != payload_crc:
+            return corrupt.format(pos)
+        pos = end
+    return None
+
+
+def _read_curve(run_dir: Path) -> pd.DataFrame:
+    from tbparse import SummaryReader
+
+    df = SummaryReader(str(run_dir), event_types={"scalars"}).scalars
+    if df.empty or not df["tag"].isin(EVAL_TAGS).any():
+        return pd.DataFrame()
+    df = df[df["tag"].isin(EVAL_TAGS)].drop_duplicates(["step", "tag"], keep="last")
+    return df.pivot(index="step", columns="tag", values="value").rename(columns=EVAL_TAGS).reset_index()
+
+
+def read_run(run_dir: Path) -> tuple[pd.DataFrame, str | None]:
+    """``(evaluation curve, None)`` for a run read in full, else ``(empty frame, why not)``."""
+    if not run_dir.is_dir():
+        return pd.DataFrame(), "not run (no folder)"
+    result = read_result(run_dir)
+    if result is None:
+        return pd.DataFrame(), "no result.json (unfinished, interrupted or killed)"
+    if result.get("status") != "ok":
+        return pd.DataFrame(), f"{result.get('status')}: {result.get('error')}"
+    event_files = sorted(run_dir.rglob("events.out.tfevents.*"))
+    if not event_files:
+        return pd.DataFrame(), "no event file"
+    for path in event_files:
+        problem = event_file_problem(path)
+        if problem is not None:
+            return pd.DataFrame(), problem
+    curve = _read_curve(run_dir)
+    if curve.empty:
+        return curve, "no evaluation scalars (eval/mean_reward) in its event files"
+    last, expected = int(curve["step"].max()), result.get("last_eval_step")
+    if expected is not None and last < int(expected):
+        return pd.DataFrame(), f"its curve ends at step {last}, but the run evaluated up to step {expected}"
+    return curve, None
+
+
+def expected_runs(spec: dict[str, Any]) -> list[tuple[str, int]]:
+    """``(label, seed)`` of every run the stored spec asked for."""
+    return [(a["label"], int(s)) for a in spec.get("algos") or [] for s in spec.get("seeds") or []]
+
+
+def load_runs(out: Path, spec: dict[str, Any]) -> tuple[pd.DataFrame, list[RunProblem]]:
+    """The tidy evaluation table of every run read in full, and the problems of the others."""
+    frames, problems = [], []
+    for label, seed in expected_runs(spec):
+        curve, problem = read_run(Path(out) / label / f"seed-{seed}")
+        if problem is not None:
+            problems.append(RunProblem(label, seed, problem))
+            continue
+        curve.insert(0, "seed", seed)
+        curve.insert(0, "algo", label)
+        frames.append(curve)
+    if not frames:
+        return pd.DataFrame(columns=COLUMNS), problems
+    table = pd.concat(frames, ignore_index=True)
+    for col in COLUMNS:
+        if col not in table:
+            table[col] = np.nan
+    table = table[COLUMNS]
+    table["step"] = table["step"].astype(int)
+    return table.sort_values(["algo", "seed", "step"], ignore_index=True), problems
+
+
+def with_all_seeds(conv: pd.DataFrame, spec: dict[str, Any], problems: list[RunProblem]) -> pd.DataFrame:
+    """The convergence table with ``n_seeds`` the number the spec asked for: runs that could not be read count
+    as not converged (``n_unread``), and an algo none of whose runs could be read still gets its row."""
+    n_asked = len(spec.get("seeds") or [])
+    labels = [a["label"] for a in spec.get("algos") or []]
+    conv = conv.set_index("algo").reindex(labels).rename_axis("algo").reset_index()
+    unread = pd.Series([p.algo for p in problems], dtype=object).value_counts()
+    conv["n_converged"] = conv["n_converged"].fillna(0).astype(int)
+    conv["n_seeds"] = n_asked
+    conv["fraction_converged"] = conv["n_converged"] / n_asked
+    conv.insert(2, "n_unread", [int(unread.get(label, 0)) for label in conv["algo"]])
+    return conv
+
+
+def startup_note(out: Path, spec: dict[str, Any]) -> str:
+    """One sentence on what the wall clock counts, with each algo's median start-up seconds."""
+    per_algo = {}
+    for label, seed in expected_runs(spec):
+        value = (read_result(Path(out) / label / f"seed-{seed}") or {}).get("startup_seconds")
+        if value is not None:
+            per_algo.setdefault(label, []).append(float(value))
+    medians = ", ".join(f"{a} {np.median(v):.2f} s" for a, v in per_algo.items())
+    return (
+        "Wall-clock seconds count from when learning starts (training and evaluations); each run's start-up "
+        "(imports, env and model construction, the fused engine's compilation) is outside them and recorded as "
+        "`startup_seconds` in its result.json" + (f" (median start-up: {medians})." if medians else ".")
+    )
