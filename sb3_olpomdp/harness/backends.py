@@ -24,7 +24,7 @@ from concurrent.futures import ThreadPoolExecutor, as_completed
 from pathlib import Path
 from typing import Any
 
-from sb3_olpomdp.harness.interrupts import GRACE_SECONDS, end_process, reinstall
+from sb3_olpomdp.harness.interrupts import GRACE_SECONDS, check, deferred, end_process, reinstall
 from sb3_olpomdp.harness.runner import RESULT_FILE, TASK_FILE, read_result, write_json_atomic
 
 BACKENDS = ("local", "ray")
@@ -142,9 +142,12 @@ def run_ray(
         remote = ray.remote(num_cpus=1, max_retries=0)(_ray_task)
         pending = {remote.remote(t): t for t in tasks}
         results = []
-        with _progress(len(tasks), progress) as bar:
+        with _progress(len(tasks), progress) as bar, deferred():
             while pending:
-                done, _ = ray.wait(list(pending), num_returns=1)
+                done, _ = ray.wait(list(pending), num_returns=1, timeout=0.5)
+                check()  # a signal during ray.wait is raised here, between waits
+                if not done:
+                    continue
                 ref = done[0]
                 task = pending.pop(ref)
                 try:
@@ -163,7 +166,11 @@ def run_ray(
     except BaseException:  # SweepInterrupted: cancel every task; a running one ends its run process first
         for ref in pending:
             ray.cancel(ref, force=False)
-        ray.wait(list(pending), num_returns=len(pending), timeout=2 * GRACE_SECONDS)
+        deadline = time.monotonic() + 2 * GRACE_SECONDS
+        while pending and time.monotonic() < deadline:
+            done, _ = ray.wait(list(pending), num_returns=len(pending), timeout=0.5)
+            for ref in done:
+                pending.pop(ref)
         raise
     finally:
         if started_here:

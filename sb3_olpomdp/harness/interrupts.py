@@ -36,15 +36,18 @@ class SweepInterrupted(BaseException):
 
 
 class _Handler:
-    """Raises :class:`SweepInterrupted` once; later signals are ignored (the sweep is already stopping)."""
+    """Raises :class:`SweepInterrupted` once; later signals are ignored (the sweep is already stopping).
+    While :attr:`deferred`, it only records the signal (for :func:`check` to raise)."""
 
     def __init__(self) -> None:
         self.received: int | None = None
+        self.deferred = False
 
     def __call__(self, signum: int, frame: FrameType | None) -> None:
         if self.received is None:
             self.received = signum
-            raise SweepInterrupted(signum)
+            if not self.deferred:
+                raise SweepInterrupted(signum)
 
 
 _active: list[_Handler] = []
@@ -77,6 +80,27 @@ def stop_on_signals() -> Iterator[None]:
         _active.remove(handler)
         for sig, previous in saved.items():
             signal.signal(sig, previous)
+
+
+@contextlib.contextmanager
+def deferred() -> Iterator[None]:
+    """Inside, a signal is only recorded, and :func:`check` raises it: for loops around C calls (Ray's
+    ``ray.wait``) that cannot propagate an exception raised by a signal handler."""
+    handler = _active[-1] if _active else None
+    if handler is None:
+        yield
+        return
+    handler.deferred = True
+    try:
+        yield
+    finally:
+        handler.deferred = False
+
+
+def check() -> None:
+    """Raise :class:`SweepInterrupted` if a signal arrived while :func:`deferred`."""
+    if _active and _active[-1].received is not None and _active[-1].deferred:
+        raise SweepInterrupted(_active[-1].received)
 
 
 def end_process(proc: subprocess.Popen, grace: float = GRACE_SECONDS) -> int:

@@ -23,6 +23,8 @@ Every user error raises :class:`~sb3_olpomdp.errors.UsageError` with one line na
 from __future__ import annotations
 
 import dataclasses
+import inspect
+import math
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -30,7 +32,7 @@ from typing import Any
 import yaml
 
 from sb3_olpomdp.errors import UsageError
-from sb3_olpomdp.harness.hyperparams import load_section, normalize_kwargs, to_model_kwargs
+from sb3_olpomdp.harness.hyperparams import RUN_KEYS, load_section, normalize_kwargs, to_model_kwargs
 
 TOP_KEYS_REQUIRED = ("name", "env", "algos", "seeds", "n_timesteps", "eval", "threshold")
 TOP_KEYS_OPTIONAL = ("env_kwargs", "eval_env_kwargs", "hyperparams", "engine")
@@ -114,6 +116,42 @@ def _positive_int(key: str, value: Any) -> int:
     return int(value)
 
 
+def _check_finite(where: str, value: Any) -> None:
+    """:class:`UsageError` naming the first NaN or infinite number anywhere in ``value``."""
+    if isinstance(value, float) and not math.isfinite(value):
+        raise UsageError(f"spec key {where!r} is {value!r}; numbers in a spec must be finite")
+    if isinstance(value, dict):
+        for key, item in value.items():
+            _check_finite(f"{where}.{key}" if where else str(key), item)
+    elif isinstance(value, list):
+        for i, item in enumerate(value):
+            _check_finite(f"{where}[{i}]", item)
+
+
+def check_hyperparameter_names(label: str, algo: str, engine: str, env_id: str, policy: str, kwargs: dict) -> None:
+    """:class:`UsageError` before any run starts if the algorithm (or the fused engine) does not take a key."""
+    if engine == "fused":
+        from sb3_olpomdp.fused.comparison import _parse
+
+        try:
+            _parse(env_id, {}, {"policy": policy, **kwargs})
+        except ValueError as err:
+            raise UsageError(f"algos.{label}: {err}") from None
+        return
+    from sb3_olpomdp.harness.zoo import algo_class
+
+    params = inspect.signature(algo_class(algo).__init__).parameters
+    if any(p.kind is inspect.Parameter.VAR_KEYWORD for p in params.values()):
+        return
+    allowed = sorted(set(params) - {"self", "policy", "env"})
+    unknown = sorted(set(kwargs) - set(allowed))
+    if unknown:
+        raise UsageError(
+            f"algos.{label}: {algo} does not take the hyperparameter(s) {', '.join(unknown)}; "
+            f"allowed: {', '.join(allowed)} (and rl-zoo3's {', '.join(RUN_KEYS)}, normalize)"
+        )
+
+
 def fused_available() -> bool:
     """Whether the fused engine's comparison entry point ``train_fused`` is importable."""
     try:
@@ -137,8 +175,11 @@ def parse_spec(raw: Any, base_dir: Path | None = None) -> ComparisonSpec:
     from sb3_olpomdp.harness.zoo import known_algos
 
     if not isinstance(raw, dict):
-        raise UsageError(f"a spec must be a YAML mapping with keys {', '.join(TOP_KEYS_REQUIRED)}")
+        raise UsageError(
+            f"a spec must be a YAML mapping with keys {', '.join(TOP_KEYS_REQUIRED)}, got {type(raw).__name__}"
+        )
     _check_keys("", raw, TOP_KEYS_REQUIRED, TOP_KEYS_OPTIONAL)
+    _check_finite("", raw)
     name = _check_type("name", raw["name"], str)
     env_id = _check_type("env", raw["env"], str)
     if env_id not in gym.envs.registry:
@@ -233,7 +274,8 @@ def parse_spec(raw: Any, base_dir: Path | None = None) -> ComparisonSpec:
                 )
         hp = load_section(hp_dir, algo, env_id)
         hp.update(overrides)
-        _policy, n_envs, _kwargs = to_model_kwargs(hp)  # validates the section
+        policy, n_envs, kwargs = to_model_kwargs(hp)  # validates the section
+        check_hyperparameter_names(label, algo, engine, env_id, policy, kwargs)
         if engine == "fused" and normalize_kwargs(hp) is not None:
             raise UsageError(f"engine 'fused' cannot run 'normalize' (entry {label!r}); use engine 'sb3'")
         if algo == "olpomdp" and n_timesteps % n_envs:
@@ -260,12 +302,16 @@ def load_spec(path: str | Path) -> ComparisonSpec:
     :raises UsageError: the file is missing, is not YAML, or does not validate.
     """
     path = Path(path)
-    if not path.is_file():
+    if not path.exists():
         raise UsageError(f"spec file {str(path)!r} does not exist")
+    if not path.is_file():
+        raise UsageError(f"spec file {str(path)!r} is not a file")
     try:
-        with open(path) as f:
+        with open(path, encoding="utf-8") as f:
             raw = yaml.safe_load(f)
     except yaml.YAMLError as err:
         first = str(err).splitlines()[0] if str(err) else type(err).__name__
         raise UsageError(f"spec file {str(path)!r} is not valid YAML: {first}") from None
+    except (OSError, UnicodeDecodeError) as err:
+        raise UsageError(f"spec file {str(path)!r} cannot be read as text: {err}") from None
     return parse_spec(raw, base_dir=path.parent)
