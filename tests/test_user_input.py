@@ -41,6 +41,23 @@ def _one_line_error(proc: subprocess.CompletedProcess, *words: str) -> str:
     return lines[0]
 
 
+def _one_line_usage_error(argv: list[str], *words: str) -> None:
+    """The console entry in-process (``sb3_olpomdp.cli.main``): status 2 and one line on stderr."""
+    import contextlib
+    import io
+
+    from sb3_olpomdp.cli import main
+
+    err = io.StringIO()
+    with contextlib.redirect_stderr(err):
+        code = main(argv)
+    assert code == 2, err.getvalue()
+    lines = err.getvalue().strip().splitlines()
+    assert len(lines) == 1, err.getvalue()
+    for word in words:
+        assert word in lines[0], lines[0]
+
+
 def _zoo_strings() -> list[tuple[str, str]]:
     """Every string value rl-zoo3 would eval in our zoo_configs/ and in rl-zoo3's own hyperparams/."""
     from sb3_olpomdp.harness.hyperparams import rl_zoo3_hyperparams_dir
@@ -120,3 +137,67 @@ def test_train_does_not_run_config_or_command_line_strings(tmp_path: Path) -> No
     _one_line_error(_cli("train", "--algo", "olpomdp", "--env", "CartPole-v1", "-n", "64", "--hyperparams", evil_arg,
                          "-f", logs), "policy_kwargs")  # fmt: skip
     assert not marker.exists()
+
+
+# ------------------------------------------------------------------------- one line, status 2 (item 6)
+def test_enjoy_without_a_trained_model(tmp_path: Path) -> None:
+    proc = _cli("enjoy", "--algo", "olpomdp", "--env", "URIS/TargetFollowing-v0", "-f", str(tmp_path / "logs"),
+                "--no-render")  # fmt: skip
+    _one_line_error(proc, "no trained model")
+
+
+def test_train_with_a_value_the_algorithm_refuses(tmp_path: Path) -> None:
+    proc = _cli("train", "--algo", "olpomdp", "--env", "CartPole-v1", "-n", "64", "--hyperparams",
+                "learning_rate:-1", "-f", str(tmp_path / "logs"))  # fmt: skip
+    _one_line_error(proc, "learning_rate=-1")
+
+
+SPEC_FILES = {
+    "a folder": (lambda p: p.mkdir(), "is not a file"),
+    "binary": (lambda p: p.write_bytes(b"\xff\xfe\x00\x81garbage"), "cannot be read as text"),
+    "invalid YAML": (lambda p: p.write_text("name: [unclosed\n"), "not valid YAML"),
+    "a YAML list": (lambda p: p.write_text("- olpomdp\n- dqn\n"), "YAML mapping"),
+    "empty": (lambda p: p.write_text(""), "YAML mapping"),
+}
+
+
+@pytest.mark.parametrize("kind", list(SPEC_FILES))
+def test_compare_spec_that_is_not_a_readable_mapping(tmp_path: Path, kind: str) -> None:
+    make, words = SPEC_FILES[kind]
+    path = tmp_path / "spec.yml"
+    make(path)
+    _one_line_usage_error(["compare", str(path), "--out", str(tmp_path / "out")], words)
+    assert not (tmp_path / "out").exists()
+
+
+@pytest.mark.parametrize(
+    ("change", "words"),
+    [
+        ({"algos": {"olpomdp": {"learning_rat": 1.0e-3}}}, ["learning_rat", "algos.olpomdp", "learning_rate"]),
+        ({"algos": {"ppo": {"n_step": 64}}}, ["n_step", "algos.ppo"]),
+        ({"threshold": float("nan")}, ["threshold", "finite"]),
+        ({"algos": {"olpomdp": {"learning_rate": float("inf")}}}, ["algos.olpomdp.learning_rate", "finite"]),
+    ],
+)
+def test_compare_checks_names_and_numbers_before_any_run(tmp_path: Path, change: dict, words: list[str]) -> None:
+    path = tmp_path / "spec.yml"
+    path.write_text(yaml.safe_dump({**TINY, **change}))
+    _one_line_usage_error(["compare", str(path), "--out", str(tmp_path / "out")], *words)
+    assert not (tmp_path / "out").exists()  # nothing ran
+
+
+def test_fused_hyperparameter_names_checked_before_any_run(tmp_path: Path) -> None:
+    spec = {**TINY, "env": "URIS/TargetFollowing-v0", "algos": {"olpomdp": {"ent_coef": 0.1}},
+            "engine": {"olpomdp": "fused"}}  # fmt: skip
+    with pytest.raises(UsageError, match="ent_coef"):
+        from sb3_olpomdp.harness.spec import parse_spec
+
+        parse_spec(spec)
+
+
+def test_output_folder_that_cannot_be_written(tmp_path: Path) -> None:
+    (tmp_path / "s.yml").write_text(yaml.safe_dump(TINY))
+    blocker = tmp_path / "a-file"
+    blocker.write_text("")
+    _one_line_error(_cli("compare", str(tmp_path / "s.yml"), "--out", str(blocker / "out"), "--no-progress"),
+                    "cannot be written")  # fmt: skip

@@ -25,7 +25,7 @@ from pathlib import Path
 from typing import Any
 
 from sb3_olpomdp.harness.interrupts import GRACE_SECONDS, check, deferred, end_process, reinstall
-from sb3_olpomdp.harness.runner import RESULT_FILE, TASK_FILE, read_result, write_json_atomic
+from sb3_olpomdp.harness.runner import LAUNCHED_AT, RESULT_FILE, TASK_FILE, read_result, write_json_atomic
 
 BACKENDS = ("local", "ray")
 LOG_FILE = "run.log"
@@ -67,6 +67,7 @@ def run_in_subprocess(task: dict[str, Any], stop: threading.Event | None = None)
     env.setdefault("MKL_NUM_THREADS", "1")
     env.setdefault("SDL_VIDEODRIVER", "dummy")
     t0 = time.time()
+    env[LAUNCHED_AT] = repr(t0)
     with open(run_dir / LOG_FILE, "w") as log:
         proc = subprocess.Popen(
             [sys.executable, "-m", "sb3_olpomdp.harness.runner", str(run_dir / TASK_FILE)],

@@ -38,6 +38,9 @@ from sb3_olpomdp.harness.interrupts import SweepInterrupted, stop_on_signals
 
 RESULT_FILE = "result.json"
 TASK_FILE = "task.json"
+#: environment variable with the ``time.time()`` at which a backend launched the run process, so that
+#: ``startup_seconds`` counts the interpreter's start and the imports too
+LAUNCHED_AT = "SB3_OLPOMDP_LAUNCHED_AT"
 
 
 @dataclass
@@ -260,6 +263,8 @@ def run_task(task: RunTask | dict[str, Any]) -> dict[str, Any]:
         result.update(status="interrupted", error=f"interrupted by {err}")
     except Exception as err:  # noqa: BLE001 - a failed run is recorded, the sweep goes on
         result.update(status="failed", error=f"{type(err).__name__}: {err}", traceback=traceback.format_exc())
+    if "startup_seconds" in result:  # + the process start and imports before run_task, when a backend says
+        result["startup_seconds"] += max(0.0, started - float(os.environ.get(LAUNCHED_AT, started)))
     result["finished_at"] = time.time()
     result["wall_seconds"] = time.perf_counter() - t_start
     write_json_atomic(run_dir / RESULT_FILE, result)
