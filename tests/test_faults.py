@@ -183,12 +183,22 @@ def _cut_to_last_eval_record(path: Path) -> None:
     path.write_bytes(data[: starts[len(starts) // 2]])
 
 
+def _cut_in_half(run: Path) -> None:
+    path = _event_file(run)
+    path.write_bytes(path.read_bytes()[: path.stat().st_size // 2])
+
+
+def _flip_a_byte(run: Path) -> None:
+    path = _event_file(run)
+    data = bytearray(path.read_bytes())
+    data[200] ^= 0xFF
+    path.write_bytes(bytes(data))
+
+
 CORRUPTIONS: dict[str, tuple[Callable[[Path], None], str]] = {
-    "cut to half its size": (lambda run: _event_file(run).write_bytes(_event_file(run).read_bytes()[
-        : _event_file(run).stat().st_size // 2]), "truncated"),  # fmt: skip
+    "cut to half its size": (_cut_in_half, "truncated"),
     "cut at a record boundary": (lambda run: _cut_to_last_eval_record(_event_file(run)), "curve ends at step"),
-    "one byte flipped": (lambda run: _event_file(run).write_bytes(
-        (lambda b: b[:200] + bytes([b[200] ^ 0xFF]) + b[201:])(_event_file(run).read_bytes())), "corrupt"),
+    "one byte flipped": (_flip_a_byte, "corrupt"),
     "emptied": (lambda run: _event_file(run).write_bytes(b""), "empty"),
     "event file deleted": (lambda run: _event_file(run).unlink(), "no event file"),
     "result.json deleted": (lambda run: (run / "result.json").unlink(), "no result.json"),

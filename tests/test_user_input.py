@@ -110,8 +110,11 @@ def test_code_is_rejected_naming_the_key(text: str) -> None:
 def test_allowed_names_and_literals() -> None:
     import torch as th
 
-    value = parse_expression("policy_kwargs", "dict(net_arch=dict(pi=[8], vf=[8]), activation_fn=th.nn.ReLU, "
-                                              "optimizer_class=th.optim.Adam, obs_scale=[1/20, -0.5])")
+    value = parse_expression(
+        "policy_kwargs",
+        "dict(net_arch=dict(pi=[8], vf=[8]), activation_fn=th.nn.ReLU, "
+        "optimizer_class=th.optim.Adam, obs_scale=[1/20, -0.5])",
+    )
     assert value == {"net_arch": {"pi": [8], "vf": [8]}, "activation_fn": th.nn.ReLU,
                      "optimizer_class": th.optim.Adam, "obs_scale": [0.05, -0.5]}  # fmt: skip
 

@@ -34,7 +34,10 @@ def _zoo_eval(source: str, *_: Any, **__: Any) -> Any:
     return parse_expression("(rl-zoo3 expression)", source)
 
 
-def _store_dict_call(self: argparse.Action, parser: Any, namespace: Any, values: Any, option_string: Any = None) -> None:
+def _store_dict_call(
+    self: argparse.Action, parser: Any, namespace: Any, values: Any, option_string: str | None = None
+) -> None:
+    """``StoreDict``'s ``KEY:VALUE`` pairs, each value parsed by :func:`parse_expression`."""
     out = {}
     for argument in values:
         key, sep, value = argument.partition(":")
@@ -76,7 +79,8 @@ def _wrap_model_path(original: Any) -> Any:
         try:
             return original(*args, **kwargs)
         except (AssertionError, ValueError) as err:
-            raise UsageError(f"no trained model to load: {err} (train one with 'sb3-olpomdp train', or pass -f)") from None
+            hint = "train one with 'sb3-olpomdp train', or pass -f FOLDER"
+            raise UsageError(f"no trained model to load: {err} ({hint})") from None
 
     return get_model_path
 
