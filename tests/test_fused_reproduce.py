@@ -103,7 +103,8 @@ def test_first_reach():
 def test_train_fused_logs_the_harness_tags(tmp_path):
     hp = {"learning_rate": 1e-4, "beta": 0.99, "policy_kwargs": {"net_arch": [3]}}
     out = train_fused("URIS/TargetFollowingFixed-v0", {}, hp, 0, 2500, 1000, 2, False, str(tmp_path))
-    assert set(out) == {"final_mean_reward", "elapsed_seconds"} and out["elapsed_seconds"] > 0
+    assert set(out) == {"final_mean_reward", "elapsed_seconds", "startup_seconds", "last_eval_step"}
+    assert out["elapsed_seconds"] > 0 and out["startup_seconds"] > 0 and out["last_eval_step"] == 2000
     scalars = SummaryReader(str(tmp_path)).scalars
     for tag in ("eval/mean_reward", "eval/std_reward", "eval/elapsed_seconds"):
         assert sorted(scalars[scalars["tag"] == tag]["step"]) == [1000, 2000], tag
