@@ -4,6 +4,8 @@ disk and what ``report`` and ``--resume`` make of it."""
 
 from __future__ import annotations
 
+import contextlib
+import io
 import json
 import os
 import shutil
@@ -32,11 +34,11 @@ INTERRUPT_SPEC = {
     "eval": {"freq": 128, "n_episodes": 1},
     "threshold": 30,
 }
-#: olpomdp's runs finish; broken's fail (learning_rate -1 is refused by the constructor)
+#: a finished sweep, to break in several ways
 REPORT_SPEC = {
     "name": "corrupt",
     "env": "CartPole-v1",
-    "algos": {"olpomdp": {"learning_rate": 1.0e-2}, "broken": {"algo": "olpomdp", "learning_rate": -1.0}},
+    "algos": {"olpomdp": {"learning_rate": 1.0e-2}},
     "seeds": 3,
     "n_timesteps": 512,
     "eval": {"freq": 128, "n_episodes": 1},
@@ -48,6 +50,16 @@ def _cli(*args: str, **kwargs) -> subprocess.Popen:  # noqa: ANN003
     """``sb3-olpomdp ARGS`` as a real process in its own session (like a shell's foreground job)."""
     return subprocess.Popen([sys.executable, "-m", "sb3_olpomdp.cli", *args], start_new_session=True,
                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, **kwargs)  # fmt: skip
+
+
+def _main(*args: str) -> tuple[int, str, str]:
+    """The console entry in-process (``sb3_olpomdp.cli.main``): exit code, stdout, stderr."""
+    from sb3_olpomdp.cli import main
+
+    out, err = io.StringIO(), io.StringIO()
+    with contextlib.redirect_stdout(out), contextlib.redirect_stderr(err):
+        code = main(list(args))
+    return code, out.getvalue(), err.getvalue()
 
 
 def _wait_for(condition: Callable[[], bool], timeout: float, what: str) -> None:
@@ -156,7 +168,7 @@ def finished_sweep(tmp_path_factory: pytest.TempPathFactory) -> Path:
     (root / "spec.yml").write_text(yaml.safe_dump(REPORT_SPEC))
     proc = _cli("compare", str(root / "spec.yml"), "--out", str(root / "out"), "--jobs", "2", "--no-progress")
     proc.communicate(timeout=300)
-    assert proc.returncode == 1  # broken's runs failed, olpomdp's did not
+    assert proc.returncode == 0
     return root / "out"
 
 
@@ -195,7 +207,18 @@ def _flip_a_byte(run: Path) -> None:
     path.write_bytes(bytes(data))
 
 
+def _fail(run: Path) -> None:
+    """Redo the run as a real failed one: the runner itself, with a learning rate OLPOMDP refuses."""
+    from sb3_olpomdp.harness.runner import clear_run_dir, run_task
+
+    (task,) = [t for t in make_tasks(parse_spec(REPORT_SPEC), run.parents[1]) if Path(t.run_dir) == run.resolve()]
+    clear_run_dir(run)
+    task.hyperparams["learning_rate"] = -1.0
+    assert run_task(task)["status"] == "failed"
+
+
 CORRUPTIONS: dict[str, tuple[Callable[[Path], None], str]] = {
+    "failed": (_fail, "failed: ValueError: learning_rate=-1"),
     "cut to half its size": (_cut_in_half, "truncated"),
     "cut at a record boundary": (lambda run: _cut_to_last_eval_record(_event_file(run)), "curve ends at step"),
     "one byte flipped": (_flip_a_byte, "corrupt"),
@@ -205,11 +228,10 @@ CORRUPTIONS: dict[str, tuple[Callable[[Path], None], str]] = {
 }
 
 
-def test_untouched_sweep_reads_in_full_but_for_the_failed_runs(sweep: Path) -> None:
+def test_untouched_sweep_reads_in_full(sweep: Path) -> None:
     table, problems = load_runs(sweep, yaml.safe_load((sweep / "spec.yml").read_text()))
     assert sorted(table.groupby(["algo", "seed"]).size().index.tolist()) == [("olpomdp", s) for s in range(3)]
-    assert sorted((p.algo, p.seed) for p in problems) == [("broken", s) for s in range(3)]
-    assert all("failed" in p.reason and "learning_rate" in p.reason for p in problems)
+    assert problems == []
 
 
 @pytest.mark.parametrize("kind", list(CORRUPTIONS))
@@ -218,29 +240,27 @@ def test_every_run_not_read_in_full_is_named_with_why(sweep: Path, kind: str) ->
     corrupt(sweep / "olpomdp" / "seed-0")
     table, problems = load_runs(sweep, yaml.safe_load((sweep / "spec.yml").read_text()))
     named = {(p.algo, p.seed): p.reason for p in problems}
-    assert word in named[("olpomdp", 0)], named
-    assert set(named) == {("olpomdp", 0), ("broken", 0), ("broken", 1), ("broken", 2)}
-    assert set(table["seed"][table["algo"] == "olpomdp"]) == {1, 2}
+    assert set(named) == {("olpomdp", 0)} and word in named[("olpomdp", 0)], named
+    assert set(table["seed"]) == {1, 2}
 
 
 def test_report_lists_counts_and_strict_refuses(sweep: Path) -> None:
-    CORRUPTIONS["cut to half its size"][0](sweep / "olpomdp" / "seed-0")
-    proc = _cli("report", str(sweep))
-    stdout, stderr = proc.communicate(timeout=300)
-    assert proc.returncode == 0, stderr
-    assert "olpomdp/seed-0" in stdout and "truncated" in stdout and "broken/seed-2" in stdout
+    _cut_in_half(sweep / "olpomdp" / "seed-0")
+    _fail(sweep / "olpomdp" / "seed-1")
+    code, stdout, stderr = _main("report", str(sweep))
+    assert code == 0, stderr
+    assert "olpomdp/seed-0: event file" in stdout and "truncated" in stdout and "olpomdp/seed-1: failed" in stdout
     md = (sweep / "report" / "report.md").read_text()
-    assert "olpomdp/seed-0: event file" in md and "broken/seed-1: failed" in md
+    assert "olpomdp/seed-0: event file" in md and "olpomdp/seed-1: failed" in md
     assert "startup_seconds" in md
     conv = pd.read_csv(sweep / "report" / "convergence.csv").set_index("algo")
-    assert conv.loc["olpomdp", "n_seeds"] == 3 and conv.loc["olpomdp", "n_unread"] == 1
-    assert conv.loc["broken", "n_seeds"] == 3 and conv.loc["broken", "n_converged"] == 0
+    assert conv.loc["olpomdp", "n_seeds"] == 3 and conv.loc["olpomdp", "n_unread"] == 2
     assert conv.loc["olpomdp", "fraction_converged"] == pytest.approx(conv.loc["olpomdp", "n_converged"] / 3)
+    assert set(pd.read_csv(sweep / "report" / "eval.csv")["seed"]) == {2}
 
-    strict = _cli("report", str(sweep), "--strict")
-    _, stderr = strict.communicate(timeout=300)
-    assert strict.returncode == 2 and "Traceback" not in stderr
-    assert len(stderr.strip().splitlines()) == 1 and "olpomdp/seed-0" in stderr and "4 run(s)" in stderr
+    code, _, stderr = _main("report", str(sweep), "--strict")
+    assert code == 2
+    assert len(stderr.strip().splitlines()) == 1 and "olpomdp/seed-0" in stderr and "2 run(s)" in stderr
 
 
 # ----------------------------------------------------------------------------------------------- resume
@@ -257,7 +277,8 @@ def _resume(sweep: Path, spec: dict) -> subprocess.CompletedProcess:
     [
         ({"n_timesteps": 1024}, ["n_timesteps.olpomdp"]),
         ({"eval": {"freq": 256, "n_episodes": 1}}, ["eval.freq"]),
-        ({"algos": {**REPORT_SPEC["algos"], "olpomdp": {"learning_rate": 1.0e-3}}}, ["algos.olpomdp.learning_rate"]),
+        ({"algos": {"olpomdp": {"learning_rate": 1.0e-3}}}, ["algos.olpomdp.learning_rate"]),
+        ({"algos": {"renamed": {"algo": "olpomdp", "learning_rate": 1.0e-2}}}, ["algos.olpomdp (dropped)"]),
         ({"seeds": [0, 1]}, ["seeds"]),
         ({"threshold": 40}, ["threshold"]),
     ],
@@ -265,10 +286,11 @@ def _resume(sweep: Path, spec: dict) -> subprocess.CompletedProcess:
 def test_resume_refuses_another_experiment_naming_the_keys(sweep: Path, change: dict, keys: list[str]) -> None:
     stored = (sweep / "spec.yml").read_bytes()
     before = _snapshot(sweep)
-    proc = _resume(sweep, {**REPORT_SPEC, **change})
-    assert proc.returncode == 2, proc.stderr
-    lines = proc.stderr.strip().splitlines()
-    assert len(lines) == 1 and "Traceback" not in proc.stderr
+    path = sweep.parent / "edited.yml"
+    path.write_text(yaml.safe_dump({**REPORT_SPEC, **change}))
+    code, _, stderr = _main("compare", str(path), "--out", str(sweep), "--resume", "--no-progress")
+    lines = stderr.strip().splitlines()
+    assert code == 2 and len(lines) == 1, stderr
     for key in keys:
         assert key in lines[0]
     assert (sweep / "spec.yml").read_bytes() == stored and _snapshot(sweep) == before
@@ -279,9 +301,8 @@ def test_resume_that_adds_seeds_keeps_every_finished_run(sweep: Path) -> None:
     tasks = {t.seed: t for t in make_tasks(parse_spec(REPORT_SPEC), sweep) if t.label == "olpomdp"}
     assert {s: r["settings_hash"] for s, r in results.items()} == {s: tasks[s].settings_hash() for s in range(3)}
     kept = {s: _snapshot(sweep / "olpomdp" / f"seed-{s}") for s in range(3)}
-    fixed = {**REPORT_SPEC, "seeds": 4, "algos": {**REPORT_SPEC["algos"], "broken": {"algo": "olpomdp"}}}
-    proc = _resume(sweep, fixed)  # broken's runs had all failed: changing its settings mixes nothing
+    proc = _resume(sweep, {**REPORT_SPEC, "seeds": 4})
     assert proc.returncode == 0, proc.stderr
     assert {s: _snapshot(sweep / "olpomdp" / f"seed-{s}") for s in range(3)} == kept
-    assert all(_status(sweep / a / f"seed-{s}") == "ok" for a in ("olpomdp", "broken") for s in range(4))
+    assert _status(sweep / "olpomdp" / "seed-3") == "ok"
     assert yaml.safe_load((sweep / "spec.yml").read_text())["seeds"] == [0, 1, 2, 3]
