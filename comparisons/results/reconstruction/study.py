@@ -92,6 +92,20 @@ def grid_g2() -> list[dict]:
     return [_cell(*combo) for combo in itertools.product(*axes)]
 
 
+def grid_explore() -> list[dict]:
+    """Exploratory (chosen after G1 and G2 were seen): G1's near misses (single actions, uniform 2 and 4, scaled
+    inputs, alpha 1e-6) with faster dynamics, gamma x 2 and x 4, on both protocols."""
+    axes = (["gamma_x2", "gamma_x4"], ["single"], [("uniform", 2.0), ("uniform", 4.0)], [True], ["fixed", "random->fixed"],
+            [1e-6])  # fmt: skip
+    return [_cell(*combo) for combo in itertools.product(*axes)]
+
+
+def improves(path: Path) -> bool:
+    """Exploratory extension rule (chosen after G1 was seen): at least one run's curve reaches -400."""
+    with np.load(path) as d:
+        return bool((curve_of(json.loads(str(d["meta"])), d) >= IMPROVE_RETURN).any())
+
+
 def reproduce_command(c: dict, episodes: int) -> str:
     """The ``sb3-olpomdp reproduce`` command that runs the cell (its curves; this script adds the diagnostics)."""
     train, _, evaluated = c["protocol"].partition("->")
@@ -255,11 +269,15 @@ def run_probe() -> Path:
 
 
 def run_phase(phase: str) -> None:
-    cells = {"G1": grid_g1, "G2": grid_g2}[phase.removeprefix("extend-")]()
+    """``G1``, ``G2``, ``explore``: train the grid's cells; ``extend-G1`` / ``extend-G2``: continue the cells that
+    move (:func:`moves`) to 100,000 episodes; ``explore-G1``: the G1 cells with an improving run (:func:`improves`)."""
+    grid = phase.removeprefix("extend-").removeprefix("explore-")
+    cells = {"G1": grid_g1, "G2": grid_g2, "explore": grid_explore}[grid]()
+    rule = improves if phase.startswith("explore-") else moves
     for i, c in enumerate(cells):
         base = CELLS / f"{cell_name(c)}.npz"
-        if phase.startswith("extend-"):
-            if not base.exists() or not moves(base):
+        if phase != grid:
+            if not base.exists() or not rule(base):
                 continue
             path = run_cell(c, LONG_EPISODES, start_from=base)
         else:
@@ -274,7 +292,8 @@ def run_phase(phase: str) -> None:
 def main(argv: list[str]) -> int:
     p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     p.add_argument("command", choices=["run", "analyse"])
-    p.add_argument("--phase", nargs="+", default=["probe", "G1", "extend-G1", "G2", "extend-G2"])
+    p.add_argument("--phase", nargs="+", default=["probe", "G1", "extend-G1", "G2", "extend-G2"],
+                   help="phases in order; the exploratory ones (chosen after G1/G2 were seen): explore, explore-G1")
     args = p.parse_args(argv)
     CELLS.mkdir(parents=True, exist_ok=True)
     if args.command == "analyse":
