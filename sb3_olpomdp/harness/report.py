@@ -1,11 +1,14 @@
-"""``sb3-olpomdp report OUT``: TensorBoard event files of a ``compare`` sweep -> ``OUT/report/``.
+"""``sb3-olpomdp report OUT``: TensorBoard event files of a ``compare`` sweep -> ``OUT/report/``
+(``report --compare DIR1 DIR2 ... --out OUT``: of several sweeps, see :mod:`~sb3_olpomdp.harness.report_compare`).
 
 Written files:
 
 * ``eval.csv`` — the tidy table (algo, seed, step, elapsed_seconds, mean_reward, std_reward), one row per
   evaluation, read back from the event files with tbparse;
-* ``learning_curves_steps.png`` / ``learning_curves_seconds.png`` — seaborn lineplots of the evaluation
-  mean vs env steps and vs wall-clock seconds, mean over seeds with a 95% bootstrap CI;
+* ``curve_steps.csv`` / ``curve_seconds.csv`` and ``learning_curves_steps.png`` / ``learning_curves_seconds.png``
+  — the evaluation mean over seeds with its 95% bootstrap CI vs env steps and vs wall-clock seconds
+  (:mod:`~sb3_olpomdp.harness.report_curves`), drawn with the threshold and each algo's median time to it, on a
+  log x axis when budgets differ by more than 10x (:mod:`~sb3_olpomdp.harness.report_figures`);
 * ``convergence.csv`` / ``convergence.md`` (+ ``convergence_per_seed.csv``) — per algo, env steps and
   seconds until the evaluation mean FIRST reaches the spec's threshold (``mean_reward >= threshold``):
   median, IQR (25th-75th percentiles, numpy's linear interpolation) and a 95% percentile-bootstrap CI of
@@ -13,7 +16,11 @@ Written files:
   reaches the threshold is counted as not converged, never imputed;
 * ``rliable.csv`` / ``probability_of_improvement.csv`` — rliable's IQM of the final evaluation return
   (last evaluation of each run) with stratified-bootstrap 95% CIs, and P(X > Y) for every pair;
-* ``report.md`` — all tables in one page.
+* ``summary.md`` — the short table (what the console prints): algos ranked by median wall-clock time to
+  threshold, in human numbers (:mod:`~sb3_olpomdp.harness.report_tables`);
+* ``report.md`` — all tables in one page;
+* ``tb/`` — the comparison as TensorBoard data (mean curves, threshold, custom-scalars layout, HParams), so that
+  ``tensorboard --logdir OUT`` shows it beside the runs (:mod:`~sb3_olpomdp.harness.report_tensorboard`).
 """
 
 from __future__ import annotations
@@ -29,6 +36,10 @@ import pandas as pd
 import yaml
 
 from sb3_olpomdp.errors import UsageError
+from sb3_olpomdp.harness import report_tables as tables
+from sb3_olpomdp.harness.report_curves import BOOT_SEED, N_BOOT, curve_vs_seconds, curve_vs_steps
+from sb3_olpomdp.harness.report_figures import plot_curves
+from sb3_olpomdp.harness.report_tensorboard import write_tensorboard
 from sb3_olpomdp.harness.runner import read_result
 
 REPORT_DIR = "report"
@@ -37,8 +48,10 @@ EVAL_TAGS = {
     "eval/std_reward": "std_reward",
     "eval/elapsed_seconds": "elapsed_seconds",
 }
-N_BOOT = 2000
-BOOT_SEED = 0
+RANK_NOTE = (
+    "Ranked by median wall-clock time to threshold {threshold:g} (over the seeds that got there), then by "
+    "the fraction of seeds converged."
+)
 
 
 class _Parser(argparse.ArgumentParser):
@@ -232,64 +245,25 @@ def _rliable_tables(per_seed: pd.DataFrame, rly: Any, metrics: Any) -> tuple[pd.
     return agg, pd.DataFrame(rows, columns=["algo_x", "algo_y", "p_x_better", "ci_low", "ci_high"])
 
 
-# ---------------------------------------------------------------------------------------------- figures
-def _on_time_grid(table: pd.DataFrame, n_points: int = 60) -> pd.DataFrame:
-    """Each run's curve as a step function of wall-clock time, sampled on one common grid (a run's last
-    value is not carried past its end), so seeds can be averaged at equal times."""
-    t_max = float(table["elapsed_seconds"].max())
-    grid = np.linspace(0.0, t_max, n_points)
-    rows = []
-    for (algo, seed), run in table.groupby(["algo", "seed"]):
-        run = run.sort_values("elapsed_seconds")
-        t = run["elapsed_seconds"].to_numpy()
-        v = run["mean_reward"].to_numpy()
-        idx = np.searchsorted(t, grid, side="right") - 1
-        for g, i in zip(grid, idx):
-            if 0 <= i and g <= t[-1]:
-                rows.append({"algo": algo, "seed": seed, "elapsed_seconds": g, "mean_reward": v[i]})
-    return pd.DataFrame(rows)
-
-
-def plot_curves(table: pd.DataFrame, threshold: float, title: str, report_dir: Path) -> list[Path]:
-    """Learning curves vs env steps and vs wall-clock (mean over seeds, 95% CI)."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-    import seaborn as sns
-
-    paths = []
-    for x, data, fname, xlabel in (
-        ("step", table, "learning_curves_steps.png", "env steps"),
-        ("elapsed_seconds", _on_time_grid(table), "learning_curves_seconds.png", "wall-clock seconds"),
-    ):
-        fig, ax = plt.subplots(figsize=(7, 4.2))
-        sns.lineplot(data=data, x=x, y="mean_reward", hue="algo", errorbar=("ci", 95), n_boot=1000, seed=0, ax=ax)
-        ax.axhline(threshold, color="k", ls="--", lw=1, label=f"threshold {threshold:g}")
-        ax.set_xlabel(xlabel)
-        ax.set_ylabel("evaluation return (mean over episodes)")
-        ax.set_title(f"{title}: mean over seeds, 95% CI")
-        ax.legend(loc="lower right", fontsize=8)
-        fig.tight_layout()
-        path = report_dir / fname
-        fig.savefig(path, dpi=120)
-        plt.close(fig)
-        paths.append(path)
-    return paths
-
-
 # ---------------------------------------------------------------------------------------------- writing
-def to_markdown(df: pd.DataFrame, floatfmt: str = "{:.4g}") -> str:
-    """A GitHub-flavoured Markdown table (no extra dependency)."""
+def failed_runs(out: Path) -> list[str]:
+    """One Markdown list line per run under ``out`` whose ``result.json`` is missing or not ``ok``."""
+    failed = []
+    for label_dir in sorted(p for p in out.iterdir() if p.is_dir() and p.name != REPORT_DIR):
+        for run_dir in sorted(label_dir.glob("seed-*")):
+            r = read_result(run_dir)
+            if r is None or r.get("status") != "ok":
+                failed.append(f"- {label_dir.name}/{run_dir.name}: {(r or {}).get('error', 'no result.json')}")
+    return failed
 
-    def cell(v: Any) -> str:
-        if isinstance(v, (float, np.floating)):
-            return "n/a" if np.isnan(v) else floatfmt.format(v)
-        return str(v)
 
-    lines = ["| " + " | ".join(map(str, df.columns)) + " |", "|" + "---|" * len(df.columns)]
-    lines += ["| " + " | ".join(cell(v) for v in row) + " |" for row in df.itertuples(index=False)]
-    return "\n".join(lines)
+def spec_line(spec: dict[str, Any]) -> str:
+    """The report's header line: env, kwargs, seeds, evaluation and threshold of a stored spec."""
+    return (
+        f"env `{spec.get('env')}`{_kwargs_note(spec)}, seeds {spec.get('seeds')}, evaluation every "
+        f"{spec['eval']['freq']} steps ({spec['eval']['n_episodes']} episodes, "
+        f"deterministic={spec['eval']['deterministic']}), threshold {float(spec['threshold']):g}."
+    )
 
 
 def write_report(out: Path) -> Path:
@@ -298,11 +272,21 @@ def write_report(out: Path) -> Path:
     if not out.is_dir():
         raise UsageError(f"{str(out)!r} is not a folder (pass the --out folder of 'sb3-olpomdp compare')")
     spec = load_spec_copy(out)
-    threshold = float(spec["threshold"])
-    report_dir = out / REPORT_DIR
-    report_dir.mkdir(exist_ok=True)
-
     table = load_eval_table(out)
+    return render_report(out / REPORT_DIR, spec, table, failed_runs(out), spec_line(spec))
+
+
+def render_report(report_dir: Path, spec: dict[str, Any], table: pd.DataFrame, failed: list[str], header: str) -> Path:
+    """Write every file of the report of ``table`` into ``report_dir`` and return it.
+
+    :param report_dir: the report folder (created).
+    :param spec: the stored spec (``threshold``, ``name``, ``algos``).
+    :param table: the tidy evaluation table (:func:`load_eval_table`).
+    :param failed: Markdown lines naming the runs left out.
+    :param header: the line under the report's title (what was run).
+    """
+    threshold = float(spec["threshold"])
+    report_dir.mkdir(parents=True, exist_ok=True)
     table.to_csv(report_dir / "eval.csv", index=False)
     per_seed = first_crossings(table, threshold)
     per_seed.to_csv(report_dir / "convergence_per_seed.csv", index=False)
@@ -311,43 +295,51 @@ def write_report(out: Path) -> Path:
     agg, poi = rliable_tables(per_seed)
     agg.to_csv(report_dir / "rliable.csv", index=False)
     poi.to_csv(report_dir / "probability_of_improvement.csv", index=False)
-    plot_curves(table, threshold, spec.get("name", out.name), report_dir)
+    steps_curve, seconds_curve = curve_vs_steps(table), curve_vs_seconds(table)
+    steps_curve.to_csv(report_dir / "curve_steps.csv", index=False)
+    seconds_curve.to_csv(report_dir / "curve_seconds.csv", index=False)
+    name = spec.get("name", report_dir.parent.name)
+    plot_curves(steps_curve, seconds_curve, conv, threshold, name, report_dir, list(tables.rank(conv)["algo"]))
+    write_tensorboard(report_dir, steps_curve, seconds_curve, per_seed, spec, threshold)
 
-    conv_md = to_markdown(conv)
+    short_md = tables.markdown(tables.short_table(conv, agg, threshold))
+    (report_dir / "summary.md").write_text(f"{RANK_NOTE.format(threshold=threshold)}\n\n{short_md}\n")
+    conv_md = tables.markdown(tables.full_table(conv))
     (report_dir / "convergence.md").write_text(
         f"Threshold: evaluation mean >= {threshold:g}. Medians/IQR/CIs over converged seeds only.\n\n{conv_md}\n"
     )
-    failed = []
-    for label_dir in sorted(p for p in out.iterdir() if p.is_dir() and p.name != REPORT_DIR):
-        for run_dir in sorted(label_dir.glob("seed-*")):
-            r = read_result(run_dir)
-            if r is None or r.get("status") != "ok":
-                failed.append(f"- {label_dir.name}/{run_dir.name}: {(r or {}).get('error', 'no result.json')}")
     md = [
-        f"# Report: {spec.get('name', out.name)}",
+        f"# Report: {name}",
         "",
-        f"env `{spec.get('env')}`{_kwargs_note(spec)}, seeds {spec.get('seeds')}, evaluation every "
-        f"{spec['eval']['freq']} steps ({spec['eval']['n_episodes']} episodes, "
-        f"deterministic={spec['eval']['deterministic']}), threshold {threshold:g}.",
+        header,
+        "",
+        "## Which converges faster",
+        "",
+        RANK_NOTE.format(threshold=threshold),
+        "",
+        short_md,
+        "",
+        f"In TensorBoard: `tensorboard --logdir {report_dir.parent}` (scalars `vs_env_steps/*` and `vs_wallclock_ms/*` "
+        "of the runs `report/tb/mean/<algo>`, the custom-scalars layout, and one HParams session per run).",
         "",
         "## Convergence (first evaluation with mean >= threshold)",
         "",
         "Medians, IQR (q25-q75) and 95% bootstrap CIs of the median are over the seeds that converged; "
-        "seeds that never reached the threshold count only in `fraction_converged`.",
+        "seeds that never reached the threshold count only in `seeds converged`.",
         "",
         conv_md,
         "",
         "## Final evaluation return (rliable, stratified bootstrap 95% CIs)",
         "",
-        to_markdown(agg),
+        tables.markdown(tables.humanize(agg)),
         "",
         "## Probability of improvement P(X > Y) of final returns",
         "",
-        to_markdown(poi),
+        tables.markdown(tables.humanize(poi)),
         "",
         "## Per seed",
         "",
-        to_markdown(per_seed),
+        tables.markdown(tables.humanize(per_seed)),
         "",
         "![learning curves vs env steps](learning_curves_steps.png)",
         "",
@@ -361,11 +353,25 @@ def write_report(out: Path) -> Path:
 
 
 def report_main(argv: Sequence[str]) -> int:
-    """CLI entry: ``sb3-olpomdp report OUT``."""
+    """CLI entry: ``sb3-olpomdp report OUT`` or ``sb3-olpomdp report --compare DIR1 DIR2 ... --out OUT``."""
     p = _Parser(prog="sb3-olpomdp report", description="learning curves, convergence table, rliable aggregates")
-    p.add_argument("out", help="the --out folder of 'sb3-olpomdp compare'")
+    p.add_argument("out", nargs="?", help="the --out folder of 'sb3-olpomdp compare'")
+    p.add_argument(
+        "--compare", nargs="+", metavar="DIR", help="one report across several --out folders of 'sb3-olpomdp compare' "
+        "that share an env, evaluation env and threshold (written to --out)",
+    )  # fmt: skip
+    p.add_argument("--out", dest="compare_out", metavar="OUT", help="with --compare: the report goes to OUT/report/")
     args = p.parse_args(list(argv))
-    report_dir = write_report(Path(args.out))
-    print((report_dir / "convergence.md").read_text())
-    print(f"report written to {report_dir}")
+    if args.compare:
+        if args.out is not None or args.compare_out is None:
+            raise UsageError("--compare DIR1 DIR2 ... takes --out OUT (where the report goes) and no positional OUT")
+        from sb3_olpomdp.harness.report_compare import write_compare_report
+
+        report_dir = write_compare_report([Path(d) for d in args.compare], Path(args.compare_out))
+    elif args.out is None or args.compare_out is not None:
+        raise UsageError("pass the --out folder of 'sb3-olpomdp compare' (or --compare DIR1 DIR2 ... --out OUT)")
+    else:
+        report_dir = write_report(Path(args.out))
+    print((report_dir / "summary.md").read_text())
+    print(f"report written to {report_dir} (full tables in report.md)")
     return 0

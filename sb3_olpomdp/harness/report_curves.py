@@ -1,0 +1,116 @@
+"""Learning curves aggregated over seeds: the mean evaluation return and its 95% bootstrap CI per algo, against
+env steps and against wall-clock seconds. The report's figures and its TensorBoard scalars draw the same numbers.
+
+Against env steps, the seeds of one algo are averaged at each evaluation step. Against wall-clock seconds each
+run is a step function of its elapsed time (the last evaluation so far), sampled on one grid per algo that is
+both linear and geometric in time, so the curve reads on a linear and on a log axis; a run's last value is not
+carried past its end, so late points average the seeds still running.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pandas as pd
+
+N_BOOT = 2000
+BOOT_SEED = 0
+#: points of each algo's wall-clock grid (half linear, half geometric in time)
+N_TIME_POINTS = 120
+CURVE_COLUMNS = ["algo", "x", "mean", "ci_low", "ci_high", "n_runs", "elapsed_seconds"]
+
+
+def bootstrap_ci(values: np.ndarray, n_boot: int = N_BOOT, seed: int = BOOT_SEED) -> tuple[float, float]:
+    """95% percentile-bootstrap CI of the mean of ``values`` (seeded, so reports are reproducible).
+
+    :param values: one value per seed (NaNs are dropped).
+    :param n_boot: bootstrap resamples.
+    :param seed: seed of the resampling generator.
+    :return: ``(low, high)``; ``(v, v)`` for a single value, NaNs for none.
+    """
+    values = np.asarray(values, dtype=float)
+    values = values[~np.isnan(values)]
+    if len(values) == 0:
+        return np.nan, np.nan
+    if len(values) == 1:
+        return float(values[0]), float(values[0])
+    rng = np.random.default_rng(seed)
+    means = rng.choice(values, size=(n_boot, len(values)), replace=True).mean(axis=1)
+    low, high = np.percentile(means, [2.5, 97.5])
+    return float(low), float(high)
+
+
+def _aggregate(samples: pd.DataFrame, x: str) -> pd.DataFrame:
+    """``samples`` (algo, seed, ``x``, mean_reward, elapsed_seconds) -> a row of :data:`CURVE_COLUMNS` per (algo, x)."""
+    rows = []
+    for (algo, xv), g in samples.groupby(["algo", x], sort=True):
+        low, high = bootstrap_ci(g["mean_reward"].to_numpy())
+        rows.append(
+            {
+                "algo": algo,
+                "x": float(xv),
+                "mean": float(g["mean_reward"].mean()),
+                "ci_low": low,
+                "ci_high": high,
+                "n_runs": int(g["seed"].nunique()),
+                "elapsed_seconds": float(g["elapsed_seconds"].mean()),
+            }
+        )
+    return pd.DataFrame(rows, columns=CURVE_COLUMNS)
+
+
+def curve_vs_steps(table: pd.DataFrame) -> pd.DataFrame:
+    """Per algo and evaluation step: mean over seeds, 95% CI, number of runs, mean elapsed seconds.
+
+    :param table: the report's tidy evaluation table (algo, seed, step, elapsed_seconds, mean_reward).
+    :return: a frame of :data:`CURVE_COLUMNS`, ``x`` = env steps.
+    """
+    return _aggregate(table, "step")
+
+
+def time_grid(t_max: float, t_min_positive: float, n_points: int = N_TIME_POINTS) -> np.ndarray:
+    """0, then ``n_points`` times linear and geometric in ``[t_min_positive, t_max]`` (sorted, unique).
+
+    :param t_max: the last time of the grid.
+    :param t_min_positive: the first positive time of the geometric half.
+    :param n_points: points of each half.
+    """
+    if t_max <= 0:
+        return np.array([0.0])
+    t_min_positive = min(max(t_min_positive, t_max * 1e-4), t_max)
+    linear = np.linspace(0.0, t_max, n_points)
+    geometric = np.geomspace(t_min_positive, t_max, n_points)
+    return np.unique(np.round(np.concatenate([linear, geometric]), 6))
+
+
+def on_time_grid(table: pd.DataFrame, n_points: int = N_TIME_POINTS) -> pd.DataFrame:
+    """Each run's curve as a step function of its elapsed seconds, sampled on its algo's :func:`time_grid`.
+
+    :param table: the report's tidy evaluation table.
+    :param n_points: points of each half of the grid.
+    :return: rows (algo, seed, elapsed_seconds, mean_reward); no row past a run's last evaluation.
+    """
+    frames = []
+    for algo, runs in table.groupby("algo", sort=True):
+        t = runs["elapsed_seconds"].to_numpy(dtype=float)
+        positive = t[t > 0]
+        grid = time_grid(float(np.nanmax(t)), float(positive.min()) if len(positive) else 0.0, n_points)
+        for seed, run in runs.groupby("seed"):
+            run = run.sort_values("elapsed_seconds")
+            times = run["elapsed_seconds"].to_numpy(dtype=float)
+            values = run["mean_reward"].to_numpy(dtype=float)
+            idx = np.searchsorted(times, grid, side="right") - 1
+            keep = (idx >= 0) & (grid <= times[-1])
+            sampled = {"elapsed_seconds": grid[keep], "mean_reward": values[idx[keep]]}
+            frames.append(pd.DataFrame({"algo": algo, "seed": seed, **sampled}))
+    return pd.concat(frames, ignore_index=True)
+
+
+def curve_vs_seconds(table: pd.DataFrame) -> pd.DataFrame:
+    """Per algo and point of its wall-clock grid: mean over the seeds still running, 95% CI, number of runs.
+
+    :param table: the report's tidy evaluation table.
+    :return: a frame of :data:`CURVE_COLUMNS`, ``x`` = wall-clock seconds.
+    """
+    samples = on_time_grid(table)
+    samples["t"] = samples["elapsed_seconds"]
+    return _aggregate(samples, "t")
