@@ -79,7 +79,7 @@ def time_grid(t_max: float, t_min_positive: float, n_points: int = N_TIME_POINTS
     t_min_positive = min(max(t_min_positive, t_max * 1e-4), t_max)
     linear = np.linspace(0.0, t_max, n_points)
     geometric = np.geomspace(t_min_positive, t_max, n_points)
-    return np.unique(np.round(np.concatenate([linear, geometric]), 6))
+    return np.unique(np.concatenate([linear, geometric]))
 
 
 def on_time_grid(table: pd.DataFrame, n_points: int = N_TIME_POINTS) -> pd.DataFrame:
