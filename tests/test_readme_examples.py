@@ -97,8 +97,8 @@ def test_readme_has_python_and_shell_examples_and_every_shrink_rule_matches() ->
 
 @pytest.mark.parametrize("lang, code, line", examples(), ids=[f"README.md:{line}" for _, _, line in examples()])
 def test_readme_example_runs(lang: str, code: str, line: int, tmp_path: Path) -> None:
-    env = {**os.environ, "PYTHONPATH": os.pathsep.join([str(ROOT), str(ROOT / "envs"), os.environ.get("PYTHONPATH", "")])}
-    env["MPLBACKEND"] = "Agg"
+    path = os.pathsep.join([str(ROOT), str(ROOT / "envs"), os.environ.get("PYTHONPATH", "")])
+    env = {**os.environ, "PYTHONPATH": path, "MPLBACKEND": "Agg"}
     if lang == "python":
         script = tmp_path / "example.py"
         script.write_text(shrink(code))

@@ -20,6 +20,8 @@ import pandas as pd
 import pytest
 import yaml
 
+from test_harness_compare import TINY
+
 from sb3_olpomdp.cli import main as cli_main
 from sb3_olpomdp.harness.compare import compare_main
 from sb3_olpomdp.harness.report import report_main, write_report
@@ -27,18 +29,8 @@ from sb3_olpomdp.harness.report_curves import curve_vs_steps
 from sb3_olpomdp.harness.report_figures import use_log_axis
 from sb3_olpomdp.harness.report_tables import human_count, human_fraction, human_return, human_seconds
 
-SMALL = {
-    "name": "small",
-    "env": "CartPole-v1",
-    "algos": {
-        "olpomdp": {"learning_rate": 1.0e-2},
-        "ppo": {"n_envs": 1, "n_steps": 256, "batch_size": 64, "n_epochs": 2},
-    },
-    "seeds": 2,
-    "n_timesteps": {"olpomdp": 16384, "ppo": 1024},
-    "eval": {"freq": 1024, "n_episodes": 2, "deterministic": False},
-    "threshold": 30,
-}
+SMALL = {**TINY, "name": "small", "n_timesteps": {"olpomdp": 16384, "ppo": 1024}}
+SMALL["eval"] = {**TINY["eval"], "freq": 1024}
 ALGOS = ("olpomdp", "ppo")
 
 
@@ -133,7 +125,8 @@ def test_tensorboard_lists_the_report_runs_beside_the_sweep_runs(sweep: Path, bo
         for seed in (0, 1):
             assert any(r.startswith(f"{algo}/seed-{seed}") for r in runs), (algo, seed, runs)
     tags = board.get("/data/plugin/scalars/tags")
-    families = {f"{fam}/{t}" for fam in ("vs_env_steps", "vs_wallclock_ms") for t in ("mean_return", "ci95_low", "ci95_high")}
+    tags_of_a_family = ("mean_return", "ci95_low", "ci95_high")
+    families = {f"{f}/{t}" for f in ("vs_env_steps", "vs_wallclock_ms") for t in tags_of_a_family}
     for algo in ALGOS:
         assert set(tags[f"report/tb/mean/{algo}"]) == families
     assert set(tags["report/tb/threshold"]) == {"vs_env_steps/mean_return", "vs_wallclock_ms/mean_return"}
@@ -212,7 +205,9 @@ def test_custom_scalars_layout_puts_every_mean_curve_on_one_chart(board: TensorB
     multiline = [c["multiline"]["tag"] for c in charts if "multiline" in c]
     assert ["^vs_env_steps/mean_return$"] in multiline and ["^vs_wallclock_ms/mean_return$"] in multiline
     margins = [c["margin"]["series"][0] for c in charts if "margin" in c]
-    assert {"value": "vs_env_steps/mean_return", "lower": "vs_env_steps/ci95_low", "upper": "vs_env_steps/ci95_high"} in margins
+    expected = {"value": "vs_env_steps/mean_return", "lower": "vs_env_steps/ci95_low"}
+    expected["upper"] = "vs_env_steps/ci95_high"
+    assert expected in margins
 
 
 # ------------------------------------------------------------------------------------- figures and tables

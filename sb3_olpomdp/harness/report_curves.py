@@ -87,10 +87,11 @@ def on_time_grid(table: pd.DataFrame, n_points: int = N_TIME_POINTS) -> pd.DataF
 
     :param table: the report's tidy evaluation table.
     :param n_points: points of each half of the grid.
-    :return: rows (algo, seed, elapsed_seconds, mean_reward); no row past a run's last evaluation.
+    :return: rows (algo, seed, elapsed_seconds, mean_reward); no row past a run's last evaluation (and none for
+        evaluations without ``elapsed_seconds``).
     """
     frames = []
-    for algo, runs in table.groupby("algo", sort=True):
+    for algo, runs in table.dropna(subset=["elapsed_seconds"]).groupby("algo", sort=True):
         t = runs["elapsed_seconds"].to_numpy(dtype=float)
         positive = t[t > 0]
         grid = time_grid(float(np.nanmax(t)), float(positive.min()) if len(positive) else 0.0, n_points)
@@ -102,6 +103,8 @@ def on_time_grid(table: pd.DataFrame, n_points: int = N_TIME_POINTS) -> pd.DataF
             keep = (idx >= 0) & (grid <= times[-1])
             sampled = {"elapsed_seconds": grid[keep], "mean_reward": values[idx[keep]]}
             frames.append(pd.DataFrame({"algo": algo, "seed": seed, **sampled}))
+    if not frames:
+        return pd.DataFrame(columns=["algo", "seed", "elapsed_seconds", "mean_reward"])
     return pd.concat(frames, ignore_index=True)
 
 

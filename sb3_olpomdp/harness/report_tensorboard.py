@@ -52,7 +52,8 @@ def _writer(path: Path) -> Any:
 def _write_curve(writer: Any, curve: pd.DataFrame, family: str, to_step: Any, base: float) -> None:
     """One algo's mean and CI on ``family/``; ``to_step`` maps the curve's ``x`` to an integer step."""
     for row in curve.itertuples(index=False):
-        step, walltime = int(to_step(row.x)), base + float(row.elapsed_seconds)
+        elapsed = float(row.elapsed_seconds)
+        step, walltime = int(to_step(row.x)), base + (elapsed if np.isfinite(elapsed) else 0.0)
         for tag, value in ((MEAN_TAG, row.mean), (LOW_TAG, row.ci_low), (HIGH_TAG, row.ci_high)):
             writer.add_scalar(f"{family}/{tag}", float(value), step, walltime=walltime)
 
@@ -81,6 +82,8 @@ def _write_threshold(tb: Path, steps_curve: pd.DataFrame, seconds_curve: pd.Data
                      name: str, base: float) -> None:  # fmt: skip
     writer = _writer(tb / "threshold")
     for family, curve, to_step in ((STEPS_FAMILY, steps_curve, int), (SECONDS_FAMILY, seconds_curve, _ms)):
+        if curve.empty:
+            continue
         x = curve["x"].to_numpy(dtype=float)
         positive = x[x > 0]
         grid = time_grid(float(x.max()), float(positive.min()) if len(positive) else 0.0)
