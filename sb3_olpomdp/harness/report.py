@@ -299,7 +299,8 @@ def render_report(report_dir: Path, spec: dict[str, Any], table: pd.DataFrame, f
     steps_curve.to_csv(report_dir / "curve_steps.csv", index=False)
     seconds_curve.to_csv(report_dir / "curve_seconds.csv", index=False)
     name = spec.get("name", report_dir.parent.name)
-    plot_curves(steps_curve, seconds_curve, conv, threshold, name, report_dir, list(tables.rank(conv)["algo"]))
+    order = list(tables.rank(conv)["algo"])
+    plot_curves(steps_curve, seconds_curve, conv, threshold, name, report_dir, order)
     write_tensorboard(report_dir, steps_curve, seconds_curve, per_seed, spec, threshold)
 
     short_md = tables.markdown(tables.short_table(conv, agg, threshold))
@@ -331,7 +332,7 @@ def render_report(report_dir: Path, spec: dict[str, Any], table: pd.DataFrame, f
         "",
         "## Final evaluation return (rliable, stratified bootstrap 95% CIs)",
         "",
-        tables.markdown(tables.humanize(agg)),
+        tables.markdown(tables.humanize(agg.set_index("algo").loc[order].reset_index())),
         "",
         "## Probability of improvement P(X > Y) of final returns",
         "",
@@ -373,5 +374,6 @@ def report_main(argv: Sequence[str]) -> int:
     else:
         report_dir = write_report(Path(args.out))
     print((report_dir / "summary.md").read_text())
-    print(f"report written to {report_dir} (full tables in report.md)")
+    print(f"report written to {report_dir} (full tables in report.md; in TensorBoard: tensorboard --logdir "
+          f"{report_dir.parent})")  # fmt: skip
     return 0
