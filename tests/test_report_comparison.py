@@ -23,6 +23,7 @@ import yaml
 from test_harness_compare import TINY
 
 from sb3_olpomdp.cli import main as cli_main
+from sb3_olpomdp.errors import UsageError
 from sb3_olpomdp.harness.compare import compare_main
 from sb3_olpomdp.harness.report import report_main, write_report
 from sb3_olpomdp.harness.report_curves import curve_vs_steps
@@ -285,3 +286,13 @@ def test_compare_refuses_sweeps_with_different_thresholds(
     assert "at least two" in capsys.readouterr().err
     assert cli_main(["report", "--compare", str(sweep), str(other)]) == 2
     assert "--out" in capsys.readouterr().err
+
+
+def test_compare_names_folders_by_their_shortest_distinct_suffix(tmp_path: Path) -> None:
+    from sb3_olpomdp.harness.report_compare import folder_tags
+
+    a, b, c = tmp_path / "x" / "runs", tmp_path / "y" / "runs", tmp_path / "y" / "other"
+    assert folder_tags([a, c]) == ["runs", "other"]
+    assert folder_tags([a, b]) == ["x/runs", "y/runs"]
+    with pytest.raises(UsageError, match="same folder twice"):
+        folder_tags([a, a])

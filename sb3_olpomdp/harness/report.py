@@ -355,7 +355,10 @@ def render_report(report_dir: Path, spec: dict[str, Any], table: pd.DataFrame, f
 
 def report_main(argv: Sequence[str]) -> int:
     """CLI entry: ``sb3-olpomdp report OUT`` or ``sb3-olpomdp report --compare DIR1 DIR2 ... --out OUT``."""
-    p = _Parser(prog="sb3-olpomdp report", description="learning curves, convergence table, rliable aggregates")
+    p = _Parser(
+        prog="sb3-olpomdp report",
+        description="learning curves, convergence table, rliable aggregates, and the comparison as TensorBoard data",
+    )
     p.add_argument("out", nargs="?", help="the --out folder of 'sb3-olpomdp compare'")
     p.add_argument(
         "--compare", nargs="+", metavar="DIR", help="one report across several --out folders of 'sb3-olpomdp compare' "
