@@ -78,8 +78,10 @@ def _layout(name: str) -> dict[str, dict[str, list[Any]]]:
     }
 
 
-def _write_threshold(tb: Path, steps_curve: pd.DataFrame, seconds_curve: pd.DataFrame, threshold: float,
-                     name: str, base: float) -> None:  # fmt: skip
+def _write_threshold(
+    tb: Path, steps_curve: pd.DataFrame, seconds_curve: pd.DataFrame, threshold: float, name: str, base: float
+) -> None:
+    """The run ``threshold``: the threshold on both tag families, over the x range of the curves, and the layout."""
     writer = _writer(tb / "threshold")
     for family, curve, to_step in ((STEPS_FAMILY, steps_curve, int), (SECONDS_FAMILY, seconds_curve, _ms)):
         if curve.empty:
@@ -87,8 +89,8 @@ def _write_threshold(tb: Path, steps_curve: pd.DataFrame, seconds_curve: pd.Data
         x = curve["x"].to_numpy(dtype=float)
         positive = x[x > 0]
         grid = time_grid(float(x.max()), float(positive.min()) if len(positive) else 0.0)
-        for xv in grid:
-            writer.add_scalar(f"{family}/{MEAN_TAG}", float(threshold), to_step(xv), walltime=base)
+        for step in sorted({to_step(xv) for xv in grid}):
+            writer.add_scalar(f"{family}/{MEAN_TAG}", float(threshold), step, walltime=base)
     writer.add_custom_scalars(_layout(name))
     writer.close()
 
