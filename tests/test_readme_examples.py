@@ -10,6 +10,9 @@ changes and no others:
   2,048 env steps per algo and an evaluation every 1,024 steps, written at the same relative path in that
   folder, so ``compare`` and ``report`` run as written;
 * commands in :data:`SKIP` are left out, each for the reason given there.
+
+The harness block took 89-141 s on our 2 shared cores, and 570 s at a load average of about 10: hence a
+20-minute timeout per block.
 """
 
 from __future__ import annotations
@@ -110,5 +113,5 @@ def test_readme_example_runs(lang: str, code: str, line: int, tmp_path: Path) ->
         text = shrink("\n".join(commands))
         write_small_specs(text, tmp_path)
         cmd = ["bash", "-e", "-o", "pipefail", "-c", text]
-    proc = subprocess.run(cmd, cwd=tmp_path, env=env, capture_output=True, text=True, timeout=600)
+    proc = subprocess.run(cmd, cwd=tmp_path, env=env, capture_output=True, text=True, timeout=1200)
     assert proc.returncode == 0, f"README.md:{line} failed:\n{proc.stdout[-3000:]}\n{proc.stderr[-3000:]}"
