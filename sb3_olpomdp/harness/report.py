@@ -1,11 +1,14 @@
-"""``sb3-olpomdp report OUT``: TensorBoard event files of a ``compare`` sweep -> ``OUT/report/``.
+"""``sb3-olpomdp report OUT``: TensorBoard event files of a ``compare`` sweep -> ``OUT/report/``
+(``report --compare DIR1 DIR2 ... --out OUT``: of several sweeps, see :mod:`~sb3_olpomdp.harness.report_compare`).
 
 Written files:
 
 * ``eval.csv`` — the tidy table (algo, seed, step, elapsed_seconds, mean_reward, std_reward), one row per
   evaluation, read back from the event files with tbparse;
-* ``learning_curves_steps.png`` / ``learning_curves_seconds.png`` — seaborn lineplots of the evaluation
-  mean vs env steps and vs wall-clock seconds, mean over seeds with a 95% bootstrap CI;
+* ``curve_steps.csv`` / ``curve_seconds.csv`` and ``learning_curves_steps.png`` / ``learning_curves_seconds.png``
+  — the evaluation mean over seeds with its 95% bootstrap CI vs env steps and vs wall-clock seconds
+  (:mod:`~sb3_olpomdp.harness.report_curves`), drawn with the threshold and each algo's median time to it, on a
+  log x axis when budgets differ by more than 10x (:mod:`~sb3_olpomdp.harness.report_figures`);
 * ``convergence.csv`` / ``convergence.md`` (+ ``convergence_per_seed.csv``) — per algo, env steps and
   seconds until the evaluation mean FIRST reaches the spec's threshold (``mean_reward >= threshold``):
   median, IQR (25th-75th percentiles, numpy's linear interpolation) and a 95% percentile-bootstrap CI of
@@ -13,7 +16,11 @@ Written files:
   reaches the threshold is counted as not converged, never imputed;
 * ``rliable.csv`` / ``probability_of_improvement.csv`` — rliable's IQM of the final evaluation return
   (last evaluation of each run) with stratified-bootstrap 95% CIs, and P(X > Y) for every pair;
-* ``report.md`` — all tables in one page.
+* ``summary.md`` — the short table (what the console prints): algos ranked by median wall-clock time to
+  threshold, in human numbers (:mod:`~sb3_olpomdp.harness.report_tables`);
+* ``report.md`` — all tables in one page;
+* ``tb/`` — the comparison as TensorBoard data (mean curves, threshold, custom-scalars layout, HParams), so that
+  ``tensorboard --logdir OUT`` shows it beside the runs (:mod:`~sb3_olpomdp.harness.report_tensorboard`).
 """
 
 from __future__ import annotations
@@ -29,11 +36,17 @@ import pandas as pd
 import yaml
 
 from sb3_olpomdp.errors import UsageError
+from sb3_olpomdp.harness import report_tables as tables
+from sb3_olpomdp.harness.report_curves import BOOT_SEED, N_BOOT, curve_vs_seconds, curve_vs_steps
+from sb3_olpomdp.harness.report_figures import plot_curves
+from sb3_olpomdp.harness.report_tensorboard import write_tensorboard
 from sb3_olpomdp.harness.run_data import RunProblem, load_runs, startup_note, with_all_seeds
 
 REPORT_DIR = "report"
-N_BOOT = 2000
-BOOT_SEED = 0
+RANK_NOTE = (
+    "Ranked by median wall-clock time to threshold {threshold:g} (over the seeds that got there), then by "
+    "the fraction of seeds converged."
+)
 
 
 class _Parser(argparse.ArgumentParser):
@@ -189,64 +202,14 @@ def _rliable_tables(per_seed: pd.DataFrame, rly: Any, metrics: Any) -> tuple[pd.
     return agg, pd.DataFrame(rows, columns=["algo_x", "algo_y", "p_x_better", "ci_low", "ci_high"])
 
 
-# ---------------------------------------------------------------------------------------------- figures
-def _on_time_grid(table: pd.DataFrame, n_points: int = 60) -> pd.DataFrame:
-    """Each run's curve as a step function of wall-clock time, sampled on one common grid (a run's last
-    value is not carried past its end), so seeds can be averaged at equal times."""
-    t_max = float(table["elapsed_seconds"].max())
-    grid = np.linspace(0.0, t_max, n_points)
-    rows = []
-    for (algo, seed), run in table.groupby(["algo", "seed"]):
-        run = run.sort_values("elapsed_seconds")
-        t = run["elapsed_seconds"].to_numpy()
-        v = run["mean_reward"].to_numpy()
-        idx = np.searchsorted(t, grid, side="right") - 1
-        for g, i in zip(grid, idx):
-            if 0 <= i and g <= t[-1]:
-                rows.append({"algo": algo, "seed": seed, "elapsed_seconds": g, "mean_reward": v[i]})
-    return pd.DataFrame(rows)
-
-
-def plot_curves(table: pd.DataFrame, threshold: float, title: str, report_dir: Path) -> list[Path]:
-    """Learning curves vs env steps and vs wall-clock (mean over seeds, 95% CI)."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-    import seaborn as sns
-
-    paths = []
-    for x, data, fname, xlabel in (
-        ("step", table, "learning_curves_steps.png", "env steps"),
-        ("elapsed_seconds", _on_time_grid(table), "learning_curves_seconds.png", "wall-clock seconds"),
-    ):
-        fig, ax = plt.subplots(figsize=(7, 4.2))
-        sns.lineplot(data=data, x=x, y="mean_reward", hue="algo", errorbar=("ci", 95), n_boot=1000, seed=0, ax=ax)
-        ax.axhline(threshold, color="k", ls="--", lw=1, label=f"threshold {threshold:g}")
-        ax.set_xlabel(xlabel)
-        ax.set_ylabel("evaluation return (mean over episodes)")
-        ax.set_title(f"{title}: mean over seeds, 95% CI")
-        ax.legend(loc="lower right", fontsize=8)
-        fig.tight_layout()
-        path = report_dir / fname
-        fig.savefig(path, dpi=120)
-        plt.close(fig)
-        paths.append(path)
-    return paths
-
-
 # ---------------------------------------------------------------------------------------------- writing
-def to_markdown(df: pd.DataFrame, floatfmt: str = "{:.4g}") -> str:
-    """A GitHub-flavoured Markdown table (no extra dependency)."""
-
-    def cell(v: Any) -> str:
-        if isinstance(v, (float, np.floating)):
-            return "n/a" if np.isnan(v) else floatfmt.format(v)
-        return str(v)
-
-    lines = ["| " + " | ".join(map(str, df.columns)) + " |", "|" + "---|" * len(df.columns)]
-    lines += ["| " + " | ".join(cell(v) for v in row) + " |" for row in df.itertuples(index=False)]
-    return "\n".join(lines)
+def spec_line(spec: dict[str, Any]) -> str:
+    """The report's header line: env, kwargs, seeds, evaluation and threshold of a stored spec."""
+    return (
+        f"env `{spec.get('env')}`{_kwargs_note(spec)}, seeds {spec.get('seeds')}, evaluation every "
+        f"{spec['eval']['freq']} steps ({spec['eval']['n_episodes']} episodes, "
+        f"deterministic={spec['eval']['deterministic']}), threshold {float(spec['threshold']):g}."
+    )
 
 
 def _check_problems(out: Path, problems: list[RunProblem], strict: bool) -> None:
@@ -271,7 +234,6 @@ def _write_report(out: Path, strict: bool) -> tuple[Path, list[RunProblem]]:
     if not out.is_dir():
         raise UsageError(f"{str(out)!r} is not a folder (pass the --out folder of 'sb3-olpomdp compare')")
     spec = load_spec_copy(out)
-    threshold = float(spec["threshold"])
     table, problems = load_runs(out, spec)
     _check_problems(out, problems, strict)
     if table.empty:
@@ -283,71 +245,133 @@ def _write_report(out: Path, strict: bool) -> tuple[Path, list[RunProblem]]:
         report_dir.mkdir(exist_ok=True)
     except OSError as err:
         raise UsageError(f"cannot write the report to {str(report_dir)!r}: {err.strerror or err}") from None
+    left_out = [f"- {p}" for p in problems]
+    render_report(report_dir, spec, table, left_out, spec_line(spec), problems, startup_note(out, spec))
+    return report_dir, problems
 
+
+def render_report(
+    report_dir: Path,
+    spec: dict[str, Any],
+    table: pd.DataFrame,
+    failed: list[str],
+    header: str,
+    problems: list[RunProblem] | None = None,
+    startup: str = "",
+) -> Path:
+    """Write every file of the report of ``table`` into ``report_dir`` and return it.
+
+    :param report_dir: the report folder (created).
+    :param spec: the stored spec (``threshold``, ``name``, ``algos``).
+    :param table: the tidy evaluation table (:func:`load_eval_table`).
+    :param failed: Markdown lines naming the runs left out (could not be read in full).
+    :param header: the line under the report's title (what was run).
+    :param problems: the runs of ``spec`` left out; with them ``n_seeds`` is what the spec asked for and the
+        left-out runs count as not converged (``n_unread``). None: the table's runs only (``report --compare``).
+    :param startup: the sentence on what the wall clock counts (:func:`run_data.startup_note`).
+    """
+    threshold = float(spec["threshold"])
+    report_dir.mkdir(parents=True, exist_ok=True)
     table.to_csv(report_dir / "eval.csv", index=False)
     per_seed = first_crossings(table, threshold)
     per_seed.to_csv(report_dir / "convergence_per_seed.csv", index=False)
-    conv = with_all_seeds(convergence_table(per_seed), spec, problems)
+    conv = convergence_table(per_seed)
+    if problems is not None:
+        conv = with_all_seeds(conv, spec, problems)
     conv.to_csv(report_dir / "convergence.csv", index=False)
     agg, poi = rliable_tables(per_seed)
     agg.to_csv(report_dir / "rliable.csv", index=False)
     poi.to_csv(report_dir / "probability_of_improvement.csv", index=False)
-    plot_curves(table, threshold, spec.get("name", out.name), report_dir)
+    steps_curve, seconds_curve = curve_vs_steps(table), curve_vs_seconds(table)
+    steps_curve.to_csv(report_dir / "curve_steps.csv", index=False)
+    seconds_curve.to_csv(report_dir / "curve_seconds.csv", index=False)
+    name = spec.get("name", report_dir.parent.name)
+    order = list(tables.rank(conv)["algo"])
+    plot_curves(steps_curve, seconds_curve, conv, threshold, name, report_dir, order)
+    write_tensorboard(report_dir, steps_curve, seconds_curve, per_seed, spec, threshold)
 
-    conv_md = to_markdown(conv)
+    short_md = tables.markdown(tables.short_table(conv, agg, threshold))
+    (report_dir / "summary.md").write_text(f"{RANK_NOTE.format(threshold=threshold)}\n\n{short_md}\n")
+    conv_md = tables.markdown(tables.full_table(conv))
     (report_dir / "convergence.md").write_text(
         f"Threshold: evaluation mean >= {threshold:g}. Medians/IQR/CIs over converged seeds only.\n\n{conv_md}\n"
     )
     md = [
-        f"# Report: {spec.get('name', out.name)}",
+        f"# Report: {name}",
         "",
-        f"env `{spec.get('env')}`{_kwargs_note(spec)}, seeds {spec.get('seeds')}, evaluation every "
-        f"{spec['eval']['freq']} steps ({spec['eval']['n_episodes']} episodes, "
-        f"deterministic={spec['eval']['deterministic']}), threshold {threshold:g}.",
+        header,
+        "",
+        "## Which converges faster",
+        "",
+        RANK_NOTE.format(threshold=threshold),
+        "",
+        short_md,
+        "",
+        f"In TensorBoard: `tensorboard --logdir {report_dir.parent}` (scalars `vs_env_steps/*` and `vs_wallclock_ms/*` "
+        "of the runs `report/tb/mean/<algo>`, the custom-scalars layout, and one HParams session per run).",
         "",
         "## Convergence (first evaluation with mean >= threshold)",
         "",
         "Medians, IQR (q25-q75) and 95% bootstrap CIs of the median are over the seeds that converged; "
-        "seeds that never reached the threshold count only in `fraction_converged`. `n_seeds` is what the spec "
+        "seeds that never reached the threshold count only in `seeds converged`. `n_seeds` is what the spec "
         "asked for: runs that could not be read in full (`n_unread`, listed below) count as not converged.",
         "",
-        startup_note(out, spec),
+        startup,
         "",
         conv_md,
         "",
         "## Final evaluation return (rliable, stratified bootstrap 95% CIs)",
         "",
-        to_markdown(agg),
+        tables.markdown(tables.humanize(agg.set_index("algo").loc[order].reset_index())),
         "",
         "## Probability of improvement P(X > Y) of final returns",
         "",
-        to_markdown(poi),
+        tables.markdown(tables.humanize(poi)),
         "",
         "## Per seed",
         "",
-        to_markdown(per_seed),
+        tables.markdown(tables.humanize(per_seed)),
         "",
         "![learning curves vs env steps](learning_curves_steps.png)",
         "",
         "![learning curves vs wall-clock](learning_curves_seconds.png)",
         "",
     ]
-    if problems:
-        md += ["## Runs left out (could not be read in full)", "", *(f"- {p}" for p in problems), ""]
+    if failed:
+        md += ["## Runs left out (could not be read in full)", "", *failed, ""]
     (report_dir / "report.md").write_text("\n".join(md))
-    return report_dir, problems
+    return report_dir
 
 
 def report_main(argv: Sequence[str]) -> int:
-    """CLI entry: ``sb3-olpomdp report OUT``."""
-    p = _Parser(prog="sb3-olpomdp report", description="learning curves, convergence table, rliable aggregates")
-    p.add_argument("out", help="the --out folder of 'sb3-olpomdp compare'")
+    """CLI entry: ``sb3-olpomdp report OUT`` or ``sb3-olpomdp report --compare DIR1 DIR2 ... --out OUT``."""
+    p = _Parser(
+        prog="sb3-olpomdp report",
+        description="learning curves, convergence table, rliable aggregates, and the comparison as TensorBoard data",
+    )
+    p.add_argument("out", nargs="?", help="the --out folder of 'sb3-olpomdp compare'")
+    p.add_argument(
+        "--compare", nargs="+", metavar="DIR", help="one report across several --out folders of 'sb3-olpomdp compare' "
+        "that share an env, evaluation env and threshold (written to --out)",
+    )  # fmt: skip
+    p.add_argument("--out", dest="compare_out", metavar="OUT", help="with --compare: the report goes to OUT/report/")
     p.add_argument("--strict", action="store_true", help="fail (exit 2) if any run could not be read in full")
     args = p.parse_args(list(argv))
-    report_dir, problems = _write_report(Path(args.out), strict=args.strict)
-    print((report_dir / "convergence.md").read_text())
+    problems: list[RunProblem] = []
+    if args.compare:
+        if args.out is not None or args.compare_out is None:
+            raise UsageError("--compare DIR1 DIR2 ... takes --out OUT (where the report goes) and no positional OUT")
+        from sb3_olpomdp.harness.report_compare import write_compare_report
+
+        report_dir = write_compare_report([Path(d) for d in args.compare], Path(args.compare_out))
+    elif args.out is None or args.compare_out is not None:
+        raise UsageError("pass the --out folder of 'sb3-olpomdp compare' (or --compare DIR1 DIR2 ... --out OUT)")
+    else:
+        report_dir, problems = _write_report(Path(args.out), strict=args.strict)
+    print((report_dir / "summary.md").read_text())
     if problems:
         print(f"{len(problems)} run(s) left out (could not be read in full; see report.md):")
         print("\n".join(f"  {p}" for p in problems))
-    print(f"report written to {report_dir}")
+    print(f"report written to {report_dir} (full tables in report.md; in TensorBoard: tensorboard --logdir "
+          f"{report_dir.parent})")  # fmt: skip
     return 0
