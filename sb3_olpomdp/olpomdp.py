@@ -2,10 +2,13 @@
 
 from __future__ import annotations
 
+import io
 import math
+import pathlib
 import sys
 import time
 import warnings
+from collections.abc import Callable
 from typing import Any, ClassVar, TypeVar
 
 import numpy as np
@@ -15,9 +18,9 @@ from stable_baselines3.common.base_class import BaseAlgorithm, maybe_make_env
 from stable_baselines3.common.callbacks import BaseCallback
 from stable_baselines3.common.policies import BasePolicy
 from stable_baselines3.common.type_aliases import GymEnv, MaybeCallback, Schedule
-from stable_baselines3.common.utils import safe_mean
+from stable_baselines3.common.utils import get_device, safe_mean
 
-from sb3_olpomdp.policies import MlpPolicy, OLPOMDPPolicy
+from sb3_olpomdp.policies import ALLOWED_ACTION_SPACES, CnnPolicy, MlpPolicy, MultiInputPolicy, OLPOMDPPolicy
 from sb3_olpomdp.score_function import make_score_function
 from sb3_olpomdp.step_rules import STEP_RULES, StepRule, make_step_rule
 
@@ -25,12 +28,24 @@ SelfOLPOMDP = TypeVar("SelfOLPOMDP", bound="OLPOMDP")
 
 #: Reward baselines: None is Table 1 as printed; "average" is OLGARB (Weaver & Tao, 2001)
 BASELINES = (None, "average")
-SUPPORTED_ACTION_SPACES = (spaces.Discrete, spaces.Box)
+SUPPORTED_ACTION_SPACES = (spaces.Discrete, spaces.Box, spaces.MultiDiscrete, spaces.MultiBinary)
+#: Observation spaces, as SB3's policies take them: these, or a (not nested) Dict of them
 SUPPORTED_OBSERVATION_SPACES = (spaces.Box, spaces.Discrete, spaces.MultiDiscrete, spaces.MultiBinary)
 
 
 class NonFiniteError(FloatingPointError):
     """A reward or the policy parameters became NaN or infinite during learning."""
+
+
+class ForeignPolicyError(ValueError):
+    """A policy class that is not an :class:`OLPOMDPPolicy` (e.g. loading a zip saved by PPO)."""
+
+    def __init__(self, policy: type):
+        self.policy_name = f"{policy.__module__}.{policy.__qualname__}"
+        super().__init__(
+            f"policy={self.policy_name} is not allowed: OLPOMDP takes 'MlpPolicy', 'CnnPolicy', 'MultiInputPolicy' "
+            "or a subclass of sb3_olpomdp.OLPOMDPPolicy"
+        )
 
 
 class OLPOMDP(BaseAlgorithm):
@@ -49,9 +64,10 @@ class OLPOMDP(BaseAlgorithm):
     optimiser: ``theta`` is updated in place after every step. For MLP policies the score
     ``grad log mu`` is computed in closed form (eq. 4-6); other policies fall back to autograd.
 
-    :param policy: The policy model to use (``"MlpPolicy"`` or a subclass of :class:`OLPOMDPPolicy`).
-        The paper's controller is ``policy_kwargs=dict(net_arch=[3])`` (4 inputs, 3 tanh hidden units,
-        4 soft-max outputs).
+    :param policy: The policy model to use: ``"MlpPolicy"``, ``"CnnPolicy"`` (SB3's ``NatureCNN`` in front),
+        ``"MultiInputPolicy"`` (``Dict`` observations, SB3's ``CombinedExtractor``) or a subclass of
+        :class:`OLPOMDPPolicy`. The paper's controller is ``"MlpPolicy"`` with ``policy_kwargs=dict(net_arch=[3])``
+        (4 inputs, 3 tanh hidden units, 4 soft-max outputs).
     :param env: The environment to learn from (if registered in Gym, can be str)
     :param learning_rate: The step size ``alpha`` of Table 1 line 8 (``gamma`` in eq. 7), a positive float or an
         SB3 schedule (a function of the progress remaining, from 1 to 0). The paper's best is ``1e-5``.
@@ -78,12 +94,18 @@ class OLPOMDP(BaseAlgorithm):
     :param tensorboard_log: The log location for TensorBoard (if None, no logging)
     :param seed: Seed for the pseudo random generators (network initialisation and action draws)
     :param verbose: Verbosity level: 0 no output, 1 info, 2 debug
-    :param device: Device for the policy. OLPOMDP updates a small network once per step, which only pays on
-        the CPU: ``"auto"`` and ``"cpu"`` are accepted.
+    :param device: Device for the policy (``"auto"``, ``"cpu"``, ``"cuda"``, a ``th.device``), resolved with SB3's
+        ``get_device`` (``"auto"`` and ``"cuda"`` fall back to the CPU when CUDA is unavailable). The closed-form
+        score needs the policy on the CPU: elsewhere the score comes from autograd on that device and theta is
+        copied to it after every update, which is slower for an MLP (a warning says so, as SB3's PPO does).
     :param _init_setup_model: Whether or not to build the network at the creation of the instance
     """
 
-    policy_aliases: ClassVar[dict[str, type[BasePolicy]]] = {"MlpPolicy": MlpPolicy}
+    policy_aliases: ClassVar[dict[str, type[BasePolicy]]] = {
+        "MlpPolicy": MlpPolicy,
+        "CnnPolicy": CnnPolicy,
+        "MultiInputPolicy": MultiInputPolicy,
+    }
     policy: OLPOMDPPolicy
 
     def __init__(
@@ -103,9 +125,11 @@ class OLPOMDP(BaseAlgorithm):
         tensorboard_log: str | None = None,
         seed: int | None = None,
         verbose: int = 0,
-        device: th.device | str = "cpu",
+        device: th.device | str = "auto",
         _init_setup_model: bool = True,
     ):
+        if isinstance(policy, type) and not issubclass(policy, OLPOMDPPolicy):
+            raise ForeignPolicyError(policy)
         _check_step_size(learning_rate)
         if isinstance(beta, bool) or not isinstance(beta, (int, float, np.floating)) or not 0.0 <= beta < 1.0:
             raise ValueError(f"beta={beta!r} is not allowed: the trace discount must be a number in [0, 1)")
@@ -122,11 +146,7 @@ class OLPOMDP(BaseAlgorithm):
         if step_rule not in STEP_RULES:
             raise ValueError(f"step_rule={step_rule!r} is not allowed: choose one of {sorted(STEP_RULES)}")
         make_step_rule(step_rule, 1, step_rule_kwargs)  # validates step_rule_kwargs early
-        if str(device) not in ("auto", "cpu"):
-            raise ValueError(
-                f"device={device!r} is not supported: OLPOMDP updates its network after every env step, "
-                "which runs on the CPU; use device='cpu' or 'auto'"
-            )
+        _check_device(device)
         if env is not None:
             env = maybe_make_env(env, verbose)
             _check_spaces(env.observation_space, env.action_space)
@@ -138,10 +158,11 @@ class OLPOMDP(BaseAlgorithm):
             stats_window_size=stats_window_size,
             tensorboard_log=tensorboard_log,
             verbose=verbose,
-            device="cpu",
+            device=device,
             support_multi_env=True,
             seed=seed,
         )
+        self._maybe_recommend_cpu()
         self.beta = float(beta)
         self.trace_reset = trace_reset
         self.closed_form = closed_form
@@ -182,6 +203,48 @@ class OLPOMDP(BaseAlgorithm):
             self.traces = np.zeros(shape, dtype=np.float32)  # Table 1, line 2: z_0 = 0
         if self._step_rule is None or self._step_rule.n_params != n_params:
             self._step_rule = make_step_rule(self.step_rule, n_params, self.step_rule_kwargs)
+
+    def _maybe_recommend_cpu(self) -> None:
+        """Warn, as SB3's A2C/PPO do, when an MLP policy is put off the CPU: it loses the closed-form score."""
+        if self.device.type != "cpu" and self.policy_class is MlpPolicy:
+            warnings.warn(
+                f"You are trying to run OLPOMDP with MlpPolicy on {self.device}. The closed-form score (eq. 4-6) "
+                f"needs the policy on the CPU, so on {self.device} every step's score comes from autograd and the "
+                "parameters are copied to the device after every update: about 10x slower than on the CPU. "
+                "Pass device='cpu' (or export CUDA_VISIBLE_DEVICES=) to use the CPU.",
+                UserWarning,
+            )
+
+    @classmethod
+    def load(  # type: ignore[override]
+        cls: type[SelfOLPOMDP],
+        path: str | pathlib.Path | io.BufferedIOBase,
+        env: GymEnv | None = None,
+        device: th.device | str = "auto",
+        custom_objects: dict[str, Any] | None = None,
+        print_system_info: bool = False,
+        force_reset: bool = True,
+        **kwargs: Any,
+    ) -> SelfOLPOMDP:
+        """
+        SB3's ``load``; a zip saved by another algorithm (e.g. ``PPO``) raises a one-line ``ValueError`` saying so.
+
+        :param path: Path to the file (or a file-like) to load the model from
+        :param env: The new environment to run the loaded model on (None: use the saved spaces)
+        :param device: Device on which the policy should be loaded (resolved as in the constructor)
+        :param custom_objects: Objects to replace on load, as in SB3
+        :param print_system_info: Print the system info of the saved model and the current one
+        :param force_reset: Force a call to ``reset()`` before training
+        :param kwargs: Attributes to change in the loaded model
+        :return: The loaded model
+        """
+        try:
+            return super().load(path, env, device, custom_objects, print_system_info, force_reset, **kwargs)
+        except ForeignPolicyError as err:
+            raise ValueError(
+                f"OLPOMDP.load({str(path)!r}): this zip was saved by another algorithm (its policy is "
+                f"{err.policy_name}, not an OLPOMDPPolicy); load it with the class that saved it, e.g. PPO.load"
+            ) from None
 
     def set_random_seed(self, seed: int | None = None) -> None:
         """Seed Python, NumPy, PyTorch, the action space, and the generator OLPOMDP draws its actions from."""
@@ -239,7 +302,9 @@ class OLPOMDP(BaseAlgorithm):
         """The loop of Table 1 (lines 3-9), one iteration per vectorised env step."""
         assert self.env is not None and self.traces is not None and self._rng is not None
         self._theta = self.policy.flatten_parameters()
-        theta = self._theta.numpy()
+        # on the CPU theta is a NumPy view of the parameters; elsewhere a host copy, copied to them after each update
+        on_device = self._theta.device.type != "cpu"
+        theta = self._theta.cpu().numpy() if on_device else self._theta.numpy()
         traces = self.traces
         self._score = score = make_score_function(self.policy, theta, self.n_envs, self._rng, self.closed_form)
         env, beta, n_envs = self.env, np.float32(self.beta), self.n_envs
@@ -248,6 +313,7 @@ class OLPOMDP(BaseAlgorithm):
         step_rule = self._step_rule
         assert step_rule is not None
         direction = np.empty_like(theta)
+        ascent_direction = ascent_direction_function(traces)
         use_baseline = self.baseline is not None
         self.policy.set_training_mode(False)
         callback.on_rollout_start()
@@ -270,11 +336,13 @@ class OLPOMDP(BaseAlgorithm):
             if use_baseline:  # OLGARB: r - b, then b takes in this step's rewards
                 signal = signal - np.float32(self.baseline_value)
                 self._update_baseline(rewards)
-            np.dot(signal, traces, out=direction)
+            ascent_direction(signal, direction)
             step_delta = step_rule.delta(direction, alpha)
             if not math.isfinite(float(step_delta.sum())):  # checked before applying: theta stays usable
                 self._raise_non_finite(rewards, alpha)
             theta += step_delta
+            if on_device:
+                self._theta.copy_(th.from_numpy(theta))
             self._n_steps_since_dump += 1
             if dones.any():
                 if self.trace_reset:
@@ -356,6 +424,26 @@ class OLPOMDP(BaseAlgorithm):
         self._start_stats()
 
 
+def ascent_direction_function(traces: np.ndarray) -> Callable[[np.ndarray, np.ndarray], None]:
+    """
+    ``f(signal, out)`` writing ``sum_i signal_i z_i`` (Table 1, line 8, over envs) into ``out``.
+
+    BLAS (``np.dot``) is fastest on normal floats, but the traces of weights that rarely get a gradient (e.g. a
+    CNN's on blank image regions) decay into subnormal floats, on which it is 30-500x slower than NumPy's own
+    loops: one env takes a scaled copy, large networks ``einsum``, small ones (the MLPs) ``np.dot``.
+
+    :param traces: The traces ``z``, one row per env (the function keeps a reference, not a copy)
+    :return: The function
+    """
+    n_envs, n_params = traces.shape
+    if n_envs == 1:
+        row = traces[0]
+        return lambda signal, out: np.multiply(row, signal[0], out=out)
+    if n_params > 4096:
+        return lambda signal, out: np.einsum("i,ij->j", signal, traces, out=out)
+    return lambda signal, out: np.dot(signal, traces, out=out)
+
+
 def _check_step_size(learning_rate: Any) -> None:
     if callable(learning_rate):
         value = learning_rate(1.0)
@@ -369,18 +457,28 @@ def _check_step_size(learning_rate: Any) -> None:
         raise ValueError(f"{where} is not allowed: the step size alpha must be finite")
 
 
-def _check_spaces(observation_space: spaces.Space, action_space: spaces.Space) -> None:
-    if not isinstance(action_space, SUPPORTED_ACTION_SPACES):
+def _check_device(device: Any) -> None:
+    try:
+        get_device(device)
+    except (RuntimeError, TypeError):
         raise ValueError(
-            f"OLPOMDP does not support the action space {action_space}: allowed are Discrete (soft-max policy) "
-            "and Box with finite bounds (Gaussian policy)"
-        )
+            f"device={device!r} is not allowed: use 'auto', 'cpu', 'cuda' (or 'cuda:N') or a torch.device"
+        ) from None
+
+
+def _check_spaces(observation_space: spaces.Space, action_space: spaces.Space) -> None:
+    if not isinstance(action_space, SUPPORTED_ACTION_SPACES) or (
+        (isinstance(action_space, spaces.MultiDiscrete) and action_space.nvec.ndim != 1)
+        or (isinstance(action_space, spaces.MultiBinary) and not isinstance(action_space.n, (int, np.integer)))
+    ):
+        raise ValueError(f"OLPOMDP does not support the action space {action_space}: allowed are {ALLOWED_ACTION_SPACES}")
     if isinstance(action_space, spaces.Box) and not np.all(np.isfinite([action_space.low, action_space.high])):
         raise ValueError(
             f"OLPOMDP does not support the action space {action_space}: a Box action space needs finite bounds"
         )
-    if not isinstance(observation_space, SUPPORTED_OBSERVATION_SPACES):
+    entries = observation_space.spaces.values() if isinstance(observation_space, spaces.Dict) else [observation_space]
+    if not all(isinstance(entry, SUPPORTED_OBSERVATION_SPACES) for entry in entries):
         raise ValueError(
             f"OLPOMDP does not support the observation space {observation_space}: allowed are Box, Discrete, "
-            "MultiDiscrete and MultiBinary"
+            "MultiDiscrete and MultiBinary, or a Dict of them (not nested; with MultiInputPolicy)"
         )

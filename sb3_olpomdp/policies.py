@@ -1,10 +1,12 @@
-"""Stochastic MLP policies for OLPOMDP.
+"""Stochastic policies for OLPOMDP: ``MlpPolicy``, ``CnnPolicy`` and ``MultiInputPolicy``, as SB3's A2C/PPO have.
 
 The paper's controller (Sec. 3.3, Fig. 1) is a feed-forward network whose hidden layers use ``tanh``
 (eq. 12), whose output layer is linear, and whose outputs are exponentiated and normalised into action
 probabilities (soft-max, eq. 3). :class:`OLPOMDPPolicy` is that network for any ``Discrete`` action
-space, and the same MLP with a state-independent log standard deviation (a diagonal Gaussian) for a
-``Box`` action space.
+space; the same MLP with a state-independent log standard deviation (a diagonal Gaussian) for a
+``Box`` action space; one soft-max per entry for ``MultiDiscrete`` and one Bernoulli (logit outputs) per
+entry for ``MultiBinary`` -- SB3's distributions for each space. :class:`CnnPolicy` and
+:class:`MultiInputPolicy` put SB3's ``NatureCNN`` / ``CombinedExtractor`` in front.
 
 The layers are kept as explicit ``nn.Linear`` modules (``mlp_extractor`` for the hidden layers,
 ``action_net`` for the output layer) so that the closed-form score function of
@@ -13,21 +15,36 @@ The layers are kept as explicit ``nn.Linear`` modules (``mlp_extractor`` for the
 
 from __future__ import annotations
 
+from functools import partial
 from typing import Any
 
 import numpy as np
 import torch as th
 from gymnasium import spaces
 from stable_baselines3.common.distributions import (
+    BernoulliDistribution,
     CategoricalDistribution,
     DiagGaussianDistribution,
     Distribution,
+    MultiCategoricalDistribution,
 )
 from stable_baselines3.common.policies import BasePolicy
 from stable_baselines3.common.preprocessing import get_action_dim
-from stable_baselines3.common.torch_layers import BaseFeaturesExtractor, FlattenExtractor
+from stable_baselines3.common.torch_layers import (
+    BaseFeaturesExtractor,
+    CombinedExtractor,
+    FlattenExtractor,
+    NatureCNN,
+)
 from stable_baselines3.common.type_aliases import PyTorchObs
 from torch import nn
+
+
+#: The action spaces and the distribution each gets (SB3's ``make_proba_distribution``), for error messages
+ALLOWED_ACTION_SPACES = (
+    "Discrete (soft-max policy), Box with finite bounds (diagonal Gaussian), "
+    "MultiDiscrete with a 1-D nvec (independent soft-maxes) and MultiBinary with an int n (independent Bernoullis)"
+)
 
 
 def check_obs_scale(obs_scale: Any, n_inputs: int) -> list[float] | None:
@@ -48,10 +65,12 @@ def check_obs_scale(obs_scale: Any, n_inputs: int) -> list[float] | None:
 
 class OLPOMDPPolicy(BasePolicy):
     """
-    Stochastic MLP policy: soft-max over actions (paper eq. 3) or a diagonal Gaussian.
+    Stochastic MLP policy: soft-max over actions (paper eq. 3), a diagonal Gaussian, independent soft-maxes
+    or independent Bernoullis.
 
     :param observation_space: Observation space
-    :param action_space: Action space: ``Discrete`` (soft-max policy) or ``Box`` (Gaussian policy)
+    :param action_space: Action space: ``Discrete`` (soft-max policy), ``Box`` (Gaussian policy),
+        ``MultiDiscrete`` (one soft-max per entry) or ``MultiBinary`` (one Bernoulli per entry)
     :param net_arch: Sizes of the hidden layers; the paper's controller is ``[3]`` (Sec. 3.3).
         Defaults to ``[64, 64]`` like SB3's ``MlpPolicy``.
     :param activation_fn: Activation of the hidden layers (the paper uses ``nn.Tanh``, eq. 12)
@@ -126,10 +145,15 @@ class OLPOMDPPolicy(BasePolicy):
             self.action_dist = DiagGaussianDistribution(get_action_dim(action_space))
             self.action_net = nn.Linear(last, get_action_dim(action_space))
             self.log_std = nn.Parameter(th.full((get_action_dim(action_space),), float(log_std_init)))
+        elif isinstance(action_space, spaces.MultiDiscrete) and action_space.nvec.ndim == 1:
+            self.action_dist = MultiCategoricalDistribution([int(n) for n in action_space.nvec])
+            self.action_net = nn.Linear(last, int(action_space.nvec.sum()))
+        elif isinstance(action_space, spaces.MultiBinary) and isinstance(action_space.n, (int, np.integer)):
+            self.action_dist = BernoulliDistribution(int(action_space.n))
+            self.action_net = nn.Linear(last, int(action_space.n))
         else:
             raise ValueError(
-                f"OLPOMDPPolicy does not support the action space {action_space}: "
-                "allowed are Discrete (soft-max policy) and Box (Gaussian policy)"
+                f"OLPOMDPPolicy does not support the action space {action_space}: allowed are {ALLOWED_ACTION_SPACES}"
             )
 
         if ortho_init:
@@ -137,6 +161,16 @@ class OLPOMDPPolicy(BasePolicy):
                 if isinstance(module, nn.Linear):
                     self.init_weights(module, gain=float(np.sqrt(2)))
             self.init_weights(self.action_net, gain=0.01)
+
+    def make_features_extractor(self) -> BaseFeaturesExtractor:
+        """
+        SB3's features extractor; with ``ortho_init`` its layers get SB3's orthogonal initialisation with gain
+        sqrt(2), as in SB3's ``ActorCriticPolicy`` (``FlattenExtractor`` has no parameters: nothing changes).
+        """
+        extractor = super().make_features_extractor()
+        if self.ortho_init:
+            extractor.apply(partial(self.init_weights, gain=float(np.sqrt(2))))
+        return extractor
 
     @property
     def is_gaussian(self) -> bool:
@@ -153,6 +187,10 @@ class OLPOMDPPolicy(BasePolicy):
                 log_std_init=self.log_std_init,
                 obs_scale=self.obs_scale,
             )
+        )
+        data.update(
+            features_extractor_class=self.features_extractor_class,
+            features_extractor_kwargs=self.features_extractor_kwargs,
         )
         return data
 
@@ -175,7 +213,8 @@ class OLPOMDPPolicy(BasePolicy):
         The action distribution ``mu(theta, y)`` at the given observations.
 
         :param obs: Observations (already a tensor, as in SB3's policies)
-        :return: A ``CategoricalDistribution`` (eq. 3) or ``DiagGaussianDistribution``
+        :return: SB3's distribution for the action space: ``CategoricalDistribution`` (eq. 3),
+            ``DiagGaussianDistribution``, ``MultiCategoricalDistribution`` or ``BernoulliDistribution``
         """
         out = self.action_logits(obs)
         if self.is_gaussian:
@@ -204,6 +243,57 @@ class OLPOMDPPolicy(BasePolicy):
             p.data = flat[offset : offset + n].view_as(p.data)
             offset += n
         return flat
+
+
+class CnnPolicy(OLPOMDPPolicy):
+    """
+    :class:`OLPOMDPPolicy` on images: SB3's ``NatureCNN`` features extractor, then the hidden layers and the
+    action head. As in SB3's ``CnnPolicy``, images are divided by 255 (``normalize_images``), must be
+    channel-first (``OLPOMDP`` wraps an env with channel-last images in ``VecTransposeImage``, as every SB3
+    algorithm does), and the default ``net_arch`` is ``[]`` (the action head sits on the CNN's 512 features).
+
+    :param observation_space: Observation space (an image ``Box``)
+    :param action_space: Action space
+    :param net_arch: Sizes of the hidden layers after the CNN (default ``[]``, as SB3's ``CnnPolicy``)
+    :param features_extractor_class: Features extractor to use (``NatureCNN`` by default)
+    :param kwargs: Every other argument of :class:`OLPOMDPPolicy`
+    """
+
+    def __init__(
+        self,
+        observation_space: spaces.Space,
+        action_space: spaces.Space,
+        net_arch: list[int] | None = None,
+        features_extractor_class: type[BaseFeaturesExtractor] = NatureCNN,
+        **kwargs: Any,
+    ):
+        if net_arch is None:
+            net_arch = [] if features_extractor_class is NatureCNN else None
+        super().__init__(
+            observation_space, action_space, net_arch=net_arch, features_extractor_class=features_extractor_class, **kwargs
+        )
+
+
+class MultiInputPolicy(OLPOMDPPolicy):
+    """
+    :class:`OLPOMDPPolicy` on ``Dict`` observations: SB3's ``CombinedExtractor`` (a ``NatureCNN`` for each image
+    entry, a flatten for the others, concatenated), then the hidden layers (default ``[64, 64]``) and the action
+    head, as SB3's ``MultiInputPolicy``.
+
+    :param observation_space: Observation space (a ``Dict``)
+    :param action_space: Action space
+    :param features_extractor_class: Features extractor to use (``CombinedExtractor`` by default)
+    :param kwargs: Every other argument of :class:`OLPOMDPPolicy`
+    """
+
+    def __init__(
+        self,
+        observation_space: spaces.Space,
+        action_space: spaces.Space,
+        features_extractor_class: type[BaseFeaturesExtractor] = CombinedExtractor,
+        **kwargs: Any,
+    ):
+        super().__init__(observation_space, action_space, features_extractor_class=features_extractor_class, **kwargs)
 
 
 MlpPolicy = OLPOMDPPolicy

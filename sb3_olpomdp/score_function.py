@@ -6,15 +6,20 @@ Table 1, line 7 needs, for every environment ``i``, the ratio (eq. 1)
 Two implementations with one interface (``__call__(obs) -> (actions, env_actions)``, the per-env score
 written into ``self.grad`` of shape ``(n_envs, n_params)``, laid out like the flat parameter vector):
 
-* :class:`ClosedFormScore` for :class:`~sb3_olpomdp.policies.OLPOMDPPolicy` with a flattening features
-  extractor and a known activation: the soft-max error of eq. (4) (or the Gaussian one) at the linear
-  output layer, back-propagated through the hidden layers with eq. (5)-(6), every weight's entry being
-  ``delta_j * y`` (eq. 2). Plain NumPy on views of the torch parameters: no autograd graph per step.
-* :class:`AutogradScore` for anything else (custom features extractors, other activations): the same
-  quantities from ``torch.autograd``, one backward pass per environment.
+* :class:`ClosedFormScore` for :class:`~sb3_olpomdp.policies.OLPOMDPPolicy` on the CPU with a flattening
+  features extractor (``MlpPolicy`` on ``Box``, ``Discrete``, ``MultiDiscrete`` or ``MultiBinary``
+  observations, preprocessed as SB3 does) and a known activation: the error ``d log mu_u / d o`` at the
+  linear output layer ``o`` -- the soft-max error of eq. (4), its Gaussian analogue, one soft-max error per
+  ``MultiDiscrete`` entry, ``u - sigmoid(o)`` per ``MultiBinary`` entry -- back-propagated through the
+  hidden layers with eq. (5)-(6), every weight's entry being ``delta_j * y`` (eq. 2). Plain NumPy on views
+  of the torch parameters: no autograd graph per step.
+* :class:`AutogradScore` for anything else (``CnnPolicy``, ``MultiInputPolicy``, custom features
+  extractors or activations, a policy off the CPU): the same quantities from ``torch.autograd``, one
+  backward pass per environment.
 
-Both draw the action with the same NumPy generator and the same inverse-CDF rule, so for a given seed
-they choose the same actions.
+Both draw the action with the same NumPy generator and the same rules (inverse CDF for soft-maxes, a
+uniform below ``p`` for Bernoullis, ``mean + std * N(0, 1)`` for Gaussians), so for a given seed they
+choose the same actions.
 """
 
 from __future__ import annotations
@@ -24,6 +29,14 @@ from collections.abc import Callable
 import numpy as np
 import torch as th
 from gymnasium import spaces
+from stable_baselines3.common.distributions import (
+    BernoulliDistribution,
+    CategoricalDistribution,
+    DiagGaussianDistribution,
+    Distribution,
+    MultiCategoricalDistribution,
+)
+from stable_baselines3.common.preprocessing import is_image_space
 from stable_baselines3.common.torch_layers import FlattenExtractor
 from torch import nn
 
@@ -65,11 +78,76 @@ def numpy_activation(module: nn.Module) -> _Activation | None:
     return None
 
 
+def _inverse_cdf(probs: np.ndarray, u: np.ndarray) -> np.ndarray:
+    """The index whose CDF interval holds ``u`` (shape ``(n, 1)``), per row of ``probs``."""
+    return np.minimum((np.cumsum(probs, axis=1) <= u).sum(axis=1), probs.shape[1] - 1)
+
+
 def sample_categorical(probs: np.ndarray, rng: np.random.Generator) -> np.ndarray:
     """Draw one action per row of ``probs`` by inverting the CDF with a uniform draw (Table 1, line 5)."""
-    u = rng.random((probs.shape[0], 1), dtype=probs.dtype)
-    actions = (np.cumsum(probs, axis=1) <= u).sum(axis=1)
-    return np.minimum(actions, probs.shape[1] - 1)
+    return _inverse_cdf(probs, rng.random((probs.shape[0], 1), dtype=probs.dtype))
+
+
+def sample_multi_categorical(probs: list[np.ndarray], rng: np.random.Generator) -> np.ndarray:
+    """One independent categorical draw per entry (``probs[j]``: ``(n, nvec[j])``), one uniform each: ``(n, k)``."""
+    u = rng.random((probs[0].shape[0], len(probs)), dtype=probs[0].dtype)
+    return np.stack([_inverse_cdf(p, u[:, j : j + 1]) for j, p in enumerate(probs)], axis=1)
+
+
+def sample_bernoulli(probs: np.ndarray, rng: np.random.Generator) -> np.ndarray:
+    """Independent Bernoulli draws, ``1.0`` where a uniform falls below ``probs`` (float32, as SB3's)."""
+    return (rng.random(probs.shape, dtype=probs.dtype) < probs).astype(np.float32)
+
+
+def sample_gaussian(mean: np.ndarray, std: np.ndarray, rng: np.random.Generator) -> np.ndarray:
+    """``mean + std * N(0, 1)`` in float32."""
+    return (mean + std * rng.standard_normal(mean.shape, dtype=np.float32)).astype(np.float32, copy=False)
+
+
+def sample_distribution(dist: Distribution, rng: np.random.Generator) -> np.ndarray:
+    """Draw ``u ~ mu`` from an SB3 distribution with OLPOMDP's generator and the rules above (one row per env)."""
+    if isinstance(dist, DiagGaussianDistribution):
+        mean, std = dist.distribution.mean, dist.distribution.stddev
+        return sample_gaussian(mean.detach().cpu().numpy(), std.detach().cpu().numpy(), rng)
+    if isinstance(dist, CategoricalDistribution):
+        return sample_categorical(dist.distribution.probs.detach().cpu().numpy(), rng)
+    if isinstance(dist, MultiCategoricalDistribution):
+        return sample_multi_categorical([d.probs.detach().cpu().numpy() for d in dist.distribution], rng)
+    if isinstance(dist, BernoulliDistribution):
+        return sample_bernoulli(dist.distribution.probs.detach().cpu().numpy(), rng)
+    raise ValueError(
+        f"OLPOMDP cannot draw from {type(dist).__name__}: allowed are the Categorical, DiagGaussian, "
+        "MultiCategorical and Bernoulli distributions"
+    )
+
+
+def _softmax(o: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Soft-max probabilities (eq. 3) and log-probabilities of the rows of ``o``."""
+    z = o - o.max(axis=1, keepdims=True)
+    e = np.exp(z)
+    total = e.sum(axis=1, keepdims=True)
+    return e / total, z - np.log(total)
+
+
+def _one_hot_features(space: spaces.Space) -> Callable[[np.ndarray], np.ndarray] | None:
+    """SB3's ``preprocess_obs`` for a non-Box space in NumPy (one-hots, or floats for MultiBinary); None if not
+    covered here (a Box, or a space with a non-zero ``start``, which the autograd path handles as SB3 does)."""
+    if isinstance(space, spaces.Discrete) and space.start == 0:
+        return lambda obs: np.eye(int(space.n), dtype=np.float32)[np.asarray(obs).reshape(-1)]
+    if isinstance(space, spaces.MultiDiscrete) and space.nvec.ndim == 1 and not space.start.any():
+        offsets = np.concatenate([[0], np.cumsum(space.nvec)[:-1]])
+        width = int(space.nvec.sum())
+
+        def one_hots(obs: np.ndarray) -> np.ndarray:
+            obs = np.asarray(obs).reshape(-1, len(offsets))
+            out = np.zeros((obs.shape[0], width), dtype=np.float32)
+            np.put_along_axis(out, obs + offsets, 1.0, axis=1)
+            return out
+
+        return one_hots
+    if isinstance(space, spaces.MultiBinary):
+        return lambda obs: np.asarray(obs, dtype=np.float32).reshape(np.shape(obs)[0], -1)
+    return None
 
 
 def _offsets(policy: nn.Module) -> dict[int, tuple[int, int]]:
@@ -150,20 +228,41 @@ class ClosedFormScore(_Score):
             self.log_std = _view(theta, ls_off, ls_n, (ls_n,))
             self.grad_log_std = _view(self.grad, ls_off, ls_n, (ls_n,))
         self.rows = np.arange(n_envs)
+        space = policy.observation_space
+        #: SB3's preprocessing in NumPy for non-Box observations (None: a Box, used as it is)
+        self.features = _one_hot_features(space)
+        self.image_scale = np.float32(255.0) if policy.normalize_images and is_image_space(space) else None
+        dist = policy.action_dist
+        if isinstance(dist, MultiCategoricalDistribution):
+            bounds = np.cumsum([0, *dist.action_dims])
+            self.blocks = [slice(int(a), int(b)) for a, b in zip(bounds[:-1], bounds[1:])]
+        self.output_score = {
+            CategoricalDistribution: self._categorical,
+            DiagGaussianDistribution: self._gaussian,
+            MultiCategoricalDistribution: self._multi_categorical,
+            BernoulliDistribution: self._bernoulli,
+        }[type(dist)]
 
     @staticmethod
     def supports(policy: nn.Module) -> bool:
-        """Whether ``policy`` is an MLP this class can differentiate in closed form."""
+        """Whether ``policy`` is an MLP on the CPU this class can differentiate in closed form."""
+        space = getattr(policy, "observation_space", None)
         return (
             isinstance(policy, OLPOMDPPolicy)
             and type(policy.features_extractor) is FlattenExtractor
-            and isinstance(policy.observation_space, spaces.Box)
+            and (isinstance(space, spaces.Box) or _one_hot_features(space) is not None)
+            and type(policy.action_dist) in CLOSED_FORM_DISTRIBUTIONS
             and policy.device.type == "cpu"
             and all(isinstance(m, nn.Linear) or numpy_activation(m) is not None for m in policy.mlp_extractor)
         )
 
     def __call__(self, obs: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        h = np.asarray(obs, dtype=np.float32).reshape(self.n_envs, -1)
+        if self.features is not None:
+            h = self.features(obs)
+        else:
+            h = np.asarray(obs, dtype=np.float32).reshape(self.n_envs, -1)
+            if self.image_scale is not None:
+                h = h / self.image_scale  # SB3's normalize_images
         if self.obs_scale is not None:
             h = h * self.obs_scale  # the policy's fixed input scale (float32, as extract_features)
         # Forward pass of Fig. 1, keeping each layer's input y, pre-activation and output
@@ -177,29 +276,7 @@ class ClosedFormScore(_Score):
         w_out, b_out, _, _ = self.layers[-1]
         inputs.append(h)
         o = h @ w_out.T + b_out  # linear output layer (Sec. 3.3)
-
-        if self.gaussian:
-            std = np.exp(self.log_std)
-            noise = self.rng.standard_normal(o.shape, dtype=np.float32)
-            actions = o + std * noise
-            # d log N(u; o, std) / d o = (u - o) / std^2, and / d log std = (u - o)^2 / std^2 - 1,
-            # evaluated at the action actually taken
-            standardized = (actions - o) / std
-            delta = standardized / std
-            np.multiply(standardized, standardized, out=self.grad_log_std)
-            self.grad_log_std -= 1.0
-            self.entropy_sum += float(np.sum(self.log_std) + 0.5 * o.shape[1] * (1.0 + np.log(2 * np.pi)))
-        else:
-            # Soft-max, eq. (3)
-            z = o - o.max(axis=1, keepdims=True)
-            e = np.exp(z)
-            total = e.sum(axis=1, keepdims=True)
-            probs = e / total
-            actions = sample_categorical(probs, self.rng)
-            # Soft-max error, eq. (4): e_j = d_j - Pr_j with d the one-hot of the chosen action
-            delta = -probs
-            delta[self.rows, actions] += 1.0
-            self.entropy_sum -= float(np.vdot(probs, z - np.log(total))) / self.n_envs
+        actions, delta = self.output_score(o)
 
         # Back-propagation of the local gradients, eq. (5)-(6); each weight's score is delta_j * y (eq. 2).
         # The output layer is linear, so phi' = 1 there.
@@ -212,12 +289,59 @@ class ClosedFormScore(_Score):
                 delta = derivative(pre[k - 1], post[k - 1]) * (delta @ w)
         return actions, self.env_actions(actions)
 
+    def _categorical(self, o: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Draw from the soft-max (eq. 3); the soft-max error e_j = d_j - Pr_j of eq. (4), d the chosen one-hot."""
+        probs, log_probs = _softmax(o)
+        actions = sample_categorical(probs, self.rng)
+        delta = -probs
+        delta[self.rows, actions] += 1.0
+        self.entropy_sum -= float(np.vdot(probs, log_probs)) / self.n_envs
+        return actions, delta
+
+    def _gaussian(self, o: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Draw u ~ N(o, std); d log N(u; o, std) / d o = (u - o) / std^2, and / d log std = (u - o)^2 / std^2 - 1."""
+        std = np.exp(self.log_std)
+        actions = sample_gaussian(o, std, self.rng)
+        standardized = (actions - o) / std
+        np.multiply(standardized, standardized, out=self.grad_log_std)
+        self.grad_log_std -= 1.0
+        self.entropy_sum += float(np.sum(self.log_std) + 0.5 * o.shape[1] * (1.0 + np.log(2 * np.pi)))
+        return actions, standardized / std
+
+    def _multi_categorical(self, o: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """One soft-max per MultiDiscrete entry; their log-probabilities add, so eq. (4) applies per block."""
+        parts = [_softmax(o[:, block]) for block in self.blocks]
+        actions = sample_multi_categorical([probs for probs, _ in parts], self.rng)
+        delta = -np.concatenate([probs for probs, _ in parts], axis=1)
+        for j, block in enumerate(self.blocks):
+            delta[self.rows, block.start + actions[:, j]] += 1.0
+            self.entropy_sum -= float(np.vdot(*parts[j])) / self.n_envs
+        return actions, delta
+
+    def _bernoulli(self, o: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """One Bernoulli per MultiBinary entry, p = sigmoid(o): d log mu_u / d o = u - p."""
+        probs = _sigmoid(o)
+        actions = sample_bernoulli(probs, self.rng)
+        # entropy of Bernoulli(logit o): softplus(o) - o p
+        self.entropy_sum += float(np.sum(np.logaddexp(0.0, o) - o * probs)) / self.n_envs
+        return actions, actions - probs
+
+
+#: The SB3 distributions :class:`ClosedFormScore` has an output-layer score for
+CLOSED_FORM_DISTRIBUTIONS = (
+    CategoricalDistribution,
+    DiagGaussianDistribution,
+    MultiCategoricalDistribution,
+    BernoulliDistribution,
+)
+
 
 class AutogradScore(_Score):
     """
     ``grad log mu_u(theta, y)`` from ``torch.autograd``, for policies :class:`ClosedFormScore` does not cover.
 
-    :param policy: Any policy exposing ``get_distribution(obs)`` with a categorical or diagonal Gaussian
+    :param policy: Any policy exposing ``get_distribution(obs)`` with one of SB3's categorical, diagonal
+        Gaussian, multi-categorical or Bernoulli distributions, on any device
     :param n_envs: Number of environments
     :param rng: Generator for the action draws
     """
@@ -229,14 +353,7 @@ class AutogradScore(_Score):
     def __call__(self, obs: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         obs_tensor, _ = self.policy.obs_to_tensor(obs)
         dist = self.policy.get_distribution(obs_tensor)
-        if self.policy.is_gaussian:
-            mean = dist.distribution.mean
-            std = dist.distribution.stddev
-            noise = self.rng.standard_normal(tuple(mean.shape), dtype=np.float32)
-            actions = (mean.detach().cpu().numpy() + std.detach().cpu().numpy() * noise).astype(np.float32)
-        else:
-            probs = dist.distribution.probs.detach().cpu().numpy()
-            actions = sample_categorical(probs, self.rng)
+        actions = sample_distribution(dist, self.rng)
         log_prob = dist.log_prob(th.as_tensor(actions, device=self.policy.device))
         for i in range(self.n_envs):
             grads = th.autograd.grad(log_prob[i], self.params, retain_graph=i < self.n_envs - 1, allow_unused=True)

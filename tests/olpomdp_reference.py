@@ -21,10 +21,20 @@ class RecordSteps(BaseCallback):
 
     def _on_step(self) -> bool:
         loc = self.locals
-        self.steps.append(
-            (np.array(loc["obs"]), np.array(loc["actions"]), np.array(loc["rewards"]), np.array(loc["dones"]))
-        )
+        self.steps.append((_copy(loc["obs"]), np.array(loc["actions"]), np.array(loc["rewards"]), np.array(loc["dones"])))
         return True
+
+
+def _copy(obs):
+    """A copy of an observation batch (an array, or a dict of arrays for Dict spaces)."""
+    return {key: np.array(value) for key, value in obs.items()} if isinstance(obs, dict) else np.array(obs)
+
+
+def _row(obs, i: int, dtype):
+    """Env ``i``'s observation as a batch of one, as tensors of ``dtype``."""
+    if isinstance(obs, dict):
+        return {key: th.as_tensor(value[i : i + 1], dtype=dtype) for key, value in obs.items()}
+    return th.as_tensor(obs[i : i + 1], dtype=dtype)
 
 
 def table1(
@@ -53,12 +63,12 @@ def table1(
     elif optimizer == "rmsprop":
         opt = th.optim.RMSprop(params, lr=alpha, alpha=0.99)
     b, seen = 0.0, 0
-    n_envs = steps[0][0].shape[0]
+    n_envs = len(steps[0][1])
     z = [[th.zeros_like(p) for p in params] for _ in range(n_envs)]  # line 2
     for obs, actions, rewards, dones in steps:
         grads = []
         for i in range(n_envs):  # line 7's ratio grad mu_u / mu_u = grad log mu_u, at theta_t
-            dist = policy.get_distribution(th.as_tensor(obs[i : i + 1], dtype=dtype))
+            dist = policy.get_distribution(_row(obs, i, dtype))
             log_mu = dist.log_prob(th.as_tensor(actions[i : i + 1]).to(dtype if actions.dtype.kind == "f" else th.long))
             grads.append(th.autograd.grad(log_mu.sum(), params))
         for i in range(n_envs):

@@ -219,7 +219,7 @@ def test_learning_rate_schedule_is_followed():
         (dict(learning_rate=-1e-3), r"learning_rate=-0\.001"),
         (dict(learning_rate=float("inf")), r"learning_rate=inf .*finite"),
         (dict(learning_rate=lambda p: -1.0), r"learning_rate schedule .*-1\.0"),
-        (dict(device="cuda"), r"device='cuda'"),
+        (dict(device="gpu"), r"device='gpu' is not allowed: use 'auto', 'cpu', 'cuda'"),
         (dict(baseline="median"), r"baseline='median' .*None, 'average'"),
         (dict(baseline="average", baseline_rate=0.0), r"baseline_rate=0\.0 .*\(0, 1\]"),
         (dict(step_rule="lbfgs"), r"step_rule='lbfgs' .*adam.*rmsprop.*sgd"),
@@ -236,29 +236,49 @@ def test_bad_arguments_raise_value_error_naming_them(kwargs, match):
 
 
 @pytest.mark.parametrize(
-    "space, what",
+    "space",
     [
-        (gym.spaces.MultiDiscrete([2, 3]), "action space"),
-        (gym.spaces.MultiBinary(3), "action space"),
-        (gym.spaces.Box(-np.inf, np.inf, (2,)), "action space"),
+        gym.spaces.Tuple([gym.spaces.Discrete(2), gym.spaces.Discrete(3)]),
+        gym.spaces.Dict({"a": gym.spaces.Discrete(2)}),
+        gym.spaces.MultiDiscrete([[2, 3], [2, 2]]),
+        gym.spaces.MultiBinary([2, 2]),
+        gym.spaces.Box(-np.inf, np.inf, (2,)),
     ],
 )
-def test_unsupported_action_space(space, what):
+def test_unsupported_action_space_names_it_and_lists_the_allowed(space):
     class Env(gym.Env):
         observation_space = gym.spaces.Box(-1, 1, (2,))
         action_space = space
 
-    with pytest.raises(ValueError, match=what):
+    with pytest.raises(ValueError, match=r"does not support the action space") as err:
         OLPOMDP("MlpPolicy", Env())
+    assert str(space) in str(err.value)
+    allowed = "Discrete" if isinstance(space, gym.spaces.Box) else "MultiDiscrete with a 1-D nvec"
+    assert allowed in str(err.value) or "finite bounds" in str(err.value)
 
 
-def test_unsupported_observation_space():
+@pytest.mark.parametrize(
+    "space",
+    [
+        gym.spaces.Tuple([gym.spaces.Box(-1, 1, (2,))]),
+        gym.spaces.Dict({"a": gym.spaces.Dict({"b": gym.spaces.Box(-1, 1, (2,))})}),
+        gym.spaces.Text(5),
+    ],
+)
+def test_unsupported_observation_space_names_it_and_lists_the_allowed(space):
     class Env(gym.Env):
-        observation_space = gym.spaces.Dict({"a": gym.spaces.Box(-1, 1, (2,))})
+        observation_space = space
         action_space = gym.spaces.Discrete(2)
 
-    with pytest.raises(ValueError, match=r"observation space Dict"):
-        OLPOMDP("MlpPolicy", Env())
+    with pytest.raises(ValueError, match=r"observation space .*allowed are Box, Discrete, MultiDiscrete and "):
+        OLPOMDP("MultiInputPolicy", Env())
+
+
+def test_dict_observations_need_multi_input_policy_as_in_sb3():
+    from stable_baselines3.common.envs import SimpleMultiObsEnv
+
+    with pytest.raises(ValueError, match="MultiInputPolicy"):
+        OLPOMDP("MlpPolicy", SimpleMultiObsEnv())
 
 
 class RewardAt(gym.Wrapper):

@@ -16,18 +16,35 @@ from olpomdp_reference import RecordSteps, table1
 from stable_baselines3.common.env_util import make_vec_env
 from torch import nn
 
-from sb3_olpomdp import OLPOMDP
+from gymnasium import spaces
+from stable_baselines3.common.envs import IdentityEnv, IdentityEnvMultiBinary, IdentityEnvMultiDiscrete
+
+from sb3_olpomdp import OLPOMDP, OLPOMDPPolicy
+from sb3_olpomdp.harness.dropin_envs import make_identity_image, make_simple_multi_obs
 from sb3_olpomdp.score_function import AutogradScore, ClosedFormScore, make_score_function
 
 PAPER_NET = dict(net_arch=[3])
 
 
+def params_of(model):
+    return th.cat([p.detach().reshape(-1) for p in model.policy.parameters()]).numpy()
+
+
 def run_and_compare(
-    env_id, n_envs, policy_kwargs, steps=200, alpha=1e-3, beta=0.9, trace_reset=False, seed=1, **variant
+    env_id,
+    n_envs,
+    policy_kwargs,
+    steps=200,
+    alpha=1e-3,
+    beta=0.9,
+    trace_reset=False,
+    seed=1,
+    policy="MlpPolicy",
+    **variant,
 ):
     env = make_vec_env(env_id, n_envs=n_envs, seed=seed)
     model = OLPOMDP(
-        "MlpPolicy",
+        policy,
         env,
         learning_rate=alpha,
         beta=beta,
@@ -115,18 +132,79 @@ def test_custom_activation_falls_back_to_autograd():
     run_and_compare("CartPole-v1", 2, dict(net_arch=[4], activation_fn=Square), steps=60, alpha=1e-3)
 
 
-def test_score_is_grad_log_mu():
-    """ClosedFormScore.grad row i is d log mu(a_i | y_i) / d theta, checked against autograd directly."""
-    model = OLPOMDP("MlpPolicy", "URIS/TargetFollowing-v0", policy_kwargs=dict(net_arch=[5, 4]), seed=0)
-    theta = model.policy.flatten_parameters().numpy()
+ACTION_SPACES = {
+    "Discrete": spaces.Discrete(4),
+    "Box": spaces.Box(-1.0, 1.0, (3,), np.float32),
+    "MultiDiscrete": spaces.MultiDiscrete([3, 2, 4]),
+    "MultiBinary": spaces.MultiBinary(5),
+}
+
+
+@pytest.mark.parametrize("action_space", ACTION_SPACES.values(), ids=ACTION_SPACES.keys())
+def test_score_is_grad_log_mu(action_space):
+    """ClosedFormScore.grad row i is d log mu(a_i | y_i) / d theta, checked against autograd directly, for the
+    soft-max (eq. 4), the Gaussian, independent soft-maxes (MultiDiscrete) and Bernoullis (MultiBinary)."""
+    policy = OLPOMDPPolicy(spaces.Box(-10, 10, (4,), np.float32), action_space, net_arch=[5, 4])
+    theta = policy.flatten_parameters().numpy()
     theta += np.random.default_rng(0).normal(0, 0.5, theta.shape).astype(np.float32)
-    score = ClosedFormScore(model.policy, theta, 4, np.random.default_rng(1))
+    score = ClosedFormScore(policy, theta, 4, np.random.default_rng(1))
     obs = np.random.default_rng(2).normal(0, 3, (4, 4)).astype(np.float32)
-    actions, _ = score(obs)
+    actions, env_actions = score(obs)
+    assert action_space.contains(env_actions[0].astype(action_space.dtype).reshape(action_space.shape))
+    entropies = []
     for i in range(4):
-        logp = model.policy.get_distribution(th.as_tensor(obs[i : i + 1])).log_prob(th.as_tensor(actions[i : i + 1]))
-        grads = th.autograd.grad(logp.sum(), list(model.policy.parameters()))
-        np.testing.assert_allclose(score.grad[i], th.cat([g.reshape(-1) for g in grads]).numpy(), atol=1e-6)
+        dist = policy.get_distribution(th.as_tensor(obs[i : i + 1]))
+        logp = dist.log_prob(th.as_tensor(actions[i : i + 1]))
+        grads = th.autograd.grad(logp.sum(), list(policy.parameters()))
+        np.testing.assert_allclose(score.grad[i], th.cat([g.reshape(-1) for g in grads]).numpy(), rtol=1e-5, atol=1e-6)
+        entropies.append(float(dist.entropy().sum().detach()))
+    assert score.entropy_sum == pytest.approx(np.mean(entropies), rel=1e-5)  # train/entropy is SB3's entropy
+
+
+@pytest.mark.parametrize(
+    "make_env",
+    [lambda: IdentityEnvMultiDiscrete(4), lambda: IdentityEnvMultiBinary(4), lambda: IdentityEnv(4)],
+    ids=["MultiDiscrete", "MultiBinary", "Discrete-observations"],
+)
+@pytest.mark.parametrize("n_envs", [1, 3])
+def test_identity_env_updates_match_table1(make_env, n_envs):
+    """SB3's identity envs: MultiDiscrete / MultiBinary actions, and Discrete, MultiDiscrete and MultiBinary
+    observations (one-hot / float inputs as SB3's preprocess_obs makes them), in closed form."""
+    model, record = run_and_compare(make_env, n_envs, dict(net_arch=[6]), steps=300 // n_envs, alpha=1e-2)
+    assert isinstance(model._score, ClosedFormScore)
+    assert np.shape(record.steps[0][1]) == (n_envs, *model.action_space.shape)
+
+
+def test_mlp_policy_on_images_divides_by_255_as_sb3():
+    """A uint8 image Box with MlpPolicy: the closed form normalises the pixels as SB3's preprocess_obs does."""
+    model, _ = run_and_compare(make_identity_image, 2, dict(net_arch=[4]), steps=100, alpha=1e-2)
+    assert isinstance(model._score, ClosedFormScore) and model.policy.normalize_images
+
+
+def test_cnn_policy_update_matches_table1():
+    """CnnPolicy (NatureCNN; the env's channel-last images transposed by SB3): the autograd score is Table 1."""
+    model, record = run_and_compare(make_identity_image, 2, None, steps=40, alpha=1e-3, policy="CnnPolicy")
+    assert isinstance(model._score, AutogradScore)
+    assert record.steps[0][0].shape == (2, 1, 36, 36)  # channel-first, as SB3's VecTransposeImage makes them
+
+
+def test_multi_input_policy_update_matches_table1():
+    """MultiInputPolicy (CombinedExtractor) on a Dict observation: the autograd score is Table 1."""
+    model, _ = run_and_compare(
+        make_simple_multi_obs, 2, dict(net_arch=[8]), steps=30, alpha=1e-3, policy="MultiInputPolicy"
+    )
+    assert isinstance(model._score, AutogradScore)
+
+
+@pytest.mark.parametrize("make_env", [lambda: IdentityEnvMultiDiscrete(3), lambda: IdentityEnvMultiBinary(3)])
+def test_closed_form_and_autograd_agree_on_multi_action_spaces(make_env):
+    runs = []
+    for closed_form in (True, False):
+        env = make_vec_env(make_env, n_envs=2, seed=4)
+        model = OLPOMDP("MlpPolicy", env, learning_rate=1e-2, beta=0.9, closed_form=closed_form, seed=4)
+        model.learn(400)
+        runs.append(params_of(model))
+    np.testing.assert_allclose(runs[0], runs[1], atol=1e-6)
 
 
 @pytest.mark.parametrize("baseline_rate", [None, 0.05])
