@@ -1,5 +1,7 @@
 """OLPOMDP honours the SB3 contract: learn/predict/save/load, callbacks, logging, seeding, VecNormalize."""
 
+import warnings
+
 import gymnasium as gym
 import numpy as np
 import pytest
@@ -10,7 +12,11 @@ from stable_baselines3.common.distributions import CategoricalDistribution, Diag
 from stable_baselines3.common.env_util import make_vec_env
 from stable_baselines3.common.vec_env import VecNormalize
 
+from stable_baselines3.common.torch_layers import CombinedExtractor, NatureCNN
+
 from sb3_olpomdp import OLPOMDP, OLPOMDPPolicy
+from sb3_olpomdp.harness.dropin_envs import make_identity_image, make_simple_multi_obs
+from sb3_olpomdp.policies import CnnPolicy, MultiInputPolicy
 
 ENV = "URIS/TargetFollowingFixed-v0"
 PAPER = dict(learning_rate=1e-3, beta=0.99, policy_kwargs=dict(net_arch=[3]))
@@ -325,3 +331,69 @@ def test_progress_bar(capsys):
     model = OLPOMDP("MlpPolicy", ENV, seed=0)
     model.learn(300, progress_bar=True)
     assert model.num_timesteps == 300
+
+
+@pytest.mark.parametrize(
+    "policy, make_env, policy_class",
+    [
+        ("CnnPolicy", make_identity_image, CnnPolicy),
+        ("MultiInputPolicy", make_simple_multi_obs, MultiInputPolicy),
+    ],
+)
+def test_cnn_and_multi_input_policies_learn_save_load(policy, make_env, policy_class, tmp_path):
+    model = OLPOMDP(policy, make_vec_env(make_env, n_envs=2, seed=0), seed=0, learning_rate=1e-3)
+    assert type(model.policy) is policy_class
+    extractor = {"CnnPolicy": NatureCNN, "MultiInputPolicy": CombinedExtractor}[policy]
+    assert isinstance(model.policy.features_extractor, extractor)
+    assert model.policy.net_arch == ([] if policy == "CnnPolicy" else [64, 64])  # SB3's defaults
+    model.learn(60)
+    model.save(tmp_path / "model.zip")
+    loaded = OLPOMDP.load(tmp_path / "model.zip", env=make_vec_env(make_env, n_envs=2, seed=1))
+    assert type(loaded.policy) is policy_class
+    assert np.array_equal(params_of(loaded), params_of(model))
+    assert np.array_equal(loaded.traces, model.traces)
+    obs = loaded.env.reset()
+    np.testing.assert_array_equal(loaded.predict(obs, deterministic=True)[0], model.predict(obs, deterministic=True)[0])
+    loaded.learn(20, reset_num_timesteps=False)
+    assert loaded.num_timesteps == 80
+
+
+@pytest.mark.parametrize("device", ["auto", "cpu", "cuda", th.device("cpu")])
+def test_device_is_resolved_as_sb3_does(device):
+    from stable_baselines3.common.utils import get_device
+
+    from sb3_olpomdp.score_function import ClosedFormScore
+
+    model = OLPOMDP("MlpPolicy", ENV, seed=0, device=device, **PAPER)
+    assert model.device == get_device(device) and model.policy.device == model.device
+    model.learn(50)
+    assert isinstance(model._score, ClosedFormScore) == (model.device.type == "cpu")
+
+
+@pytest.mark.skipif(not th.cuda.is_available(), reason="needs a CUDA device")
+def test_mlp_policy_on_cuda_warns_once_and_learns_as_on_the_cpu():
+    runs = []
+    for device in ("cpu", "cuda"):
+        with warnings.catch_warnings(record=True) as seen:
+            warnings.simplefilter("always")
+            model = OLPOMDP("MlpPolicy", ENV, seed=0, device=device, closed_form=False, **PAPER)
+            model.learn(200)
+        assert sum("closed-form score" in str(w.message) for w in seen) == (device == "cuda")
+        runs.append(params_of(model))
+    np.testing.assert_allclose(runs[0], runs[1], atol=1e-5)
+
+
+def test_loading_a_zip_saved_by_another_algorithm_says_so(tmp_path):
+    from stable_baselines3 import PPO
+
+    PPO("MlpPolicy", "CartPole-v1", n_steps=64, batch_size=64, seed=0).save(tmp_path / "ppo.zip")
+    with pytest.raises(ValueError, match=r"ppo\.zip.*saved by another algorithm .*ActorCriticPolicy") as err:
+        OLPOMDP.load(tmp_path / "ppo.zip")
+    assert "\n" not in str(err.value)
+
+
+def test_a_policy_class_that_is_not_an_olpomdp_policy_is_a_value_error():
+    from stable_baselines3.common.policies import ActorCriticPolicy
+
+    with pytest.raises(ValueError, match=r"policy=.*ActorCriticPolicy is not allowed.*'CnnPolicy'"):
+        OLPOMDP(ActorCriticPolicy, "CartPole-v1")

@@ -1,10 +1,14 @@
-"""OLPOMDP learns: it reaches the known optimum of a small task, and beats the random policy on URIS."""
+"""OLPOMDP learns: it reaches the known optimum of a small task, solves SB3's identity envs to SB3's thresholds,
+and beats the random policy on URIS."""
 
 import gymnasium as gym
 import numpy as np
+import pytest
 import uris_auv  # noqa: F401
 from stable_baselines3.common.env_util import make_vec_env
+from stable_baselines3.common.envs import IdentityEnv, IdentityEnvBox, IdentityEnvMultiBinary, IdentityEnvMultiDiscrete
 from stable_baselines3.common.evaluation import evaluate_policy
+from stable_baselines3.common.vec_env import DummyVecEnv
 
 from sb3_olpomdp import OLPOMDP
 
@@ -103,3 +107,27 @@ def test_the_convergence_variant_learns_uris_where_the_paper_settings_do_not():
     assert np.median(scores["variant"]) > -300, scores
     assert (scores["variant"] > -250).sum() >= 3, scores
     assert scores["paper"].max() < -450, scores
+
+
+IDENTITY_ENVS = {
+    "Discrete": lambda: IdentityEnv(4),
+    "MultiDiscrete": lambda: IdentityEnvMultiDiscrete(4),
+    "MultiBinary": lambda: IdentityEnvMultiBinary(4),
+    "Box": lambda: IdentityEnvBox(eps=0.5),
+}
+
+
+@pytest.mark.parametrize("make_env", IDENTITY_ENVS.values(), ids=IDENTITY_ENVS.keys())
+def test_solves_sb3_identity_envs_to_sb3_threshold(make_env):
+    """SB3's tests/test_identity.py: dimension 4 (Box: eps 0.5), 3,000 env steps (its PPO budget), then 20
+    deterministic episodes above 90 of 100. One setting for the four action spaces: beta = 0.4 (SB3's gamma
+    there), OLGARB baseline, Adam."""
+    env = DummyVecEnv([make_env])
+    model = OLPOMDP(
+        "MlpPolicy", env, learning_rate=3e-3, beta=0.4, baseline="average", step_rule="adam",
+        policy_kwargs=dict(net_arch=[64]), seed=1,
+    )  # fmt: skip
+    model.learn(3_000)
+    evaluate_policy(model, env, n_eval_episodes=20, reward_threshold=90, warn=False)
+    obs = env.reset()
+    assert np.shape(model.predict(obs)[0]) == (1, *env.action_space.shape)
