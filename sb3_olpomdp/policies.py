@@ -72,7 +72,7 @@ class OLPOMDPPolicy(BasePolicy):
     :param action_space: Action space: ``Discrete`` (soft-max policy), ``Box`` (Gaussian policy),
         ``MultiDiscrete`` (one soft-max per entry) or ``MultiBinary`` (one Bernoulli per entry)
     :param net_arch: Sizes of the hidden layers; the paper's controller is ``[3]`` (Sec. 3.3).
-        Defaults to ``[64, 64]`` like SB3's ``MlpPolicy``.
+        Defaults to ``[64, 64]`` like SB3's ``MlpPolicy`` (``[]`` after a ``NatureCNN``, like SB3's ``CnnPolicy``).
     :param activation_fn: Activation of the hidden layers (the paper uses ``nn.Tanh``, eq. 12)
     :param ortho_init: Orthogonal initialisation as in SB3's actor-critic policies
         (gain sqrt(2) for hidden layers, 0.01 for the output layer, so the initial policy is nearly uniform).
@@ -108,8 +108,8 @@ class OLPOMDPPolicy(BasePolicy):
             features_extractor_kwargs=features_extractor_kwargs,
             normalize_images=normalize_images,
         )
-        if net_arch is None:
-            net_arch = [64, 64]
+        if net_arch is None:  # SB3's defaults: the action head right on NatureCNN's 512 features, else [64, 64]
+            net_arch = [] if features_extractor_class is NatureCNN else [64, 64]
         if isinstance(net_arch, dict) or not all(isinstance(n, (int, np.integer)) and n > 0 for n in net_arch):
             raise ValueError(
                 f"net_arch={net_arch!r} is not supported: OLPOMDPPolicy has no value function, "
@@ -254,7 +254,6 @@ class CnnPolicy(OLPOMDPPolicy):
 
     :param observation_space: Observation space (an image ``Box``)
     :param action_space: Action space
-    :param net_arch: Sizes of the hidden layers after the CNN (default ``[]``, as SB3's ``CnnPolicy``)
     :param features_extractor_class: Features extractor to use (``NatureCNN`` by default)
     :param kwargs: Every other argument of :class:`OLPOMDPPolicy`
     """
@@ -263,15 +262,10 @@ class CnnPolicy(OLPOMDPPolicy):
         self,
         observation_space: spaces.Space,
         action_space: spaces.Space,
-        net_arch: list[int] | None = None,
         features_extractor_class: type[BaseFeaturesExtractor] = NatureCNN,
         **kwargs: Any,
     ):
-        if net_arch is None:
-            net_arch = [] if features_extractor_class is NatureCNN else None
-        super().__init__(
-            observation_space, action_space, net_arch=net_arch, features_extractor_class=features_extractor_class, **kwargs
-        )
+        super().__init__(observation_space, action_space, features_extractor_class=features_extractor_class, **kwargs)
 
 
 class MultiInputPolicy(OLPOMDPPolicy):

@@ -12,10 +12,16 @@ from stable_baselines3.common.distributions import CategoricalDistribution, Diag
 from stable_baselines3.common.env_util import make_vec_env
 from stable_baselines3.common.vec_env import VecNormalize
 
+from stable_baselines3.common.envs import BitFlippingEnv
 from stable_baselines3.common.torch_layers import CombinedExtractor, NatureCNN
 
 from sb3_olpomdp import OLPOMDP, OLPOMDPPolicy
-from sb3_olpomdp.harness.dropin_envs import make_identity_image, make_simple_multi_obs
+from sb3_olpomdp.harness.dropin_envs import make_identity_image
+
+
+def bit_flipping_images():
+    """SB3's goal env with a Dict of channel-last images (SB3 transposes them; CombinedExtractor's CNNs)."""
+    return BitFlippingEnv(n_bits=4, image_obs_space=True, channel_first=False)
 from sb3_olpomdp.policies import CnnPolicy, MultiInputPolicy
 
 ENV = "URIS/TargetFollowingFixed-v0"
@@ -337,7 +343,7 @@ def test_progress_bar(capsys):
     "policy, make_env, policy_class",
     [
         ("CnnPolicy", make_identity_image, CnnPolicy),
-        ("MultiInputPolicy", make_simple_multi_obs, MultiInputPolicy),
+        ("MultiInputPolicy", bit_flipping_images, MultiInputPolicy),
     ],
 )
 def test_cnn_and_multi_input_policies_learn_save_load(policy, make_env, policy_class, tmp_path):

@@ -17,10 +17,15 @@ from stable_baselines3.common.env_util import make_vec_env
 from torch import nn
 
 from gymnasium import spaces
-from stable_baselines3.common.envs import IdentityEnv, IdentityEnvMultiBinary, IdentityEnvMultiDiscrete
+from stable_baselines3.common.envs import BitFlippingEnv, IdentityEnv, IdentityEnvMultiBinary, IdentityEnvMultiDiscrete
 
 from sb3_olpomdp import OLPOMDP, OLPOMDPPolicy
-from sb3_olpomdp.harness.dropin_envs import make_identity_image, make_simple_multi_obs
+from sb3_olpomdp.harness.dropin_envs import make_identity_image
+
+
+def bit_flipping_images():
+    """SB3's goal env with a Dict of channel-last images (SB3 transposes them; CombinedExtractor's CNNs)."""
+    return BitFlippingEnv(n_bits=4, image_obs_space=True, channel_first=False)
 from sb3_olpomdp.score_function import AutogradScore, ClosedFormScore, make_score_function
 
 PAPER_NET = dict(net_arch=[3])
@@ -191,7 +196,7 @@ def test_cnn_policy_update_matches_table1():
 def test_multi_input_policy_update_matches_table1():
     """MultiInputPolicy (CombinedExtractor) on a Dict observation: the autograd score is Table 1."""
     model, _ = run_and_compare(
-        make_simple_multi_obs, 2, dict(net_arch=[8]), steps=30, alpha=1e-3, policy="MultiInputPolicy"
+        bit_flipping_images, 2, dict(net_arch=[8]), steps=30, alpha=1e-3, policy="MultiInputPolicy"
     )
     assert isinstance(model._score, AutogradScore)
 

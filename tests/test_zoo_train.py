@@ -75,3 +75,23 @@ def test_train_unknown_algo_is_one_line_exit_2() -> None:
 def test_train_unknown_env_raises_usage_error() -> None:
     with pytest.raises(UsageError, match="unknown env"):
         train_main(["--algo", "olpomdp", "--env", "URIS/Nope-v0"])
+
+
+@pytest.mark.parametrize(
+    "env_id, policy", [("DropIn/IdentityImage-v0", "CnnPolicy"), ("DropIn/BitFlipping-v0", "MultiInputPolicy")]
+)
+def test_train_olpomdp_on_image_and_dict_envs(env_id: str, policy: str, tmp_path: Path) -> None:
+    """rl-zoo3's train with the zoo_configs sections: CnnPolicy on images (rl-zoo3 transposes them, as SB3
+    does), MultiInputPolicy on a Dict goal env; the saved zip loads back as that policy."""
+    from sb3_olpomdp import OLPOMDP
+
+    argv = [
+        "--algo", "olpomdp", "--env", env_id, "-n", "64", "--seed", "0", "-f", str(tmp_path / "logs"),
+        "--eval-freq", "-1", "--verbose", "0",
+    ]  # fmt: skip
+    assert train_main(argv) == 0
+    name = env_id.replace("/", "-")
+    run = tmp_path / "logs" / "olpomdp" / f"{name}_1"
+    assert f"- {policy}" in (run / name / "config.yml").read_text()
+    model = OLPOMDP.load(run / f"{name}.zip")
+    assert type(model.policy).__name__ == policy and model.num_timesteps == 64

@@ -69,3 +69,26 @@ Pendulum-v1:
   trace_reset: true
   step_rule: adam
   policy_kwargs: "dict(net_arch=[64])"
+
+# Drop-in checks on image and Dict observations (comparisons/dropin_image_dict.yml; the envs are SB3's own test
+# envs, registered by sb3_olpomdp.harness.dropin_envs). Both are short-horizon tasks, so beta is small.
+# DropIn/IdentityImage-v0 (SB3's IdentityEnv(4) drawn as 36x36 images, NatureCNN): beta 0.4 as SB3's identity
+# tests' gamma, OLGARB, Adam; seed 0 scored 100 of 100 (stochastic) after 2,000 steps.
+DropIn/IdentityImage-v0:
+  policy: CnnPolicy
+  n_timesteps: !!float 8192
+  learning_rate: !!float 1e-3
+  beta: 0.4
+  baseline: average
+  step_rule: adam
+
+# DropIn/BitFlipping-v0 (SB3's BitFlippingEnv(n_bits=4) goal env: a Dict of MultiBinary, CombinedExtractor):
+# episodic, so the trace is reset at episode ends; seed 0 was at -1.2 (optimum -1.125) after 2,000 steps.
+DropIn/BitFlipping-v0:
+  policy: MultiInputPolicy
+  n_timesteps: !!float 10240
+  learning_rate: !!float 1e-3
+  beta: 0.9
+  trace_reset: true
+  baseline: average
+  step_rule: adam

@@ -21,3 +21,12 @@ URIS/TargetFollowing-v0: &uris
 URIS/TargetFollowingFixed-v0: *uris
 URIS/TargetFollowingChase-v0: *uris
 URIS/TargetFollowingContinuous-v0: *uris
+
+# Drop-in checks on image and Dict observations (comparisons/dropin_image_dict.yml): SB3's default PPO
+# hyperparameters (n_steps 2048, batch 64, 10 epochs, lr 3e-4, gamma 0.99), untuned.
+DropIn/IdentityImage-v0:
+  policy: CnnPolicy
+  n_timesteps: !!float 8192
+DropIn/BitFlipping-v0:
+  policy: MultiInputPolicy
+  n_timesteps: !!float 10240

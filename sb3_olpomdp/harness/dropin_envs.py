@@ -1,4 +1,4 @@
-"""Two small envs with image and ``Dict`` observations, built on SB3's own test envs, for the drop-in checks.
+"""Two small envs with image and ``Dict`` observations, SB3's own test envs, for the drop-in comparison.
 
 Registered by :func:`register_dropin_envs` (the harness calls it, so ``compare`` and rl-zoo3's ``train`` /
 ``enjoy`` know the ids):
@@ -7,12 +7,10 @@ Registered by :func:`register_dropin_envs` (the harness calls it, so ``compare``
   taken, 100-step episodes, SB3's threshold 90) with the state drawn as a ``(36, 36, 1)`` uint8 image, cell
   ``k`` of a grid lit for state ``k`` -- channel-last, so SB3 transposes it for ``CnnPolicy``; 36 pixels is the
   smallest image SB3's ``NatureCNN`` takes.
-* ``DropIn/SimpleMultiObs-v0``: SB3's ``SimpleMultiObsEnv`` (a 4x4 grid world with a ``Dict`` observation: a
-  random vector per column, a random 64x64 image per row; -0.1 per step, +1 at the goal), with two changes so
-  that it is a reproducible task: the vectors and images are drawn from ``mapping_seed`` (SB3 draws them from
-  NumPy's global generator, so a training env and its evaluation env would see different observations), and
-  episodes start uniformly in the 11 open cells other than the goal (SB3 also starts in the 4 walled cells,
-  from which no action moves, which only adds -10.1-return episodes). The best policy scores 0.773 on average.
+* ``DropIn/BitFlipping-v0``: SB3's goal env ``BitFlippingEnv(n_bits=8)``, a ``Dict`` observation
+  (``observation``, ``achieved_goal``, ``desired_goal``, each ``MultiBinary(8)``): from random bits, flip one
+  bit per step (``Discrete(8)``) until all are 1; reward -1 per step, 0 on the step that succeeds, at most 8
+  steps. Flipping each 0 once is optimal: about -3 per episode (the mean number of 0s is 4).
 
 SB3 is imported only when an env is made: registering them costs nothing.
 """
@@ -26,9 +24,7 @@ import numpy as np
 from gymnasium import spaces
 
 IDENTITY_IMAGE_ID = "DropIn/IdentityImage-v0"
-SIMPLE_MULTI_OBS_ID = "DropIn/SimpleMultiObs-v0"
-#: The cells of ``SimpleMultiObsEnv``'s 4x4 grid an episode may start in: not the goal (15), not the walls
-OPEN_STARTS = (0, 1, 2, 3, 4, 7, 8, 11, 12, 13, 14)
+BIT_FLIPPING_ID = "DropIn/BitFlipping-v0"
 
 
 class IdentityImage(gym.ObservationWrapper):
@@ -59,34 +55,6 @@ class IdentityImage(gym.ObservationWrapper):
         return self.images[int(observation)]
 
 
-class SeededMultiObs(gym.Wrapper):
-    """
-    SB3's ``SimpleMultiObsEnv`` with its observations drawn from ``mapping_seed`` and starts in :data:`OPEN_STARTS`.
-
-    :param env: A ``SimpleMultiObsEnv`` (4x4, channel-last images)
-    :param mapping_seed: Seed of the column vectors and row images
-    """
-
-    def __init__(self, env: gym.Env, mapping_seed: int = 0):
-        super().__init__(env)
-        base = env.unwrapped
-        rng = np.random.default_rng(mapping_seed)
-        col_vecs = rng.random((base.num_col, base.vector_size))
-        row_imgs = rng.integers(0, 255, (4, 64, 64), dtype=np.uint8)
-        base.state_mapping = [
-            {"vec": col_vecs[i], "img": row_imgs[j].reshape(base.img_size)} for i in range(base.num_col) for j in range(4)
-        ]
-
-    def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None) -> tuple[dict, dict]:
-        super().reset(seed=seed, options=options)
-        base = self.env.unwrapped
-        base.state = int(self.np_random.choice(OPEN_STARTS))
-        return base.get_state_mapping(), {}
-
-    def render(self) -> None:
-        return None
-
-
 def make_identity_image(dim: int = 4, size: int = 36, ep_length: int = 100) -> gym.Env:
     """SB3's ``IdentityEnv(dim)`` seen as images (:class:`IdentityImage`)."""
     from stable_baselines3.common.envs import IdentityEnv
@@ -94,18 +62,11 @@ def make_identity_image(dim: int = 4, size: int = 36, ep_length: int = 100) -> g
     return IdentityImage(IdentityEnv(dim=dim, ep_length=ep_length), size=size)
 
 
-def make_simple_multi_obs(mapping_seed: int = 0) -> gym.Env:
-    """SB3's ``SimpleMultiObsEnv`` as a reproducible task (:class:`SeededMultiObs`)."""
-    from stable_baselines3.common.envs import SimpleMultiObsEnv
-
-    return SeededMultiObs(SimpleMultiObsEnv(random_start=True), mapping_seed=mapping_seed)
-
-
 def register_dropin_envs() -> None:
-    """Register :data:`IDENTITY_IMAGE_ID` and :data:`SIMPLE_MULTI_OBS_ID` with Gymnasium (idempotent)."""
-    for env_id, entry_point in (
-        (IDENTITY_IMAGE_ID, f"{__name__}:make_identity_image"),
-        (SIMPLE_MULTI_OBS_ID, f"{__name__}:make_simple_multi_obs"),
+    """Register :data:`IDENTITY_IMAGE_ID` and :data:`BIT_FLIPPING_ID` with Gymnasium (idempotent)."""
+    for env_id, entry_point, kwargs in (
+        (IDENTITY_IMAGE_ID, f"{__name__}:make_identity_image", {}),
+        (BIT_FLIPPING_ID, "stable_baselines3.common.envs:BitFlippingEnv", {"n_bits": 4}),
     ):
         if env_id not in gym.envs.registry:
-            gym.register(env_id, entry_point=entry_point, disable_env_checker=True)
+            gym.register(env_id, entry_point=entry_point, kwargs=kwargs, disable_env_checker=True)

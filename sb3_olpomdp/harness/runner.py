@@ -148,9 +148,11 @@ def _train_sb3(task: RunTask, t0: float) -> dict[str, Any]:
     from stable_baselines3.common.monitor import Monitor
     from stable_baselines3.common.vec_env import DummyVecEnv, VecNormalize
 
+    from sb3_olpomdp.harness.dropin_envs import register_dropin_envs
     from sb3_olpomdp.harness.hyperparams import normalize_kwargs, to_model_kwargs
     from sb3_olpomdp.harness.zoo import algo_class
 
+    register_dropin_envs()
     th.set_num_threads(1)
     policy, n_envs, kwargs = to_model_kwargs(task.hyperparams)
     normalize = normalize_kwargs(task.hyperparams)

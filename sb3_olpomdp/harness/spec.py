@@ -134,7 +134,10 @@ def parse_spec(raw: Any, base_dir: Path | None = None) -> ComparisonSpec:
     import gymnasium as gym
     import uris_auv
 
+    from sb3_olpomdp.harness.dropin_envs import register_dropin_envs
     from sb3_olpomdp.harness.zoo import known_algos
+
+    register_dropin_envs()
 
     if not isinstance(raw, dict):
         raise UsageError(f"a spec must be a YAML mapping with keys {', '.join(TOP_KEYS_REQUIRED)}")

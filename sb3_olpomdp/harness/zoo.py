@@ -45,7 +45,7 @@ def comparisons_dir() -> Path:
 
 
 def register_olpomdp() -> dict[str, type]:
-    """Add OLPOMDP to rl-zoo3's algorithms (idempotent) and register the URIS env ids.
+    """Add OLPOMDP to rl-zoo3's algorithms (idempotent) and register the URIS and ``DropIn/*`` env ids.
 
     :return: rl-zoo3's ``ALGOS`` dict, now with ``"olpomdp"``.
     """
@@ -55,8 +55,10 @@ def register_olpomdp() -> dict[str, type]:
 
     from sb3_olpomdp import OLPOMDP
     from sb3_olpomdp.harness import hyperparams_opt
+    from sb3_olpomdp.harness.dropin_envs import register_dropin_envs
 
     rl_zoo3.utils.ALGOS[ALGO_NAME] = OLPOMDP
+    register_dropin_envs()  # DropIn/* ids: the image and Dict envs of the drop-in comparison
     hyperparams_opt.register()  # so that ``train --algo olpomdp -optimize`` has a search space
     # ``rl_zoo3.ALGOS`` is the same object; keep it so if some version copied it.
     if rl_zoo3.ALGOS is not rl_zoo3.utils.ALGOS:  # pragma: no cover - defensive
