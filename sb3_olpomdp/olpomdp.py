@@ -471,7 +471,9 @@ def _check_spaces(observation_space: spaces.Space, action_space: spaces.Space) -
         (isinstance(action_space, spaces.MultiDiscrete) and action_space.nvec.ndim != 1)
         or (isinstance(action_space, spaces.MultiBinary) and not isinstance(action_space.n, (int, np.integer)))
     ):
-        raise ValueError(f"OLPOMDP does not support the action space {action_space}: allowed are {ALLOWED_ACTION_SPACES}")
+        raise ValueError(
+            f"OLPOMDP does not support the action space {action_space}: allowed are {ALLOWED_ACTION_SPACES}"
+        )
     if isinstance(action_space, spaces.Box) and not np.all(np.isfinite([action_space.low, action_space.high])):
         raise ValueError(
             f"OLPOMDP does not support the action space {action_space}: a Box action space needs finite bounds"

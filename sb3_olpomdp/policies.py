@@ -39,7 +39,6 @@ from stable_baselines3.common.torch_layers import (
 from stable_baselines3.common.type_aliases import PyTorchObs
 from torch import nn
 
-
 #: The action spaces and the distribution each gets (SB3's ``make_proba_distribution``), for error messages
 ALLOWED_ACTION_SPACES = (
     "Discrete (soft-max policy), Box with finite bounds (diagonal Gaussian), "

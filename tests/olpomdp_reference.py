@@ -21,7 +21,9 @@ class RecordSteps(BaseCallback):
 
     def _on_step(self) -> bool:
         loc = self.locals
-        self.steps.append((_copy(loc["obs"]), np.array(loc["actions"]), np.array(loc["rewards"]), np.array(loc["dones"])))
+        self.steps.append(
+            (_copy(loc["obs"]), np.array(loc["actions"]), np.array(loc["rewards"]), np.array(loc["dones"]))
+        )
         return True
 
 

@@ -10,19 +10,19 @@ import uris_auv  # noqa: F401
 from stable_baselines3.common.callbacks import BaseCallback
 from stable_baselines3.common.distributions import CategoricalDistribution, DiagGaussianDistribution
 from stable_baselines3.common.env_util import make_vec_env
-from stable_baselines3.common.vec_env import VecNormalize
-
 from stable_baselines3.common.envs import BitFlippingEnv
 from stable_baselines3.common.torch_layers import CombinedExtractor, NatureCNN
+from stable_baselines3.common.vec_env import VecNormalize
 
 from sb3_olpomdp import OLPOMDP, OLPOMDPPolicy
 from sb3_olpomdp.harness.dropin_envs import make_identity_image
+from sb3_olpomdp.policies import CnnPolicy, MultiInputPolicy
 
 
 def bit_flipping_images():
     """SB3's goal env with a Dict of channel-last images (SB3 transposes them; CombinedExtractor's CNNs)."""
     return BitFlippingEnv(n_bits=4, image_obs_space=True, channel_first=False)
-from sb3_olpomdp.policies import CnnPolicy, MultiInputPolicy
+
 
 ENV = "URIS/TargetFollowingFixed-v0"
 PAPER = dict(learning_rate=1e-3, beta=0.99, policy_kwargs=dict(net_arch=[3]))

@@ -12,21 +12,21 @@ import numpy as np
 import pytest
 import torch as th
 import uris_auv  # noqa: F401  (registers the URIS ids)
+from gymnasium import spaces
 from olpomdp_reference import RecordSteps, table1
 from stable_baselines3.common.env_util import make_vec_env
-from torch import nn
-
-from gymnasium import spaces
 from stable_baselines3.common.envs import BitFlippingEnv, IdentityEnv, IdentityEnvMultiBinary, IdentityEnvMultiDiscrete
+from torch import nn
 
 from sb3_olpomdp import OLPOMDP, OLPOMDPPolicy
 from sb3_olpomdp.harness.dropin_envs import make_identity_image
+from sb3_olpomdp.score_function import AutogradScore, ClosedFormScore, make_score_function
 
 
 def bit_flipping_images():
     """SB3's goal env with a Dict of channel-last images (SB3 transposes them; CombinedExtractor's CNNs)."""
     return BitFlippingEnv(n_bits=4, image_obs_space=True, channel_first=False)
-from sb3_olpomdp.score_function import AutogradScore, ClosedFormScore, make_score_function
+
 
 PAPER_NET = dict(net_arch=[3])
 
