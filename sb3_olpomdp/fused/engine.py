@@ -174,11 +174,13 @@ def check_variant(
     return {name: float(value) for name, value in resolved.items()}
 
 
-def _kernel_variant(baseline, baseline_rate, trace_reset, step_rule, rule_kwargs):
-    """The kernel's :class:`sb3_olpomdp.fused.kernel.Variant` (exact Python types: one compiled specialisation)."""
-    from sb3_olpomdp.fused.kernel import STEP_RULE_CODES, Variant
+def _kernel_options(learning_rate, beta, baseline, baseline_rate, trace_reset, step_rule, rule_kwargs):
+    """The kernel's :class:`sb3_olpomdp.fused.update.Options` (exact Python types: one compiled specialisation)."""
+    from sb3_olpomdp.fused.kernel import STEP_RULE_CODES, Options
 
-    return Variant(
+    return Options(
+        alpha=float(learning_rate),
+        beta=float(beta),
         step_rule=int(STEP_RULE_CODES[step_rule]),
         baseline=baseline is not None,
         baseline_rate=float(baseline_rate) if baseline_rate is not None else 0.0,
@@ -187,6 +189,52 @@ def _kernel_variant(baseline, baseline_rate, trace_reset, step_rule, rule_kwargs
         beta2=float(rule_kwargs.get("beta2", rule_kwargs.get("rho", 0.999))),
         eps=float(rule_kwargs.get("eps", 1e-8)),
     )
+
+
+def _kernel_task(net: NetLayout, coef: np.ndarray, obs_scale: np.ndarray, protocol: int, episode_steps: int):
+    """The kernel's :class:`sb3_olpomdp.fused.task.Task` (exact Python types: one compiled specialisation)."""
+    from sb3_olpomdp.fused.kernel import Task
+
+    return Task(net.layout, int(net.width), coef, obs_scale, int(protocol), int(episode_steps))
+
+
+def _kernel_runs(theta: np.ndarray, returns: np.ndarray, **arrays: np.ndarray):
+    """The kernel's :class:`sb3_olpomdp.fused.state.Runs` of ``theta`` (R, K): ``arrays`` by name, the others fresh
+    (zero traces and moments of width 0, zero states, generators and counters: what evaluation and replay start
+    from)."""
+    from sb3_olpomdp.fused.kernel import Runs
+
+    n = theta.shape[0]
+    fresh = {
+        "z": np.zeros((n, 0), dtype=np.float32),
+        "m1": np.zeros((n, 0), dtype=np.float32),
+        "m2": np.zeros((n, 0), dtype=np.float32),
+        "baseline": np.zeros(n),
+        "state": np.zeros((n, 5)),
+        "target": np.zeros((n, 2)),
+        "rng": np.zeros(n, dtype=np.uint64),
+        "started": np.zeros(n, dtype=np.bool_),
+        "ep_step": np.zeros(n, dtype=np.int64),
+        "ep_return": np.zeros(n),
+        "n_done": np.zeros(n, dtype=np.int64),
+    }
+    return Runs(theta=theta, returns=returns, **(fresh | arrays))
+
+
+def _block_size(n_runs: int, block: int, aligned: bool = True) -> int:
+    """Runs per lock-step block: at most ``block``, with the number of blocks a multiple of the numba threads;
+    1 (every run its own single-run block) where the blocks would not fill a vector (1-3 runs: the single-run
+    specialisation of the step is faster there) or the runs are not ``aligned`` at the same step of their episodes.
+    """
+    import numba
+
+    from sb3_olpomdp.fused.kernel import LANE_MULTIPLE, padded_width
+
+    threads = numba.get_num_threads()
+    n_blocks = -(-n_runs // block)
+    n_blocks = -(-n_blocks // threads) * threads
+    size = max(1, -(-n_runs // n_blocks))
+    return size if aligned and padded_width(size, LANE_MULTIPLE) >= LANE_MULTIPLE else 1
 
 
 def run_seeds(seed: int, n_runs: int) -> list[np.random.SeedSequence]:
@@ -394,21 +442,10 @@ class FusedOLPOMDP:
             setattr(self, name, np.ascontiguousarray(value).copy())
         self.num_timesteps = int(state["num_timesteps"])
 
-    def _variant(self):
-        """The kernel's :class:`~sb3_olpomdp.fused.kernel.Variant` for this engine's options."""
-        return _kernel_variant(
-            self.baseline, self.baseline_rate, self.trace_reset, self.step_rule, self.step_rule_kwargs
-        )
-
-    def _balanced_block(self) -> int:
-        """At most ``block`` runs per block, with the number of blocks a multiple of the numba threads (1 if
-        ``block`` is 1)."""
-        import numba
-
-        threads = numba.get_num_threads()
-        n_blocks = -(-self.n_runs // self.block)
-        n_blocks = -(-n_blocks // threads) * threads
-        return max(1, -(-self.n_runs // n_blocks))
+    def _options(self):
+        """The kernel's :class:`~sb3_olpomdp.fused.update.Options` for this engine's learning rule."""
+        return _kernel_options(self.learning_rate, self.beta, self.baseline, self.baseline_rate, self.trace_reset,
+                               self.step_rule, self.step_rule_kwargs)  # fmt: skip
 
     def learn_steps(self, n_steps: int, max_episodes: int | None = None) -> tuple[np.ndarray, np.ndarray]:
         """Advance every run by ``n_steps`` env steps.
@@ -416,26 +453,19 @@ class FusedOLPOMDP:
         :return: ``(returns, n_finished)``: (R, cap) float32 returns of the episodes finished in this call
             (``cap = max_episodes`` or ``n_steps // episode_steps + 1``) and (R,) how many finished
         """
-        from sb3_olpomdp.fused.kernel import LANE_MULTIPLE, padded_width, train_blocks, train_runs
+        from sb3_olpomdp.fused.kernel import LANE_MULTIPLE, nothing_given, run_blocks
 
         cap = int(max_episodes if max_episodes is not None else n_steps // self.episode_steps + 1)
-        out = np.zeros((self.n_runs, cap), dtype=np.float32)
-        n_done = np.zeros(self.n_runs, dtype=np.int64)
-        args = (
-            self.theta, self.z, self.state, self.target, self.ep_step, self.ep_return, self.started,
-            self.rng, self.net.layout, self.net.width, self.coef, self.obs_scale, self.learning_rate, self.beta,
-            self._protocol, self.episode_steps, int(n_steps), out, n_done,
+        out = np.zeros((self.n_runs, cap))
+        runs = _kernel_runs(
+            self.theta, out, z=self.z, m1=self.adam_m, m2=self.adam_v if self.step_rule == "adam" else self.rmsprop_v,
+            baseline=self.baseline_value, state=self.state, target=self.target, rng=self.rng, started=self.started,
+            ep_step=self.ep_step, ep_return=self.ep_return,
         )  # fmt: skip
-        second = self.adam_v if self.step_rule == "adam" else self.rmsprop_v
-        variant = (self.adam_m, second, self.baseline_value, self._variant(), int(self.num_timesteps))
-        block = self._balanced_block()
-        # lock-step blocks (bit-identical to train_runs) where they fill a vector: blocks of 1-3 runs are not
-        # padded, and their lanes would all run in the block kernel's scalar remainder, slower than train_runs
-        vectors = padded_width(block, LANE_MULTIPLE) >= LANE_MULTIPLE
-        if vectors and np.all(self.ep_step == self.ep_step[0]):
-            train_blocks(*args, block, LANE_MULTIPLE, *variant)
-        else:
-            train_runs(*args, *variant)
+        block = _block_size(self.n_runs, self.block, bool(np.all(self.ep_step == self.ep_step[0])))
+        task = _kernel_task(self.net, self.coef, self.obs_scale, self._protocol, self.episode_steps)
+        t0 = int(self.num_timesteps)
+        run_blocks(runs, task, self._options(), int(n_steps), t0, block, LANE_MULTIPLE, True, False, nothing_given())
         self.num_timesteps += int(n_steps)
         if not np.isfinite(self.theta).all():
             bad = np.flatnonzero(~np.isfinite(self.theta).all(axis=1)).tolist()
@@ -443,7 +473,7 @@ class FusedOLPOMDP:
                 f"fused OLPOMDP: the parameters of run(s) {bad} became non-finite by step {self.num_timesteps} "
                 f"(learning_rate={self.learning_rate:g}, beta={self.beta:g}); lower the learning rate"
             )
-        return out, n_done
+        return out.astype(np.float32), runs.n_done
 
     def learn_episodes(self, n_episodes: int, chunk_episodes: int = 1000, progress_bar: bool = False) -> np.ndarray:
         """Train every run for ``n_episodes`` whole episodes, in chunks (for the progress bar).
@@ -492,18 +522,20 @@ def evaluate(
     :param obs_scale: the input factors the weights were trained with (see :class:`FusedOLPOMDP`)
     :param actions: the env's action set (see :class:`FusedOLPOMDP`)
     """
-    from sb3_olpomdp.fused.kernel import evaluate_runs
+    from sb3_olpomdp.fused.kernel import LANE_MULTIPLE, nothing_given, run_blocks
 
     net = net_layout(net_arch)
-    th = np.atleast_2d(np.asarray(theta, dtype=np.float32))
+    th = np.array(np.atleast_2d(theta), dtype=np.float32, order="C")  # a copy: the kernel writes it back
     if th.shape[1] != net.n_params:
         raise ValueError(f"theta has {th.shape[1]} parameters, net_arch={list(net_arch)} needs {net.n_params}")
-    rng = _rng_states(run_seeds(seed, th.shape[0]), 1)
     out = np.zeros((th.shape[0], int(n_episodes)), dtype=np.float64)
-    evaluate_runs(
-        np.ascontiguousarray(th), rng, net.layout, net.width, env_parameters(coefficients, actions),
-        obs_scale_array(obs_scale), _protocol_code(protocol), int(episode_steps), bool(deterministic), out,
-    )  # fmt: skip
+    runs = _kernel_runs(th, out, rng=_rng_states(run_seeds(seed, th.shape[0]), 1))
+    coef, scale = env_parameters(coefficients, actions), obs_scale_array(obs_scale)
+    task = _kernel_task(net, coef, scale, _protocol_code(protocol), episode_steps)
+    fixed = _kernel_options(1.0, 0.0, None, None, False, "sgd", {})  # not used: no learning
+    n_steps = int(n_episodes) * int(episode_steps)
+    block = _block_size(th.shape[0], 64)
+    run_blocks(runs, task, fixed, n_steps, 0, block, LANE_MULTIPLE, False, bool(deterministic), nothing_given())
     return out
 
 
@@ -538,7 +570,7 @@ def replay(
         ``adam_m`` / ``adam_v`` or ``rmsprop_v`` ((K,) moments)
     """
     rule_kwargs = check_variant(baseline, baseline_rate, trace_reset, step_rule, step_rule_kwargs)
-    from sb3_olpomdp.fused.kernel import replay as replay_kernel
+    from sb3_olpomdp.fused.kernel import Given, run_blocks
 
     net = net_layout(net_arch)
     th = np.array(theta, dtype=np.float32).reshape(-1).copy()
@@ -549,23 +581,23 @@ def replay(
     k = u.shape[0]
     if st.shape[0] * episode_steps < k:
         raise ValueError(f"{k} steps need {-(-k // episode_steps)} start states, got {st.shape[0]}")
-    z = np.zeros_like(th)
     states = np.zeros((k, 5))
     taken = np.zeros(k, dtype=np.int64)
     rewards = np.zeros(k)
-    m1 = np.zeros(th.shape[0] if step_rule == "adam" else 0, dtype=np.float32)
-    m2 = np.zeros(th.shape[0] if step_rule != "sgd" else 0, dtype=np.float32)
-    bl = np.zeros(1)
-    variant = _kernel_variant(baseline, baseline_rate, trace_reset, step_rule, rule_kwargs)
-    replay_kernel(
-        th, z, net.layout, net.width, env_parameters(coefficients, actions), obs_scale_array(obs_scale),
-        float(learning_rate),
-        float(beta), st, u,
-        int(episode_steps), states, taken, rewards, m1, m2, bl, variant,
+    n_params = th.shape[0]
+    runs = _kernel_runs(
+        th.reshape(1, -1), np.zeros((1, 0)), z=np.zeros((1, n_params), dtype=np.float32),
+        m1=np.zeros((1, n_params if step_rule == "adam" else 0), dtype=np.float32),
+        m2=np.zeros((1, n_params if step_rule != "sgd" else 0), dtype=np.float32),
     )  # fmt: skip
+    task = _kernel_task(net, env_parameters(coefficients, actions), obs_scale_array(obs_scale), 0, episode_steps)
+    options = _kernel_options(learning_rate, beta, baseline, baseline_rate, trace_reset, step_rule, rule_kwargs)
+    given = Given(st, u, states, taken, rewards)
+    run_blocks(runs, task, options, k, 0, 1, 1, True, False, given)
+    th, z, m1, m2 = runs.theta[0], runs.z[0], runs.m1[0], runs.m2[0]
     out = {"theta": th, "z": z, "states": states, "actions": taken, "rewards": rewards}
     if baseline is not None:
-        out["baseline_value"] = bl[0]
+        out["baseline_value"] = runs.baseline[0]
     if step_rule == "adam":
         out |= {"adam_m": m1, "adam_v": m2}
     elif step_rule == "rmsprop":

@@ -1,0 +1,179 @@
+"""The learner state as data: R runs as the engine holds them (:class:`Runs`), a block of them lane-major
+(:class:`Lanes`), the copies between the two, and a step's work arrays (:class:`Scratch`).
+
+One learner is one row of every :class:`Runs` array: its flat parameter vector ``theta`` (float32, laid out like
+:meth:`sb3_olpomdp.policies.OLPOMDPPolicy.flatten_parameters`), its eligibility trace ``z`` (float32), the
+moments of its step rule, its OLGARB baseline, the vehicle state ``(x, y, psi, v_x, v_psi)`` and the target
+(float64), the position in the current episode and a SplitMix64 generator state (:mod:`.rng`).  A block of B
+runs is advanced in lock-step as :class:`Lanes`: the same arrays transposed, one lane (column) per run, so that
+every loop over lanes reads contiguous memory and vectorises.  Adding a state array is a field here, in
+:func:`lanes_of` and :func:`store`, and in the engine's ``Runs``.
+"""
+
+from __future__ import annotations
+
+from typing import NamedTuple
+
+import numba
+import numpy as np
+
+
+class Runs(NamedTuple):
+    """The arrays of R runs a kernel call advances, one row per run (all updated in place).
+
+    :param theta: (R, K) float32 parameters; ``z``: (R, K) float32 eligibility traces ((R, 0) to evaluate)
+    :param m1: (R, K) float32 Adam first moments; ``m2``: (R, K) Adam / RMSprop second moments ((R, 0) if unused)
+    :param baseline: (R,) float64 OLGARB baselines ``b``
+    :param state: (R, 5) float64 vehicle states; ``target``: (R, 2) float64
+    :param rng: (R,) uint64 SplitMix64 states
+    :param started: (R,) bool, False until the first episode started (chase places the robot then)
+    :param ep_step: (R,) int64 steps taken in the current episode (0: draw a start first)
+    :param ep_return: (R,) float64 return of the current episode so far
+    :param n_done: (R,) int64 episodes finished so far into ``returns``
+    :param returns: (R, E) float64; each finished episode's return goes to ``returns[r, n_done[r]]`` (ignored
+        once ``n_done[r] == E``)
+    """
+
+    theta: np.ndarray
+    z: np.ndarray
+    m1: np.ndarray
+    m2: np.ndarray
+    baseline: np.ndarray
+    state: np.ndarray
+    target: np.ndarray
+    rng: np.ndarray
+    started: np.ndarray
+    ep_step: np.ndarray
+    ep_return: np.ndarray
+    n_done: np.ndarray
+    returns: np.ndarray
+
+
+class Lanes(NamedTuple):
+    """A block of :class:`Runs`, lane-major: ``theta``, ``z``, ``m1``, ``m2`` (K, B), ``state`` (5, B),
+    ``target`` (2, B), the per-run vectors (B,) and ``returns`` (B, E).  The block's step in the episode is one
+    number for all its lanes (they reset together)."""
+
+    theta: np.ndarray
+    z: np.ndarray
+    m1: np.ndarray
+    m2: np.ndarray
+    baseline: np.ndarray
+    state: np.ndarray
+    target: np.ndarray
+    rng: np.ndarray
+    started: np.ndarray
+    ep_return: np.ndarray
+    n_done: np.ndarray
+    returns: np.ndarray
+
+
+class Given(NamedTuple):
+    """Draws given instead of taken from the generators, and the record of each step (replay, for tests); every
+    array empty (:func:`nothing_given`) to draw and record nothing.
+
+    :param starts: (n_episodes, 7) float64 episode starts ``(x, y, psi, v_x, v_psi, tx, ty)`` of lane 0
+    :param uniforms: (k,) float32 action uniforms of lane 0, one per step
+    :param states: (k, 5) float64 state after each step; ``actions``: (k,) int64; ``rewards``: (k,) float64
+    """
+
+    starts: np.ndarray
+    uniforms: np.ndarray
+    states: np.ndarray
+    actions: np.ndarray
+    rewards: np.ndarray
+
+
+@numba.njit(cache=True)
+def nothing_given() -> Given:
+    """A :class:`Given` of empty arrays: draws from the generators, no record."""
+    return Given(np.zeros((0, 7)), np.zeros(0, dtype=np.float32), np.zeros((0, 5)), np.zeros(0, dtype=np.int64),
+                 np.zeros(0))  # fmt: skip
+
+
+class Scratch(NamedTuple):
+    """The work arrays of one step of a block of B lanes (:func:`scratch`).
+
+    :param acts: (L + 1, width + 1, B) float32; ``acts[l]`` is layer ``l``'s input, and ``acts[l, n_in]`` the
+        constant 1 whose weight is the bias
+    :param delta: (L, width, B) float32 local gradients of each layer's outputs (first the logits)
+    :param acc: (B,) float32 sums; ``lanes_f32``: (4, B) float32 (the soft-max's max, total, cumulative sum and
+        the greedy choice's best probability)
+    :param u: (B,) float32 action uniforms of the step; ``sig``: (B,) float32 reward signal of eq. (7)
+    :param action: (B,) int64 chosen actions; ``tau``: (2, B) float64 their thrusts; ``reward``: (B,) float64
+    """
+
+    acts: np.ndarray
+    delta: np.ndarray
+    acc: np.ndarray
+    lanes_f32: np.ndarray
+    u: np.ndarray
+    sig: np.ndarray
+    action: np.ndarray
+    tau: np.ndarray
+    reward: np.ndarray
+
+
+@numba.njit(cache=True)
+def scratch(layout: np.ndarray, width: int, n_b: int) -> Scratch:
+    """Work arrays for a block of ``n_b`` lanes, with every layer's bias input set to 1."""
+    n_layers = layout.shape[0]
+    acts = np.zeros((n_layers + 1, width + 1, n_b), dtype=np.float32)
+    for layer in range(n_layers):
+        acts[layer, layout[layer, 2], :] = np.float32(1.0)
+    delta = np.zeros((n_layers, width, n_b), dtype=np.float32)
+    acc = np.zeros(n_b, dtype=np.float32)
+    lanes_f32 = np.zeros((4, n_b), dtype=np.float32)
+    u = np.zeros(n_b, dtype=np.float32)
+    sig = np.zeros(n_b, dtype=np.float32)
+    action = np.zeros(n_b, dtype=np.int64)
+    return Scratch(acts, delta, acc, lanes_f32, u, sig, action, np.zeros((2, n_b)), np.zeros(n_b))
+
+
+@numba.njit(cache=True)
+def padded_rows(rows: np.ndarray, width: int) -> np.ndarray:
+    """A copy of ``rows`` (n, ...) with ``width`` rows, rows ``n ..`` copies of row 0."""
+    n = rows.shape[0]
+    out = np.empty((width,) + rows.shape[1:], dtype=rows.dtype)
+    out[:n] = rows
+    for b in range(n, width):
+        out[b] = rows[0]
+    return out
+
+
+@numba.njit(cache=True)
+def _columns(rows: np.ndarray, width: int) -> np.ndarray:
+    """The rows (n, m) padded to ``width`` (:func:`padded_rows`), transposed: (m, width), C-contiguous."""
+    return np.ascontiguousarray(padded_rows(rows, width).T)
+
+
+@numba.njit(cache=True)
+def lanes_of(runs: Runs, lo: int, hi: int, width: int) -> Lanes:
+    """Private, lane-major copies of runs ``lo .. hi - 1``, padded to ``width`` lanes with copies of run ``lo``
+    (padded lanes compute what run ``lo`` computes and are discarded by :func:`store`)."""
+    return Lanes(
+        _columns(runs.theta[lo:hi], width), _columns(runs.z[lo:hi], width), _columns(runs.m1[lo:hi], width),
+        _columns(runs.m2[lo:hi], width), padded_rows(runs.baseline[lo:hi], width),
+        _columns(runs.state[lo:hi], width), _columns(runs.target[lo:hi], width), padded_rows(runs.rng[lo:hi], width),
+        padded_rows(runs.started[lo:hi], width), padded_rows(runs.ep_return[lo:hi], width),
+        padded_rows(runs.n_done[lo:hi], width), padded_rows(runs.returns[lo:hi], width),
+    )  # fmt: skip
+
+
+@numba.njit(cache=True)
+def store(runs: Runs, lanes: Lanes, lo: int, hi: int, ep_step: int) -> None:
+    """Write the first ``hi - lo`` lanes back to runs ``lo .. hi - 1``, now at step ``ep_step`` of their episode."""
+    n = hi - lo
+    runs.theta[lo:hi] = lanes.theta[:, :n].T
+    runs.z[lo:hi] = lanes.z[:, :n].T
+    runs.m1[lo:hi] = lanes.m1[:, :n].T
+    runs.m2[lo:hi] = lanes.m2[:, :n].T
+    runs.baseline[lo:hi] = lanes.baseline[:n]
+    runs.state[lo:hi] = lanes.state[:, :n].T
+    runs.target[lo:hi] = lanes.target[:, :n].T
+    runs.rng[lo:hi] = lanes.rng[:n]
+    runs.started[lo:hi] = lanes.started[:n]
+    runs.ep_step[lo:hi] = ep_step
+    runs.ep_return[lo:hi] = lanes.ep_return[:n]
+    runs.n_done[lo:hi] = lanes.n_done[:n]
+    runs.returns[lo:hi] = lanes.returns[:n]
