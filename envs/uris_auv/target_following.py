@@ -73,6 +73,17 @@ def make_spaces(continuous: bool) -> tuple[spaces.Box, spaces.Discrete | spaces.
     return spaces.Box(low, high, dtype=np.float32), action_space
 
 
+def check_action_set(actions: Any, continuous: bool) -> tuple[tuple[float, float], ...]:
+    """The thrusts of the discrete action set ``actions`` (``dynamics.ACTION_SETS``); ``ValueError`` for an unknown
+    set, or for ``"combined"`` with ``continuous=True`` (where the action is the thrust itself)."""
+    if continuous and actions != "single":
+        raise ValueError(
+            f"actions={actions!r} is for the discrete action space; with continuous=True the action is the "
+            "thrust (tau_x, tau_psi) itself, so actions must stay 'single'"
+        )
+    return action_thrusts(actions)
+
+
 def check_max_episode_steps(max_episode_steps: Any) -> int:
     """``max_episode_steps`` as an int, or ``ValueError`` unless it is a positive whole number."""
     if (
@@ -217,13 +228,8 @@ class URISTargetFollowingEnv(gym.Env[np.ndarray, Any]):
     ) -> None:
         self.protocol = check_protocol(protocol)
         self.continuous = bool(continuous)
-        if self.continuous and actions != "single":
-            raise ValueError(
-                f"actions={actions!r} is for the discrete action space; with continuous=True the action is the "
-                "thrust (tau_x, tau_psi) itself, so actions must stay 'single'"
-            )
         self.actions = actions
-        self.thrusts = action_thrusts(actions)
+        self.thrusts = check_action_set(actions, self.continuous)
         self.coefficients = make_coefficients(coefficients, **coefficient_overrides)
         self._coef = self.coefficients.as_tuple()
         self.max_episode_steps = check_max_episode_steps(max_episode_steps)

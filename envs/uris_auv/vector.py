@@ -21,7 +21,6 @@ from .dynamics import (
     EPISODE_STEPS,
     SAMPLE_TIME,
     URISCoefficients,
-    action_thrusts,
     observe,
     observe_array,
     reward,
@@ -29,7 +28,14 @@ from .dynamics import (
     rk4_step_array,
 )
 from .protocols import check_protocol, sample_start
-from .target_following import INFO_KEYS, TRAIL_LENGTH, check_max_episode_steps, make_coefficients, make_spaces
+from .target_following import (
+    INFO_KEYS,
+    TRAIL_LENGTH,
+    check_action_set,
+    check_max_episode_steps,
+    make_coefficients,
+    make_spaces,
+)
 
 #: The keys of ``info`` (each a float64 array with one entry per vehicle), as in the scalar env.
 #: The reset options a vector env understands.
@@ -198,14 +204,9 @@ class URISTargetFollowingVectorEnv(VectorEnv):
         self.num_envs = int(num_envs)
         self.protocol = check_protocol(protocol)
         self.continuous = bool(continuous)
-        if self.continuous and actions != "single":
-            raise ValueError(
-                f"actions={actions!r} is for the discrete action space; with continuous=True the action is the "
-                "thrust (tau_x, tau_psi) itself, so actions must stay 'single'"
-            )
         self.actions = actions
         #: the (tau_x, tau_psi) of each discrete action, and the same as two arrays (for the array kernels)
-        self.thrusts = action_thrusts(actions)
+        self.thrusts = check_action_set(actions, self.continuous)
         self._tau_x = np.array([thrust[0] for thrust in self.thrusts], dtype=np.float64)
         self._tau_psi = np.array([thrust[1] for thrust in self.thrusts], dtype=np.float64)
         self.coefficients = make_coefficients(coefficients, **coefficient_overrides)

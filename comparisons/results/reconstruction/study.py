@@ -19,6 +19,10 @@ Grid and measures are fixed here, before any result was looked at:
 * ``extend``: every cell of G1/G2 that "moves" (a run's bin reaches -150, or the median final bin >= -450, or
   the mean of the last 1,000 episodes is >= 25 above the first 1,000's) is continued to 100,000 episodes.
 
+Exploratory, chosen after G1 and G2 had been seen (reported as such): ``explore``, G1's near misses (single
+actions, uniform 2 and 4, scaled inputs, alpha 1e-6) with gamma x 2 and x 4 on both protocols; ``explore-G1`` and
+``explore-explore``, the cells of G1 / ``explore`` with any run improving to -400, continued to 100,000 episodes.
+
 Per run and cell: the 50-episode bins of the training returns; with random->fixed, every 1,000 training
 episodes 50 fixed-corner episodes of the current (stochastic) policy, no learning, as one bin; whether the
 initial policy reaches the target in its first 50 episodes; and per 1,000 episodes the mean over 256
@@ -27,6 +31,7 @@ reference observations of the policy's largest action probability (collapse: >= 
 Usage (resumable: finished cells are skipped, a running cell is checkpointed every chunk)::
 
     python comparisons/results/reconstruction/study.py run [--phase probe G1 extend-G1 G2 extend-G2]
+    python comparisons/results/reconstruction/study.py run --phase explore explore-G1 explore-explore
     python comparisons/results/reconstruction/study.py analyse
 """
 
