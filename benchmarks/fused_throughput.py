@@ -38,7 +38,7 @@ def engine_throughput(n_runs: int, n_steps: int, block: int | None = None) -> tu
     """(wall-clock env-steps/s, env-steps per CPU-second) of the engine, R runs x n_steps each.
 
     ``block`` None is the engine's default lock-step structure-of-arrays layout (blocks of up to 64 runs, padded
-    to whole vectors); 1 is one scalar loop per run.
+    to whole vectors); 1 is blocks of one run each (the step compiled for a width of 1).
     """
     from sb3_olpomdp.fused import FusedOLPOMDP
 
