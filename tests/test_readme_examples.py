@@ -38,6 +38,7 @@ SHRINK: list[tuple[str, str]] = [
     (r"^(sb3-olpomdp enjoy .*)$", r"\1 -n 50"),
     (r"(--runs) \d+", r"\1 2"),
     (r"(--episodes) \d+", r"\1 50"),
+    (r"(--eval-every) \d+", r"\1 50"),
 ]
 #: command prefix -> why it is left out
 SKIP = {
