@@ -166,7 +166,6 @@ def _check(args: argparse.Namespace) -> None:
     _json_object(args.step_rule_kwargs, "--step-rule-kwargs")
     if args.eval_protocol is not None and (args.eval_every < 1 or args.episodes % args.eval_every):
         raise UsageError(f"--episodes {args.episodes} must be a positive multiple of --eval-every {args.eval_every}")
-    coefficients = _json_object(args.coefficients, "--coefficients")
     try:
         from uris_auv.target_following import make_coefficients
 
@@ -178,7 +177,7 @@ def _check(args: argparse.Namespace) -> None:
                       step_rule_kwargs=variant["step_rule_kwargs"])  # fmt: skip
         obs_scale_array(args.obs_scale)
         check_init(args.init, args.init_scale)
-        make_coefficients(coefficients)
+        make_coefficients(variant["coefficients"])  # engine_variant parsed --coefficients (UsageError if not JSON)
     except (ValueError, TypeError) as err:  # the messages name the argument and the allowed values
         raise UsageError(str(err).replace("init_scale=", "--init-scale ")) from None
 
