@@ -106,7 +106,12 @@ def test_fused_combined_actions_equal_sb3_path_and_env():
     """From the same weights and draws, the engine with actions="combined" gives the SB3 path's parameters (1e-6),
     actions and rewards, and the env's states (1e-12)."""
     env_id, kw = "URIS/TargetFollowingFixed-v0", {"actions": "combined"}
-    policy_kwargs = {"net_arch": [3], "init": "uniform", "init_scale": 1.0, "obs_scale": [1 / 20, 1 / np.pi, 1 / 3, 1 / 3]}
+    policy_kwargs = {
+        "net_arch": [3],
+        "init": "uniform",
+        "init_scale": 1.0,
+        "obs_scale": [1 / 20, 1 / np.pi, 1 / 3, 1 / 3],
+    }
     model = OLPOMDP("MlpPolicy", gym.make(env_id, **kw), learning_rate=ALPHA, beta=BETA, policy_kwargs=policy_kwargs,
                     seed=SEED)  # fmt: skip
     theta0 = model.policy.flatten_parameters().numpy().copy()
@@ -121,7 +126,9 @@ def test_fused_combined_actions_equal_sb3_path_and_env():
     np.testing.assert_array_equal(fused["rewards"], np.array(rec.rewards))
     np.testing.assert_allclose(fused["states"], np.array(rec.states), rtol=0, atol=1e-12)
     np.testing.assert_allclose(fused["theta"], theta_k, rtol=0, atol=1e-6)
-    single = replay(theta0, _sb3_uniforms(1200), starts, ALPHA, BETA, net_arch=[3], obs_scale=policy_kwargs["obs_scale"])
+    single = replay(
+        theta0, _sb3_uniforms(1200), starts, ALPHA, BETA, net_arch=[3], obs_scale=policy_kwargs["obs_scale"]
+    )
     assert np.abs(single["states"] - fused["states"]).max() > 1.0, "the action set must change the states"
 
 
@@ -168,7 +175,9 @@ def test_uniform_init_same_law_on_both_paths(scale):
             for part in (theta[:, w_off:b_off], theta[:, b_off : b_off + n_out]):
                 assert part.var() == pytest.approx(scale**2 / 3, rel=4 * rel)
         assert theta.var() == pytest.approx(scale**2 / 3, rel=rel)
-    np.testing.assert_array_equal(engine[3], init_weights(net, np.random.default_rng(np.random.SeedSequence(1).spawn(300)[3]), "uniform", scale))
+    np.testing.assert_array_equal(
+        engine[3], init_weights(net, np.random.default_rng(np.random.SeedSequence(1).spawn(300)[3]), "uniform", scale)
+    )
 
 
 def test_uniform_init_save_load_round_trip(tmp_path):
@@ -198,7 +207,9 @@ def test_bad_init_is_named(init, scale, match):
     with pytest.raises(ValueError, match=match):
         FusedOLPOMDP(n_runs=1, init=init, init_scale=scale)
     with pytest.raises(ValueError, match=match):
-        OLPOMDPPolicy(spaces.Box(-1, 1, (4,), np.float32), spaces.Discrete(4), net_arch=[3], init=init, init_scale=scale)
+        OLPOMDPPolicy(
+            spaces.Box(-1, 1, (4,), np.float32), spaces.Discrete(4), net_arch=[3], init=init, init_scale=scale
+        )
 
 
 # ------------------------------------------------------------------------------------------- reproduce
@@ -263,6 +274,11 @@ def test_fused_comparison_takes_the_options():
 
     cfg = _parse("URIS/TargetFollowingFixed-v0", {"actions": "combined", "gamma_x": 6.0},
                  {"policy_kwargs": {"net_arch": [3], "init": "uniform", "init_scale": 1.0}})  # fmt: skip
-    assert (cfg["actions"], cfg["init"], cfg["init_scale"], cfg["coefficients"].gamma_x) == ("combined", "uniform", 1.0, 6.0)
+    assert (cfg["actions"], cfg["init"], cfg["init_scale"], cfg["coefficients"].gamma_x) == (
+        "combined",
+        "uniform",
+        1.0,
+        6.0,
+    )
     with pytest.raises(ValueError, match="actions='both' is not allowed"):
         _parse("URIS/TargetFollowingFixed-v0", {"actions": "both"}, {})

@@ -19,7 +19,6 @@ import numpy as np
 import pandas as pd
 import pytest
 import yaml
-
 from test_harness_compare import TINY
 
 from sb3_olpomdp.cli import main as cli_main

@@ -46,9 +46,9 @@ VARIANT_DEFAULTS: dict[str, Any] = {
 
 def _parse(env_id: str, env_kwargs: dict, hyperparams: dict) -> dict[str, Any]:
     from uris_auv.dynamics import EPISODE_STEPS, action_thrusts
+    from uris_auv.target_following import make_coefficients
 
     from sb3_olpomdp.policies import check_init
-    from uris_auv.target_following import make_coefficients
 
     if env_id not in ENV_PROTOCOLS:
         raise ValueError(f"engine 'fused' runs only the URIS discrete envs {list(ENV_PROTOCOLS)}, got env {env_id!r}")
@@ -74,8 +74,8 @@ def _parse(env_id: str, env_kwargs: dict, hyperparams: dict) -> dict[str, Any]:
     ortho_init = policy_kwargs.get("ortho_init", True)
     if extra or not isinstance(ortho_init, bool):
         raise ValueError(
-            "engine 'fused' supports policy_kwargs net_arch, ortho_init (True or False), init, init_scale and obs_scale "
-            "only, with "
+            "engine 'fused' supports policy_kwargs net_arch, ortho_init (True or False), init, init_scale and "
+            "obs_scale only, with "
             f"tanh hidden layers; got {hyperparams['policy_kwargs']!r}"
         )
     init, init_scale = check_init(

@@ -247,7 +247,9 @@ def _rng_states(seqs: Sequence[np.random.SeedSequence], stream: int) -> np.ndarr
     return np.array([s.generate_state(2, np.uint64)[stream] for s in seqs], dtype=np.uint64)
 
 
-def env_parameters(coefficients: URISCoefficients | Mapping[str, float] | None = None, actions: str = "single") -> np.ndarray:
+def env_parameters(
+    coefficients: URISCoefficients | Mapping[str, float] | None = None, actions: str = "single"
+) -> np.ndarray:
     """The kernels' ``coef``: the eight coefficients of eq. (10)-(11), then the action set's ``(tau_x, tau_psi)``
     per action (``uris_auv.dynamics.ACTION_SETS``; see :data:`sb3_olpomdp.fused.kernel.THRUSTS`).
 

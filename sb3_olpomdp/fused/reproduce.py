@@ -433,7 +433,9 @@ def aggregate(out: Path, settings: Sequence[tuple[dict, np.ndarray, np.ndarray]]
         plot_learning_curves(curves_df, out)
         best = max(range(len(rows)), key=lambda i: rows[i]["converged_mean"])
         meta, binned, theta = settings[best]
-        run = int(np.argmax(binned[:, -max(1, CONVERGED_EPISODES // meta.get("eval_every", meta["bin"])) :].mean(axis=1)))
+        run = int(
+            np.argmax(binned[:, -max(1, CONVERGED_EPISODES // meta.get("eval_every", meta["bin"])) :].mean(axis=1))
+        )
         returns = plot_trajectory(
             theta[run], meta["net_arch"], out / "fig9_trajectory.png", n_jumps=6, seed=0,
             obs_scale=meta.get("obs_scale"),

@@ -31,7 +31,9 @@ def cell_row(path: Path) -> dict:
     reach = first_episode(curve >= -150, step)
     improve = first_episode(curve >= IMPROVE_RETURN, step)
     collapse = np.where((maxprob >= COLLAPSE_PROB).any(1), (maxprob >= COLLAPSE_PROB).argmax(1) * CHUNK, np.nan)
-    collapsed_first = np.where(np.isnan(collapse), False, np.isnan(improve) | (collapse < np.nan_to_num(improve, nan=np.inf)))
+    collapsed_first = np.where(
+        np.isnan(collapse), False, np.isnan(improve) | (collapse < np.nan_to_num(improve, nan=np.inf))
+    )
     hit_mean = np.flatnonzero(mean >= -150)
     init = meta["init"] if meta["init_scale"] is None else f"uniform{meta['init_scale']:g}"
     return {

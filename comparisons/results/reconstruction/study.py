@@ -76,7 +76,8 @@ def coefficient_sets() -> dict[str, dict[str, float]]:
 def cell_name(c: dict) -> str:
     init = c["init"] if c["init_scale"] is None else f"uniform{c['init_scale']:g}"
     return (
-        f"{c['coefs']}__{c['actions']}__{init}__{'scaled' if c['obs_scale'] else 'raw'}__{c['protocol'].replace('->', '-to-')}"
+        f"{c['coefs']}__{c['actions']}__{init}__{'scaled' if c['obs_scale'] else 'raw'}"
+        f"__{c['protocol'].replace('->', '-to-')}"
         f"__a{c['alpha']:g}"
     )
 
@@ -100,8 +101,8 @@ def grid_g2() -> list[dict]:
 def grid_explore() -> list[dict]:
     """Exploratory (chosen after G1 and G2 were seen): G1's near misses (single actions, uniform 2 and 4, scaled
     inputs, alpha 1e-6) with faster dynamics, gamma x 2 and x 4, on both protocols."""
-    axes = (["gamma_x2", "gamma_x4"], ["single"], [("uniform", 2.0), ("uniform", 4.0)], [True], ["fixed", "random->fixed"],
-            [1e-6])  # fmt: skip
+    coefs, inits, protocols = ["gamma_x2", "gamma_x4"], [("uniform", 2.0), ("uniform", 4.0)], ["fixed", "random->fixed"]
+    axes = (coefs, ["single"], inits, [True], protocols, [1e-6])
     return [_cell(*combo) for combo in itertools.product(*axes)]
 
 
@@ -210,7 +211,10 @@ def run_cell(c: dict, episodes: int, start_from: Path | None = None) -> Path:
         with np.load(source) as d:
             engine.load_state_dict({k[6:]: d[k] for k in d.files if k.startswith("state_")})
             done = int(d["done"])
-            train[:, : done // BIN], evals[:, : done // CHUNK] = d["train"][:, : done // BIN], d["evals"][:, : done // CHUNK]
+            train[:, : done // BIN], evals[:, : done // CHUNK] = (
+                d["train"][:, : done // BIN],
+                d["evals"][:, : done // CHUNK],
+            )
             maxprob[:, : done // CHUNK + 1] = d["maxprob"][:, : done // CHUNK + 1]
             first_hit, seconds = d["first_hit"], float(d["seconds"])
     while done < episodes:
@@ -241,7 +245,9 @@ def moves(path: Path) -> bool:
     with np.load(path) as d:
         curve = curve_of(json.loads(str(d["meta"])), d)
     n = max(1, CHUNK // BIN) if curve.shape[1] > 100 else 1
-    return bool((curve >= -150).any() or np.median(curve[:, -1]) >= -450 or curve[:, -n:].mean() >= curve[:, :n].mean() + 25)
+    return bool(
+        (curve >= -150).any() or np.median(curve[:, -1]) >= -450 or curve[:, -n:].mean() >= curve[:, :n].mean() + 25
+    )
 
 
 def curve_of(meta: dict, d) -> np.ndarray:
@@ -266,7 +272,8 @@ def run_probe() -> Path:
                        obs_scale=VARIANT_OBS_SCALE if scaled else None)  # fmt: skip
         init_name = init[0] if init[1] is None else f"uniform{init[1]:g}"
         rows.append(dict(coefs=name, actions=actions, init=init_name, obs_scale="scaled" if scaled else "raw",
-                         frac_episodes_hit=float((ret > -500).mean()), frac_policies_hit=float((ret > -500).any(1).mean()),
+                         frac_episodes_hit=float((ret > -500).mean()),
+                         frac_policies_hit=float((ret > -500).any(1).mean()),
                          mean_return=float(ret.mean()), **wander(coefs, actions)))  # fmt: skip
         print(f"[probe] {rows[-1]}", flush=True)
     pd.DataFrame(rows).to_csv(path, index=False, float_format="%.4g")
@@ -290,15 +297,20 @@ def run_phase(phase: str) -> None:
         with np.load(path) as d:
             curve = curve_of(c, d)
             print(f"[{phase} {i + 1}/{len(cells)}] {path.name}: {float(d['seconds']):.0f} s, first-hit "
-                  f"{d['first_hit'].mean():.2f}, final median {np.median(curve[:, -1]):.1f}, best bin {curve.max():.1f}",
+                  f"{d['first_hit'].mean():.2f}, final median {np.median(curve[:, -1]):.1f}, "
+                  f"best bin {curve.max():.1f}",
                   flush=True)  # fmt: skip
 
 
 def main(argv: list[str]) -> int:
     p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     p.add_argument("command", choices=["run", "analyse"])
-    p.add_argument("--phase", nargs="+", default=["probe", "G1", "extend-G1", "G2", "extend-G2"],
-                   help="phases in order; the exploratory ones (chosen after G1/G2 were seen): explore, explore-G1")
+    p.add_argument(
+        "--phase",
+        nargs="+",
+        default=["probe", "G1", "extend-G1", "G2", "extend-G2"],
+        help="phases in order; the exploratory ones (chosen after G1/G2 were seen): explore, explore-G1",
+    )
     args = p.parse_args(argv)
     CELLS.mkdir(parents=True, exist_ok=True)
     if args.command == "analyse":
