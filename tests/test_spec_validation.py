@@ -115,7 +115,7 @@ def test_shipped_specs_validate() -> None:
     assert {"quick.yml", "dps_vs_value.yml"} <= set(names)
     for name in names:
         spec = load_spec(comparisons_dir() / name)
-        assert len(spec.seeds) >= 3
+        assert len(spec.seeds) * min(a.runs for a in spec.algos) >= 3  # independent runs (a multi-run cell has R)
     full = load_spec(comparisons_dir() / "dps_vs_value.yml")
     assert len(full.seeds) >= 5
     assert {"olpomdp", "dqn", "ppo"} <= {a.label for a in full.algos}

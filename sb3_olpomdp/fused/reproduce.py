@@ -35,30 +35,22 @@ from __future__ import annotations
 
 import argparse
 import json
-import os
-import shlex
-import sys
-import time
-from collections.abc import Sequence
 from pathlib import Path
 
 import numpy as np
 
-from sb3_olpomdp.errors import UsageError
+from sb3_olpomdp.errors import UsageError, UsageParser
 
 PAPER_ALPHAS = (1e-6, 1e-5, 1e-4)
 PAPER_BETAS = (0.999, 0.99, 0.97)
-THRESHOLDS = (-150.0, -120.0)
-CONVERGED_EPISODES = 1000
-
-
-class _Parser(argparse.ArgumentParser):
-    def error(self, message: str) -> None:  # argparse errors -> one line, exit 2
-        raise UsageError(message)
+#: the env id of each start protocol (the spec's ``env``)
+PROTOCOL_ENVS = {"fixed": "URIS/TargetFollowingFixed-v0", "random": "URIS/TargetFollowing-v0",
+                 "chase": "URIS/TargetFollowingChase-v0"}  # fmt: skip
+RUNS_DIR = "runs"
 
 
 def build_parser() -> argparse.ArgumentParser:
-    p = _Parser(prog="sb3-olpomdp reproduce", description=__doc__.split("\n\n")[0])
+    p = UsageParser(prog="sb3-olpomdp reproduce", description=__doc__.split("\n\n")[0])
     p.add_argument("--alpha", type=float, nargs="+", default=list(PAPER_ALPHAS), help="step sizes (Table 1 line 8)")
     p.add_argument("--beta", type=float, nargs="+", default=list(PAPER_BETAS), help="trace discounts (line 7)")
     p.add_argument("--runs", type=int, default=100, help="independent runs per setting (paper: 100)")
@@ -138,6 +130,15 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--threads", type=int, default=None, help="numba threads (default: all cores)")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
     p.add_argument("--no-figures", action="store_true", help="skip the PNG figures")
+    p.add_argument(
+        "--spec",
+        type=Path,
+        default=None,
+        help="run the cells of this multirun spec (e.g. comparisons/paper.yml) instead of the experiment flags",
+    )
+    p.add_argument("--jobs", type=int, default=1, help="cells at once (local) / CPUs of a local Ray (ray)")
+    p.add_argument("--backend", choices=["local", "ray"], default="local", help="local process pool, or Ray tasks")
+    p.add_argument("--ray-address", default=None, help="address of a running Ray cluster (default: a local Ray)")
     return p
 
 
@@ -268,287 +269,55 @@ def _meta(args: argparse.Namespace, alpha: float, beta: float) -> dict:
     } | variant_meta(args)
 
 
-def _load(path: Path) -> tuple[dict, np.ndarray, np.ndarray] | None:
-    if not path.exists():
-        return None
-    with np.load(path) as data:
-        return json.loads(str(data["meta"])), data["binned"], data["theta"]
+def partial_path(out: Path, alpha: float, beta: float, seed: int = 0) -> Path:
+    """Checkpoint of a setting still being trained (in its run folder; removed when the setting is saved)."""
+    from sb3_olpomdp.harness.multirun import PARTIAL_FILE
+    from sb3_olpomdp.harness.runner import run_dir_for
 
-
-def _compatible(found: dict, wanted: dict) -> bool:
-    keys = ("alpha", "beta", "episodes", "protocol", "seed", "bin", "net_arch")
-    same = all(found.get(k) == wanted[k] for k in keys) and variant_meta(found) == variant_meta(wanted)
-    return same and found.get("runs", 0) >= wanted["runs"]
-
-
-def partial_path(out: Path, alpha: float, beta: float) -> Path:
-    """Checkpoint of a setting still being trained (removed when the setting is saved)."""
-    return out / "settings" / f"{setting_name(alpha, beta)}.partial.npz"
+    return run_dir_for(out / RUNS_DIR, setting_name(alpha, beta), seed) / PARTIAL_FILE
 
 
 def run_setting(
     args: argparse.Namespace,
     alpha: float,
     beta: float,
-    bar=None,
+    bar=None,  # noqa: ANN001 - a tqdm bar
     checkpoint: Path | None = None,
     checkpoint_seconds: float = 60.0,
     max_chunks: int | None = None,
 ) -> tuple[np.ndarray, np.ndarray, float] | None:
-    """Train ``args.runs`` learners for ``args.episodes`` episodes; return binned returns, weights, seconds.
+    """Train ``args.runs`` learners of one setting in-process (the spec's cell, see
+    :func:`sb3_olpomdp.harness.multirun.run_cell`); return binned returns, weights, seconds (None after
+    ``max_chunks`` engine calls, for tests).
 
-    With ``checkpoint``, the engine's whole state and the bins so far are written there (atomically) at
-    most every ``checkpoint_seconds`` and after the last chunk, and a compatible checkpoint found there is
-    resumed: an interrupted setting continues from its last checkpoint and ends with the same numbers as an
-    uninterrupted one.  ``max_chunks`` stops after that many chunks and returns None (for tests).
+    :param args: the parsed arguments
+    :param alpha: the setting's step size
+    :param beta: its trace discount
+    :param bar: a progress bar (``update(episodes)``)
+    :param checkpoint: where to checkpoint and resume (a checkpoint of other settings is not resumed)
+    :param checkpoint_seconds: at most this often
+    :param max_chunks: stop after that many engine calls
     """
-    from sb3_olpomdp.fused.engine import FusedOLPOMDP
+    from sb3_olpomdp.harness.multirun import run_cell
+    from sb3_olpomdp.harness.reproduce_run import reproduce_tasks
 
-    engine = FusedOLPOMDP(
-        n_runs=args.runs,
-        learning_rate=alpha,
-        beta=beta,
-        net_arch=args.net_arch,
-        protocol=args.protocol,
-        seed=args.seed,
-        **engine_variant(args),
-    )
-    meta = _meta(args, alpha, beta)
-    curve = curve_options(args)
-    n_bins = args.episodes // (curve["eval_every"] or args.bin)
-    binned = np.zeros((args.runs, n_bins), dtype=np.float32)
-    chunk = curve["eval_every"] or max(args.bin, (args.chunk // args.bin) * args.bin)
-    done, seconds_before = 0, 0.0
-    if checkpoint is not None and checkpoint.exists():
-        with np.load(checkpoint) as data:
-            if json.loads(str(data["meta"])) == meta:
-                engine.load_state_dict({k[len("engine_") :]: data[k] for k in data.files if k.startswith("engine_")})
-                binned[:] = data["binned"]
-                done = int(data["done"])
-                seconds_before = float(data["seconds"])
-                print(f"[reproduce] {setting_name(alpha, beta)}: resumed at episode {done:,}", flush=True)
-                if bar is not None:
-                    bar.update(done)
-    start = time.perf_counter()
-    last_save, chunks = start, 0
-    while done < args.episodes:
-        n = min(chunk, args.episodes - done)
-        returns = engine.learn_episodes(n, chunk_episodes=n)
-        if curve["eval_protocol"] is None:
-            b0 = done // args.bin
-            binned[:, b0 : b0 + n // args.bin] = returns.reshape(args.runs, -1, args.bin).mean(axis=2)
-        else:  # one point: --bin episodes of the current policy on the evaluation protocol, no learning
-            binned[:, done // chunk] = evaluation_bin(engine, args, done // chunk)
-        done += n
-        chunks += 1
-        if bar is not None:
-            bar.update(n)
-        now = time.perf_counter()
-        stop = max_chunks is not None and chunks >= max_chunks and done < args.episodes
-        if checkpoint is not None and (now - last_save >= checkpoint_seconds or done >= args.episodes or stop):
-            engine_state = {f"engine_{k}": v for k, v in engine.state_dict().items()}
-            seconds = seconds_before + now - start
-            _write_npz(checkpoint, False, meta=json.dumps(meta), binned=binned, done=done, seconds=seconds,
-                       **engine_state)  # fmt: skip
-            last_save = now
-        if stop:
-            return None
-    return binned, engine.theta, seconds_before + time.perf_counter() - start
-
-
-def evaluation_bin(engine, args: argparse.Namespace, k: int) -> np.ndarray:
-    """(R,) mean return of ``--bin`` fresh ``--eval-protocol`` episodes of each run's current (stochastic)
-    policy, the ``k``-th evaluation (its own seed ``1000 + k`` for ``--seed 0``, so every point has new starts)."""
-    from sb3_olpomdp.fused.engine import evaluate
-
-    returns = evaluate(
-        engine.theta, args.bin, engine.net_arch, args.eval_protocol, seed=args.seed * 1_000_003 + 1_000 + k,
-        coefficients=engine.coefficients, episode_steps=engine.episode_steps, obs_scale=args.obs_scale,
-        actions=engine.actions,
-    )  # fmt: skip
-    return returns.mean(axis=1)
-
-
-def _write_npz(path: Path, compressed: bool, **arrays) -> None:
-    """``np.savez`` (or ``savez_compressed``) to ``path`` atomically: the file is whole or absent."""
-    tmp = path.with_name(path.name + ".tmp.npz")
-    (np.savez_compressed if compressed else np.savez)(tmp, **arrays)
-    os.replace(tmp, path)
-
-
-def _save(path: Path, meta: dict, binned: np.ndarray, theta: np.ndarray) -> None:
-    _write_npz(path, True, meta=json.dumps(meta), binned=binned, theta=theta)
-
-
-def first_reach(episodes: np.ndarray, curve: np.ndarray, threshold: float) -> float:
-    """Episode (bin end) at which ``curve`` first reaches ``threshold``; NaN if never."""
-    hit = np.flatnonzero(curve >= threshold)
-    return float(episodes[hit[0]]) if hit.size else float("nan")
-
-
-def aggregate(out: Path, settings: Sequence[tuple[dict, np.ndarray, np.ndarray]], figures: bool = True) -> None:
-    """Write curves.csv, summary.csv/.md, TensorBoard scalars and the figures from saved settings."""
-    import pandas as pd
-
-    curves, rows = [], []
-    for meta, binned, _ in settings:
-        b = meta.get("eval_every") or meta["bin"]  # training episodes per curve point
-        episodes = (np.arange(binned.shape[1]) + 1) * b
-        mean = binned.mean(axis=0)
-        std = binned.std(axis=0, ddof=1) if binned.shape[0] > 1 else np.zeros_like(mean)
-        q25, q75 = np.percentile(binned, [25, 75], axis=0)
-        curves.append(
-            pd.DataFrame(
-                {"alpha": meta["alpha"], "beta": meta["beta"], "runs": binned.shape[0], "episode": episodes,
-                 "mean": mean, "std": std, "sem": std / np.sqrt(binned.shape[0]), "q25": q25, "q75": q75}
-            )
-        )  # fmt: skip
-        last = binned[:, -max(1, CONVERGED_EPISODES // b) :].mean(axis=1)
-        rows.append(
-            dict(
-                alpha=meta["alpha"],
-                beta=meta["beta"],
-                runs=binned.shape[0],
-                episodes=meta["episodes"],
-                converged_mean=float(last.mean()),
-                converged_std=float(last.std(ddof=1)) if last.size > 1 else 0.0,
-                converged_best=float(last.max()),
-                converged_worst=float(last.min()),
-                **{f"episodes_to_{int(-t)}": first_reach(episodes, mean, t) for t in THRESHOLDS},
-                seconds=meta.get("seconds", float("nan")),
-                command=meta.get("command", ""),
-            )
-        )
-    if not rows:
-        return
-    curves_df = pd.concat(curves, ignore_index=True)
-    curves_df.to_csv(out / "curves.csv", index=False, float_format="%.4f")
-    summary = pd.DataFrame(rows).sort_values(["alpha", "beta"], ascending=[True, False])
-    summary.to_csv(out / "summary.csv", index=False)
-    (out / "summary.md").write_text(summary_markdown(summary))
-    _tensorboard(out, curves_df)
-    if figures:
-        from sb3_olpomdp.fused.figures import plot_learning_curves, plot_trajectory
-
-        plot_learning_curves(curves_df, out)
-        best = max(range(len(rows)), key=lambda i: rows[i]["converged_mean"])
-        meta, binned, theta = settings[best]
-        run = int(
-            np.argmax(binned[:, -max(1, CONVERGED_EPISODES // meta.get("eval_every", meta["bin"])) :].mean(axis=1))
-        )
-        returns = plot_trajectory(
-            theta[run], meta["net_arch"], out / "fig9_trajectory.png", n_jumps=6, seed=0,
-            obs_scale=meta.get("obs_scale"),
-            env_kwargs={"actions": meta.get("actions", "single"), "coefficients": meta.get("coefficients")},
-            title=f"Fig. 9: run {run} of alpha={meta['alpha']:g}, beta={meta['beta']:g}; target jumps every 50 s",
-        )  # fmt: skip
-        (out / "fig9_trajectory.json").write_text(
-            json.dumps({"alpha": meta["alpha"], "beta": meta["beta"], "run": run, "returns": returns}, indent=1)
-        )
-
-
-def summary_markdown(summary) -> str:
-    """The Markdown table of converged performance and episodes to -150 / -120."""
-
-    def fmt_ep(v: float) -> str:
-        return "never" if not np.isfinite(v) else f"{int(v):,}"
-
-    lines = [
-        (
-            "| alpha | beta | runs | converged return (last 1000 ep.), mean ± std over runs | best / worst run "
-            "| episodes to -150 | episodes to -120 |"
-        ),
-        "|---|---|---|---|---|---|---|",
-    ]
-    for r in summary.itertuples():
-        lines.append(
-            f"| {r.alpha:g} | {r.beta:g} | {r.runs} | {r.converged_mean:.1f} ± {r.converged_std:.1f} "
-            f"| {r.converged_best:.1f} / {r.converged_worst:.1f} | {fmt_ep(r.episodes_to_150)} "
-            f"| {fmt_ep(r.episodes_to_120)} |"
-        )
-    return "\n".join(lines) + "\n"
-
-
-def _tensorboard(out: Path, curves) -> None:
-    from torch.utils.tensorboard import SummaryWriter
-
-    for (alpha, beta), g in curves.groupby(["alpha", "beta"]):
-        log_dir = out / "tb" / setting_name(alpha, beta)
-        if log_dir.exists():
-            for f in log_dir.glob("events.out.tfevents.*"):
-                f.unlink()  # rewritten from the saved setting, never duplicated
-        with SummaryWriter(str(log_dir)) as writer:
-            for row in g.itertuples():
-                writer.add_scalar("reproduce/mean_return", row.mean, global_step=int(row.episode))
-                writer.add_scalar("reproduce/std_return", row.std, global_step=int(row.episode))
-
-
-def _check_one_variant(out: Path, wanted: dict) -> None:
-    """Refuse an ``--out`` whose settings (finished or partial) are of another variant: they would be mixed."""
-    for path in sorted((out / "settings").glob("*.npz")) if (out / "settings").is_dir() else []:
-        if ".tmp" in path.name:
-            continue
-        with np.load(path) as data:
-            found = variant_meta(json.loads(str(data["meta"])))
-        if found != wanted:
-            raise UsageError(
-                f"--out {out} holds {path.name} of another variant ({found or 'the paper algorithm'}, asked for "
-                f"{wanted or 'the paper algorithm'}); use a separate --out for each variant"
-            )
+    one = argparse.Namespace(**{**vars(args), "alpha": [alpha], "beta": [beta], "spec": None})
+    (task,) = reproduce_tasks(one, Path(args.out))
+    progress = bar.update if bar is not None else None
+    return run_cell(task, checkpoint, checkpoint_seconds, max_chunks, progress)
 
 
 def reproduce_main(argv: list[str]) -> int:
-    """Entry point of ``sb3-olpomdp reproduce`` (see the module docstring)."""
-    args = build_parser().parse_args(argv)
-    _check(args)
-    if args.threads is not None:
-        import numba
+    """Entry point of ``sb3-olpomdp reproduce`` (see the module docstring): the settings as the cells of a
+    spec, run by ``compare``'s runner (:func:`sb3_olpomdp.harness.reproduce_run.run_reproduce`)."""
+    from sb3_olpomdp.harness.reproduce_run import run_reproduce
 
-        if not 1 <= args.threads <= numba.config.NUMBA_NUM_THREADS:
-            raise UsageError(f"--threads {args.threads}: allowed 1..{numba.config.NUMBA_NUM_THREADS}")
-        numba.set_num_threads(args.threads)
-    out: Path = args.out
-    _check_one_variant(out, variant_meta(args))
-    (out / "settings").mkdir(parents=True, exist_ok=True)
-    command = "sb3-olpomdp reproduce " + " ".join(shlex.quote(a) for a in argv)
-    pairs = [(a, b) for a in args.alpha for b in args.beta]
-    todo = []
-    for alpha, beta in pairs:
-        found = _load(out / "settings" / f"{setting_name(alpha, beta)}.npz")
-        if found is not None and _compatible(found[0], _meta(args, alpha, beta)):
-            print(f"[reproduce] {setting_name(alpha, beta)}: already done ({found[0]['runs']} runs), skipped")
-        else:
-            todo.append((alpha, beta))
-    bar = None
-    if todo and not args.no_progress:
-        from tqdm.auto import tqdm
+    return run_reproduce(build_parser().parse_args(argv), argv)
 
-        bar = tqdm(total=len(todo) * args.episodes, unit="ep", desc="reproduce", file=sys.stderr)
-    for alpha, beta in todo:
-        if bar is not None:
-            bar.set_postfix_str(f"alpha={alpha:g} beta={beta:g} runs={args.runs}")
-        partial = partial_path(out, alpha, beta)
-        binned, theta, seconds = run_setting(args, alpha, beta, bar, checkpoint=partial)
-        meta = _meta(args, alpha, beta) | {
-            "seconds": round(seconds, 1),
-            "env_steps": args.runs * args.episodes * 500,
-            "command": command,
-        }
-        _save(out / "settings" / f"{setting_name(alpha, beta)}.npz", meta, binned, theta)
-        partial.unlink(missing_ok=True)
-        print(
-            f"[reproduce] {setting_name(alpha, beta)}: {args.runs} runs x {args.episodes} episodes in {seconds:.0f} s "
-            f"({meta['env_steps'] / seconds / 1e6:.2f}M env-steps/s); last-bin mean {binned[:, -1].mean():.1f}",
-            flush=True,
-        )
-    if bar is not None:
-        bar.close()
-    # aggregate everything in the directory (settings of earlier invocations too)
-    settings = [
-        s
-        for p in sorted((out / "settings").glob("*.npz"))
-        if ".partial" not in p.name and ".tmp" not in p.name and (s := _load(p)) is not None
-    ]
-    aggregate(out, settings, figures=not args.no_figures)
-    print(f"[reproduce] wrote {out}/curves.csv, summary.md, tb/, figures")
-    return 0
+
+def first_reach(episodes: np.ndarray, curve: np.ndarray, threshold: float) -> float:
+    """Episode (bin end) at which ``curve`` first reaches ``threshold``; NaN if never (see
+    :func:`sb3_olpomdp.harness.multirun_report.first_reach`)."""
+    from sb3_olpomdp.harness.multirun_report import first_reach as reach
+
+    return reach(episodes, curve, threshold)

@@ -20,25 +20,20 @@ from typing import Any
 
 import yaml
 
-from sb3_olpomdp.errors import UsageError
+from sb3_olpomdp.errors import UsageError, UsageParser
 from sb3_olpomdp.harness.backends import BACKENDS, run_local, run_ray
 from sb3_olpomdp.harness.interrupts import SweepInterrupted, stop_on_signals
-from sb3_olpomdp.harness.resume import resume_conflicts
+from sb3_olpomdp.harness.resume import resume_conflicts, run_conflicts
 from sb3_olpomdp.harness.runner import RunTask, clear_run_dir, read_result, run_dir_for, write_text_atomic
 from sb3_olpomdp.harness.spec import ComparisonSpec, load_spec
 
 SPEC_COPY = "spec.yml"
 
 
-class _Parser(argparse.ArgumentParser):
-    """argparse whose errors are :class:`UsageError` (one line, exit 2, no traceback)."""
-
-    def error(self, message: str) -> None:  # type: ignore[override]
-        raise UsageError(message)
 
 
 def build_parser() -> argparse.ArgumentParser:
-    p = _Parser(prog="sb3-olpomdp compare", description=__doc__.splitlines()[0])
+    p = UsageParser(prog="sb3-olpomdp compare", description=__doc__.splitlines()[0])
     p.add_argument("spec", help="comparison spec (YAML)")
     p.add_argument("--out", default=None, help="output folder (default: runs/<spec name>)")
     p.add_argument("--jobs", type=int, default=1, help="runs at once (local) / CPUs of a local Ray (ray)")
@@ -61,9 +56,12 @@ def resolve_spec_path(name: str) -> Path:
 
 
 def make_tasks(spec: ComparisonSpec, out: Path) -> list[RunTask]:
-    """One task per (algo entry, seed), in spec order."""
+    """One task per (algo entry, seed), in spec order (an entry of a grid is one cell; a multi-run cell is one
+    task training all its runs in one fused engine)."""
     tasks = []
     for entry in spec.algos:
+        multirun = spec.multirun
+        extra = {"multirun": multirun.cell_settings(entry.runs)} if multirun is not None else {}
         for seed in spec.seeds:
             tasks.append(
                 RunTask(
@@ -71,7 +69,9 @@ def make_tasks(spec: ComparisonSpec, out: Path) -> list[RunTask]:
                     algo=entry.algo,
                     seed=seed,
                     env=spec.env,
-                    env_kwargs=dict(spec.env_kwargs),
+                    env_kwargs={**spec.env_kwargs, **entry.env_kwargs},
+                    extra=dict(extra),
+                    runtime=multirun.runtime() if multirun is not None else {},
                     eval_env_kwargs=dict(spec.eval_env_kwargs),
                     hyperparams=dict(entry.hyperparams),
                     n_timesteps=entry.n_timesteps,
@@ -118,15 +118,23 @@ def check_writable(out: Path) -> None:
         raise UsageError(f"--out {str(out)!r} cannot be written: {err.strerror or err}") from None
 
 
-def select_tasks(tasks: list[RunTask], resume: bool) -> list[RunTask]:
-    """Tasks still to run. Without ``resume``, any existing run folder is an error (never overwritten)."""
+def select_tasks(tasks: list[RunTask], resume: bool, rerun_changed: bool = False) -> list[RunTask]:
+    """Tasks still to run: the resume logic of ``compare`` and ``reproduce``.
+
+    :param tasks: every task of the sweep
+    :param resume: keep the finished (``ok``) runs and return the others; without it, any existing run folder is
+        an error (never overwritten)
+    :param rerun_changed: with ``resume``, also rerun a finished run made with other settings (``reproduce``,
+        whose folder accumulates settings); otherwise :func:`check_resume` refuses such a resume
+    """
     todo = []
     for task in tasks:
         result = read_result(Path(task.run_dir))
         exists = Path(task.run_dir).exists()
         if resume:
             if result is not None and result.get("status") == "ok":
-                continue
+                if not (rerun_changed and run_conflicts(task)):
+                    continue
             todo.append(task)
         elif exists:
             raise UsageError(
@@ -135,6 +143,27 @@ def select_tasks(tasks: list[RunTask], resume: bool) -> list[RunTask]:
         else:
             todo.append(task)
     return todo
+
+
+def launch(
+    todo: list[RunTask], jobs: int = 1, backend: str = "local", ray_address: str | None = None, progress: bool = True
+) -> None:
+    """Run ``todo`` on the backend (each in a cleared run folder; a multi-run cell keeps its checkpoint).
+
+    :param todo: the tasks to run
+    :param jobs: runs at once (local) / CPUs of a local Ray (ray)
+    :param backend: ``local`` or ``ray``
+    :param ray_address: a running Ray cluster (default: start a local Ray)
+    :param progress: show the progress bar
+    """
+    for task in todo:
+        clear_run_dir(Path(task.run_dir))
+    if not todo:
+        return
+    if backend == "ray":
+        run_ray([asdict(t) for t in todo], jobs=jobs, address=ray_address, progress=progress)
+    else:
+        run_local([asdict(t) for t in todo], jobs=jobs, progress=progress)
 
 
 def run_compare(
@@ -154,13 +183,7 @@ def run_compare(
         check_resume(spec, out, tasks, todo)
     check_writable(out)
     write_text_atomic(out / SPEC_COPY, yaml.safe_dump(spec.to_dict(), sort_keys=False))
-    for task in todo:
-        clear_run_dir(Path(task.run_dir))
-    if todo:
-        if backend == "ray":
-            run_ray([asdict(t) for t in todo], jobs=jobs, address=ray_address, progress=progress)
-        else:
-            run_local([asdict(t) for t in todo], jobs=jobs, progress=progress)
+    launch(todo, jobs, backend, ray_address, progress)
     return [read_result(Path(t.run_dir)) or {"label": t.label, "seed": t.seed, "status": "missing"} for t in tasks]
 
 

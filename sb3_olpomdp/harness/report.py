@@ -25,7 +25,6 @@ Written files:
 
 from __future__ import annotations
 
-import argparse
 import itertools
 from collections.abc import Sequence
 from pathlib import Path
@@ -35,7 +34,7 @@ import numpy as np
 import pandas as pd
 import yaml
 
-from sb3_olpomdp.errors import UsageError
+from sb3_olpomdp.errors import UsageError, UsageParser
 from sb3_olpomdp.harness import report_tables as tables
 from sb3_olpomdp.harness.report_curves import BOOT_SEED, N_BOOT, curve_vs_seconds, curve_vs_steps
 from sb3_olpomdp.harness.report_figures import plot_curves
@@ -49,9 +48,6 @@ RANK_NOTE = (
 )
 
 
-class _Parser(argparse.ArgumentParser):
-    def error(self, message: str) -> None:  # type: ignore[override]
-        raise UsageError(message)
 
 
 # ---------------------------------------------------------------------------------------------- reading
@@ -345,7 +341,7 @@ def render_report(
 
 def report_main(argv: Sequence[str]) -> int:
     """CLI entry: ``sb3-olpomdp report OUT`` or ``sb3-olpomdp report --compare DIR1 DIR2 ... --out OUT``."""
-    p = _Parser(
+    p = UsageParser(
         prog="sb3-olpomdp report",
         description="learning curves, convergence table, rliable aggregates, and the comparison as TensorBoard data",
     )

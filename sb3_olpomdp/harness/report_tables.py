@@ -152,6 +152,20 @@ def humanize(df: pd.DataFrame, returns: tuple[str, ...] = ("reward", "iqm", "mea
     return out
 
 
-def markdown(df: pd.DataFrame) -> str:
-    """A GitHub Markdown table of already formatted cells (pandas' ``to_markdown``, i.e. tabulate)."""
-    return df.to_markdown(index=False, disable_numparse=True)
+def markdown(df: pd.DataFrame, compact: bool = False) -> str:
+    """A GitHub Markdown table of already formatted cells (pandas' ``to_markdown``, i.e. tabulate): the one
+    Markdown writer of ``report`` and ``reproduce``.
+
+    :param df: the table (cells as they are to be printed)
+    :param compact: without tabulate's alignment padding (``| a | b |`` and ``|---|---|``: the same table to a
+        Markdown renderer, and stable diffs when one value widens a column)
+    """
+    text = df.to_markdown(index=False, disable_numparse=True)
+    if not compact:
+        return text
+    lines = []
+    for line in text.splitlines():
+        cells = [c.strip() for c in line.strip().strip("|").split("|")]
+        rule = all(c and set(c) <= set("-:") for c in cells)
+        lines.append("|" + "|".join(["---"] * len(cells)) + "|" if rule else "| " + " | ".join(cells) + " |")
+    return "\n".join(lines)

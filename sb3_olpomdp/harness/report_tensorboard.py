@@ -43,10 +43,23 @@ METRICS = {
 }
 
 
-def _writer(path: Path) -> Any:
+def tensorboard_writer(path: Path, replace: bool = False) -> Any:
+    """PyTorch's ``SummaryWriter`` (the writer SB3 logs with) on ``path``: the one TensorBoard writer of the
+    reports (``report``'s comparison data and the multi-run cells' curves of ``reproduce``).
+
+    :param path: the log dir of one TensorBoard run
+    :param replace: remove the event files already there first (a curve rewritten from saved data is never
+        duplicated)
+    """
     from torch.utils.tensorboard import SummaryWriter
 
+    if replace and Path(path).is_dir():
+        for f in Path(path).glob("events.out.tfevents.*"):
+            f.unlink()
     return SummaryWriter(log_dir=str(path))
+
+
+_writer = tensorboard_writer
 
 
 def _write_curve(writer: Any, curve: pd.DataFrame, family: str, to_step: Any, base: float) -> None:

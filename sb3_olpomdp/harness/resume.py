@@ -55,7 +55,7 @@ def run_conflicts(task: RunTask) -> list[str]:
         return [] if recorded in (None, task.settings_hash()) else [f"settings_hash of {task.label}/seed-{task.seed}"]
     new = json.loads(json.dumps(asdict(task), default=str))  # the same JSON form as the stored copy
     keys = []
-    for name in sorted((set(stored) | set(new)) - {"run_dir", "label", "seed"}):
+    for name in sorted((set(stored) | set(new)) - {"run_dir", "label", "seed", "runtime"}):
         old, value = stored.get(name), new.get(name)
         if old == value:
             continue

@@ -26,7 +26,6 @@ import os
 import shutil
 import signal
 import sys
-import tempfile
 import threading
 import time
 import traceback
@@ -34,10 +33,15 @@ from dataclasses import asdict, dataclass, field
 from pathlib import Path
 from typing import Any
 
+from sb3_olpomdp.harness.atomic import write_json_atomic, write_text_atomic
 from sb3_olpomdp.harness.interrupts import SweepInterrupted, stop_on_signals
+
+__all__ = ["RunTask", "read_result", "run_task", "write_json_atomic", "write_text_atomic"]
 
 RESULT_FILE = "result.json"
 TASK_FILE = "task.json"
+#: a multi-run cell's checkpoint while it is trained (kept by :func:`clear_run_dir`)
+CHECKPOINT_FILE = "cell.partial.npz"
 #: environment variable with the ``time.time()`` at which a backend launched the run process, so that
 #: ``startup_seconds`` counts the interpreter's start and the imports too
 LAUNCHED_AT = "SB3_OLPOMDP_LAUNCHED_AT"
@@ -62,47 +66,20 @@ class RunTask:
     extra: dict[str, Any] = field(default_factory=dict)
     #: overrides of ``env_kwargs`` for the evaluation env (the spec's ``eval_env_kwargs``)
     eval_env_kwargs: dict[str, Any] = field(default_factory=dict)
+    #: how the run is executed without changing its numbers (a multi-run cell's ``chunk``, ``checkpoint_seconds``,
+    #: numba ``threads``): not part of :meth:`settings_hash`, and ``--resume`` does not compare it
+    runtime: dict[str, Any] = field(default_factory=dict)
 
     def settings_hash(self) -> str:
-        """SHA-256 (first 16 hex digits) of every setting that shapes the run (all fields but ``run_dir``)."""
-        settings = {k: v for k, v in asdict(self).items() if k != "run_dir"}
+        """SHA-256 (first 16 hex digits) of every setting that shapes the run (all fields but ``run_dir`` and
+        ``runtime``)."""
+        settings = {k: v for k, v in asdict(self).items() if k not in ("run_dir", "runtime")}
         return hashlib.sha256(json.dumps(settings, sort_keys=True, default=str).encode()).hexdigest()[:16]
 
 
 def run_dir_for(out: Path, label: str, seed: int) -> Path:
     """``OUT/<label>/seed-<seed>``."""
     return Path(out) / label / f"seed-{seed}"
-
-
-def write_json_atomic(path: Path, data: dict[str, Any]) -> None:
-    """Write ``data`` as JSON to ``path`` atomically (see :func:`write_text_atomic`)."""
-    write_text_atomic(path, json.dumps(data, indent=2, default=str))
-
-
-def write_text_atomic(path: Path, text: str) -> None:
-    """Write ``text`` to ``path`` through a temporary file in the same folder and :func:`os.replace`: a reader
-    (or a kill) never sees a half-written file."""
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
-    try:
-        with os.fdopen(fd, "w") as f:
-            f.write(text)
-            f.flush()
-            os.fsync(f.fileno())
-        os.replace(tmp, path)
-    except BaseException:
-        with _suppress():
-            os.unlink(tmp)
-        raise
-
-
-class _suppress:
-    def __enter__(self) -> None:
-        return None
-
-    def __exit__(self, *exc: object) -> bool:
-        return True
 
 
 def read_result(run_dir: Path) -> dict[str, Any] | None:
@@ -207,6 +184,11 @@ def _train_sb3(task: RunTask, t_start: float) -> dict[str, Any]:
 
 def _train_fused(task: RunTask, t_start: float) -> dict[str, Any]:
     from sb3_olpomdp.fused.comparison import train_fused
+
+    if task.extra.get("multirun"):  # a multi-run cell: R runs in one engine (harness.multirun)
+        from sb3_olpomdp.harness.multirun import train_cell
+
+        return train_cell(task, t_start)
     from sb3_olpomdp.harness.hyperparams import normalize_kwargs, to_model_kwargs
 
     policy, n_envs, kwargs = to_model_kwargs(task.hyperparams)  # policy_kwargs strings -> dicts
@@ -276,9 +258,20 @@ def run_task(task: RunTask | dict[str, Any]) -> dict[str, Any]:
 
 
 def clear_run_dir(run_dir: Path) -> None:
-    """Remove a previous attempt's files so a rerun does not mix event files of two attempts."""
-    if Path(run_dir).exists():
+    """Remove a previous attempt's files so a rerun does not mix event files of two attempts; a multi-run
+    cell's checkpoint (:data:`CHECKPOINT_FILE`) stays, for the rerun to resume (only if it is of the same setting).
+
+    :param run_dir: the run's folder
+    """
+    run_dir = Path(run_dir)
+    if not run_dir.exists():
+        return
+    if not (run_dir / CHECKPOINT_FILE).exists():
         shutil.rmtree(run_dir)
+        return
+    for path in run_dir.iterdir():
+        if path.name != CHECKPOINT_FILE:
+            shutil.rmtree(path) if path.is_dir() else path.unlink()
 
 
 def _stop_when_orphaned(interval: float = 0.5) -> None:

@@ -15,6 +15,11 @@ Example::
     hyperparams: zoo_configs            # optional folder of rl-zoo3 yml files (default: the shipped ones)
     engine: {olpomdp: fused}            # optional: algo -> sb3 | fused
 
+Optional sections (see :mod:`~sb3_olpomdp.harness.grid` and :mod:`~sb3_olpomdp.harness.multirun_spec`):
+``grid`` (hyperparameters or env kwargs over lists of values: every cell of their product is its own entry,
+labelled e.g. ``a1e-05_b0.999``), ``cells`` (overrides of single cells) and ``multirun`` (a cell is R runs
+of OLPOMDP in one fused engine, the paper's experiment; see :file:`comparisons/paper.yml`).
+
 An entry of ``algos`` may carry a label different from the algorithm: ``olpomdp_tuned: {algo: olpomdp,
 learning_rate: 1.0e-3}`` runs OLPOMDP with the overrides and reports it as ``olpomdp_tuned``.
 Every user error raises :class:`~sb3_olpomdp.errors.UsageError` with one line naming the key.
@@ -32,10 +37,14 @@ from typing import Any
 import yaml
 
 from sb3_olpomdp.errors import UsageError
+from sb3_olpomdp.harness.grid import Cell, apply_cell, parse_grid
 from sb3_olpomdp.harness.hyperparams import RUN_KEYS, load_section, normalize_kwargs, to_model_kwargs
+from sb3_olpomdp.harness.multirun_spec import MultirunSpec, parse_multirun
 
 TOP_KEYS_REQUIRED = ("name", "env", "algos", "seeds", "n_timesteps", "eval", "threshold")
-TOP_KEYS_OPTIONAL = ("env_kwargs", "eval_env_kwargs", "hyperparams", "engine")
+TOP_KEYS_OPTIONAL = ("env_kwargs", "eval_env_kwargs", "hyperparams", "engine", "grid", "cells", "multirun")
+#: the required keys of a spec with a ``multirun`` section (its budget and curves are there)
+MULTIRUN_KEYS_REQUIRED = ("name", "env", "algos", "seeds", "multirun")
 EVAL_KEYS_REQUIRED = ("freq",)
 EVAL_KEYS_OPTIONAL = ("n_episodes", "deterministic")
 ENGINES = ("sb3", "fused")
@@ -59,6 +68,12 @@ class AlgoSpec:
     hyperparams: dict[str, Any]
     n_timesteps: int
     engine: str = "sb3"
+    #: the grid cell's overrides of the spec's ``env_kwargs`` (its ``env_kwargs.<name>`` axes)
+    env_kwargs: dict[str, Any] = field(default_factory=dict)
+    #: the grid cell's name ("" without a grid)
+    cell: str = ""
+    #: independent runs of the cell in one fused engine (``multirun``; 1 otherwise)
+    runs: int = 1
 
 
 @dataclass(frozen=True)
@@ -76,6 +91,10 @@ class ComparisonSpec:
     #: overrides of ``env_kwargs`` for the evaluation env (e.g. ``{protocol: fixed}``: train from random starts,
     #: evaluate from the fixed corners); empty: the evaluation env is the training env
     eval_env_kwargs: dict[str, Any] = field(default_factory=dict)
+    #: the ``multirun`` section (None: every (algo, seed) is one run evaluated every ``eval.freq`` steps)
+    multirun: MultirunSpec | None = None
+    #: the ``grid`` section as written (key -> values; empty without a grid)
+    grid: dict[str, Any] = field(default_factory=dict)
     source: dict[str, Any] = field(default_factory=dict, compare=False)
 
     def to_dict(self) -> dict[str, Any]:
@@ -167,23 +186,11 @@ def default_hyperparams_dir() -> Path:
     return zoo_configs_dir()
 
 
-def parse_spec(raw: Any, base_dir: Path | None = None) -> ComparisonSpec:
-    """Validate a spec already read from YAML (``base_dir`` resolves a relative ``hyperparams`` folder)."""
+def _parse_env(raw: dict[str, Any], multirun: bool) -> tuple[str, dict[str, Any], dict[str, Any]]:
+    """The env id, its kwargs and the evaluation env's overrides (each made once: bad kwargs are spec errors)."""
     import gymnasium as gym
     import uris_auv
 
-    from sb3_olpomdp.harness.dropin_envs import register_dropin_envs
-    from sb3_olpomdp.harness.zoo import known_algos
-
-    register_dropin_envs()
-
-    if not isinstance(raw, dict):
-        raise UsageError(
-            f"a spec must be a YAML mapping with keys {', '.join(TOP_KEYS_REQUIRED)}, got {type(raw).__name__}"
-        )
-    _check_keys("", raw, TOP_KEYS_REQUIRED, TOP_KEYS_OPTIONAL)
-    _check_finite("", raw)
-    name = _check_type("name", raw["name"], str)
     env_id = _check_type("env", raw["env"], str)
     if env_id not in gym.envs.registry:
         raise UsageError(f"unknown env {env_id!r}; URIS ids: {', '.join(uris_auv.ENV_IDS)} (or any Gymnasium id)")
@@ -193,110 +200,177 @@ def parse_spec(raw: Any, base_dir: Path | None = None) -> ComparisonSpec:
     if eval_env_kwargs:
         checks.append(("eval_env_kwargs", {**env_kwargs, **eval_env_kwargs}))
     for key, kwargs in checks:
-        try:  # bad kwargs are a spec error now, not a failed run later
-            gym.make(env_id, **kwargs).close()
-        except Exception as err:  # noqa: BLE001 - any constructor error is the user's kwargs
-            raise UsageError(f"spec key {key!r}: {env_id} cannot be made with {kwargs}: {err}") from None
+        check_env_kwargs(key, env_id, kwargs)
+    return env_id, dict(env_kwargs), dict(eval_env_kwargs)
 
-    # seeds
-    seeds_raw = _check_type("seeds", raw["seeds"], (int, list))
+
+def check_env_kwargs(key: str, env_id: str, kwargs: dict[str, Any]) -> None:
+    """:class:`UsageError` naming ``key`` unless ``gym.make(env_id, **kwargs)`` works.
+
+    :param key: the spec key the kwargs come from (``env_kwargs``, ``grid.env_kwargs.x`` ...)
+    :param env_id: the Gymnasium id
+    :param kwargs: the env kwargs
+    """
+    import gymnasium as gym
+
+    try:  # bad kwargs are a spec error now, not a failed run later
+        gym.make(env_id, **kwargs).close()
+    except Exception as err:  # noqa: BLE001 - any constructor error is the user's kwargs
+        raise UsageError(f"spec key {key!r}: {env_id} cannot be made with {kwargs}: {err}") from None
+
+
+def _parse_seeds(raw: Any) -> tuple[int, ...]:
+    seeds_raw = _check_type("seeds", raw, (int, list))
     if isinstance(seeds_raw, int):
-        seeds = tuple(range(_positive_int("seeds", seeds_raw)))
-    else:
-        if not seeds_raw:
-            raise UsageError("spec key 'seeds' must not be empty")
-        seeds = tuple(_check_type("seeds[]", s, int) for s in seeds_raw)
-        if len(set(seeds)) != len(seeds):
-            raise UsageError(f"spec key 'seeds' has duplicates: {list(seeds)}")
+        return tuple(range(_positive_int("seeds", seeds_raw)))
+    if not seeds_raw:
+        raise UsageError("spec key 'seeds' must not be empty")
+    seeds = tuple(_check_type("seeds[]", s, int) for s in seeds_raw)
+    if len(set(seeds)) != len(seeds):
+        raise UsageError(f"spec key 'seeds' has duplicates: {list(seeds)}")
+    return seeds
 
-    # eval
-    ev = _check_type("eval", raw["eval"], dict)
+
+def _parse_eval(raw: Any) -> EvalSpec:
+    ev = _check_type("eval", raw, dict)
     _check_keys("eval.", ev, EVAL_KEYS_REQUIRED, EVAL_KEYS_OPTIONAL)
-    eval_spec = EvalSpec(
+    return EvalSpec(
         freq=_positive_int("eval.freq", ev["freq"]),
         n_episodes=_positive_int("eval.n_episodes", ev.get("n_episodes", 5)),
         deterministic=_check_type("eval.deterministic", ev.get("deterministic", True), bool),
     )
-    threshold = float(_check_type("threshold", raw["threshold"], (int, float)))
 
-    # hyperparameter folder
-    if raw.get("hyperparams") is None:
-        hp_dir = default_hyperparams_dir()
-    else:
-        hp_dir = Path(_check_type("hyperparams", raw["hyperparams"], str)).expanduser()
-        if not hp_dir.is_absolute() and base_dir is not None and not hp_dir.is_dir():
-            hp_dir = base_dir / hp_dir
-        if not hp_dir.is_dir():
-            raise UsageError(f"spec key 'hyperparams': folder {str(hp_dir)!r} does not exist")
 
-    # algos
+def _parse_hp_dir(raw: Any, base_dir: Path | None) -> Path:
+    if raw is None:
+        return default_hyperparams_dir()
+    hp_dir = Path(_check_type("hyperparams", raw, str)).expanduser()
+    if not hp_dir.is_absolute() and base_dir is not None and not hp_dir.is_dir():
+        hp_dir = base_dir / hp_dir
+    if not hp_dir.is_dir():
+        raise UsageError(f"spec key 'hyperparams': folder {str(hp_dir)!r} does not exist")
+    return hp_dir
+
+
+def _parse_entries(raw: dict[str, Any]) -> tuple[dict[str, dict], Any, dict[str, Any]]:
+    """The algo entries (label -> overrides), the raw budgets and the engines, cross-checked."""
     algos_raw = _check_type("algos", raw["algos"], (list, dict))
     if not algos_raw:
         raise UsageError("spec key 'algos' must not be empty")
     if isinstance(algos_raw, list):
-        entries = {_check_type("algos[]", a, str): {} for a in algos_raw}
+        entries: dict[str, dict] = {_check_type("algos[]", a, str): {} for a in algos_raw}
     else:
-        entries = {}
-        for label, overrides in algos_raw.items():
-            entries[str(label)] = dict(_check_type(f"algos.{label}", overrides or {}, dict))
-
-    # budgets and engines
-    n_raw = _check_type("n_timesteps", raw["n_timesteps"], (int, dict))
+        entries = {str(k): dict(_check_type(f"algos.{k}", v or {}, dict)) for k, v in algos_raw.items()}
+    n_raw = _check_type("n_timesteps", raw["n_timesteps"], (int, dict)) if "n_timesteps" in raw else None
     engine_raw = _check_type("engine", raw.get("engine") or {}, dict)
-    for label in engine_raw:
-        if label not in entries:
-            raise UsageError(f"spec key 'engine' names {label!r}, which is not in 'algos' ({', '.join(entries)})")
-    if isinstance(n_raw, dict):
-        for label in n_raw:
+    for key, mapping in (("engine", engine_raw), ("n_timesteps", n_raw if isinstance(n_raw, dict) else {})):
+        for label in mapping:
             if label not in entries:
-                raise UsageError(
-                    f"spec key 'n_timesteps' names {label!r}, which is not in 'algos' ({', '.join(entries)})"
-                )
+                raise UsageError(f"spec key {key!r} names {label!r}, which is not in 'algos' ({', '.join(entries)})")
+    return entries, n_raw, engine_raw
 
+
+def _engine_of(label: str, algo: str, engine_raw: dict[str, Any], multirun: MultirunSpec | None) -> str:
+    engine = _check_type(f"engine.{label}", engine_raw.get(label, "fused" if multirun else "sb3"), str)
+    if engine not in ENGINES:
+        raise UsageError(f"spec key 'engine.{label}' must be one of {', '.join(ENGINES)}, got {engine!r}")
+    if multirun is not None and engine != "fused":
+        raise UsageError(f"spec key 'engine.{label}': a 'multirun' spec runs on engine 'fused', got {engine!r}")
+    if engine == "fused":
+        if algo != "olpomdp":
+            raise UsageError(f"engine 'fused' runs only olpomdp, not {algo!r} (entry {label!r})")
+        if not fused_available():
+            raise UsageError(
+                "engine 'fused' needs sb3_olpomdp.fused.comparison.train_fused, which this install does not "
+                "provide yet; use engine 'sb3'"
+            )
+    return engine
+
+
+def _budget(label: str, n_raw: Any, multirun: MultirunSpec | None, env_kwargs: dict[str, Any]) -> int:
+    if multirun is not None:
+        from uris_auv.dynamics import EPISODE_STEPS
+
+        return multirun.episodes * int(env_kwargs.get("max_episode_steps", EPISODE_STEPS))
+    if isinstance(n_raw, dict):
+        if label not in n_raw:
+            raise UsageError(f"spec key 'n_timesteps' has no budget for {label!r}")
+        return _positive_int(f"n_timesteps.{label}", n_raw[label])
+    return _positive_int("n_timesteps", n_raw)
+
+
+@dataclass(frozen=True)
+class _Context:
+    env_id: str
+    env_kwargs: dict[str, Any]
+    hp_dir: Path
+    multirun: MultirunSpec | None
+    n_raw: Any
+    engine_raw: dict[str, Any]
+
+
+def _cell_spec(ctx: _Context, entry: str, algo: str, overrides: dict, cell: Cell, n_entries: int) -> AlgoSpec:
+    """The :class:`AlgoSpec` of one (algo entry, grid cell), validated."""
+    label = entry if not cell.name else (cell.name if n_entries == 1 else f"{entry}_{cell.name}")
+    engine = _engine_of(entry, algo, ctx.engine_raw, ctx.multirun)
+    hp = load_section(ctx.hp_dir, algo, ctx.env_id)
+    hp.update(overrides)
+    hp, cell_env, runs = apply_cell(label, hp, cell)
+    if cell_env:
+        check_env_kwargs(f"grid (cell {cell.name})", ctx.env_id, {**ctx.env_kwargs, **cell_env})
+    n_timesteps = _budget(entry, ctx.n_raw, ctx.multirun, {**ctx.env_kwargs, **cell_env})
+    policy, n_envs, kwargs = to_model_kwargs(hp)  # validates the section
+    check_hyperparameter_names(label, algo, engine, ctx.env_id, policy, kwargs)
+    if engine == "fused" and normalize_kwargs(hp) is not None:
+        raise UsageError(f"engine 'fused' cannot run 'normalize' (entry {label!r}); use engine 'sb3'")
+    if algo == "olpomdp" and n_timesteps % n_envs:
+        raise UsageError(f"n_timesteps for {label!r} ({n_timesteps}) must be a multiple of n_envs ({n_envs})")
+    runs = runs or (ctx.multirun.runs if ctx.multirun is not None else 1)
+    return AlgoSpec(label=label, algo=algo, hyperparams=hp, n_timesteps=n_timesteps, engine=engine,
+                    env_kwargs=cell_env, cell=cell.name, runs=runs)  # fmt: skip
+
+
+def parse_spec(raw: Any, base_dir: Path | None = None) -> ComparisonSpec:
+    """Validate a spec already read from YAML.
+
+    :param raw: the spec as read from YAML
+    :param base_dir: resolves a relative ``hyperparams`` folder
+    :raises UsageError: one line naming the key and what is allowed
+    """
+    from sb3_olpomdp.harness.dropin_envs import register_dropin_envs
+    from sb3_olpomdp.harness.zoo import known_algos
+
+    register_dropin_envs()
+    if not isinstance(raw, dict):
+        raise UsageError(
+            f"a spec must be a YAML mapping with keys {', '.join(TOP_KEYS_REQUIRED)}, got {type(raw).__name__}"
+        )
+    multirun = parse_multirun(raw["multirun"], raw) if "multirun" in raw else None
+    required = MULTIRUN_KEYS_REQUIRED if multirun is not None else TOP_KEYS_REQUIRED
+    _check_keys("", raw, required, TOP_KEYS_OPTIONAL + tuple(k for k in TOP_KEYS_REQUIRED if k not in required))
+    _check_finite("", raw)
+    name = _check_type("name", raw["name"], str)
+    env_id, env_kwargs, eval_env_kwargs = _parse_env(raw, multirun is not None)
+    seeds = _parse_seeds(raw["seeds"])
+    if multirun is None:
+        eval_spec, threshold = _parse_eval(raw["eval"]), float(_check_type("threshold", raw["threshold"], (int, float)))
+    else:  # the curves are bins of episodes; the summary's thresholds are fixed
+        eval_spec, threshold = EvalSpec(freq=1, n_episodes=multirun.bin, deterministic=False), -150.0
+    hp_dir = _parse_hp_dir(raw.get("hyperparams"), base_dir)
+    entries, n_raw, engine_raw = _parse_entries(raw)
+    cells = parse_grid(raw.get("grid"), raw.get("cells"), multirun is not None)
+    ctx = _Context(env_id, env_kwargs, hp_dir, multirun, n_raw, engine_raw)
     algo_specs = []
     for label, overrides in entries.items():
         algo = str(overrides.pop("algo", label))
         if algo not in known_algos(algo):
             raise UsageError(f"unknown algo {algo!r} in 'algos'; allowed: {', '.join(sorted(known_algos(algo)))}")
-        if isinstance(n_raw, dict):
-            if label not in n_raw:
-                raise UsageError(f"spec key 'n_timesteps' has no budget for {label!r}")
-            n_timesteps = _positive_int(f"n_timesteps.{label}", n_raw[label])
-        else:
-            n_timesteps = _positive_int("n_timesteps", n_raw)
-        engine = _check_type(f"engine.{label}", engine_raw.get(label, "sb3"), str)
-        if engine not in ENGINES:
-            raise UsageError(f"spec key 'engine.{label}' must be one of {', '.join(ENGINES)}, got {engine!r}")
-        if engine == "fused":
-            if algo != "olpomdp":
-                raise UsageError(f"engine 'fused' runs only olpomdp, not {algo!r} (entry {label!r})")
-            if not fused_available():
-                raise UsageError(
-                    "engine 'fused' needs sb3_olpomdp.fused.comparison.train_fused, which this install does not "
-                    "provide yet; use engine 'sb3'"
-                )
-        hp = load_section(hp_dir, algo, env_id)
-        hp.update(overrides)
-        policy, n_envs, kwargs = to_model_kwargs(hp)  # validates the section
-        check_hyperparameter_names(label, algo, engine, env_id, policy, kwargs)
-        if engine == "fused" and normalize_kwargs(hp) is not None:
-            raise UsageError(f"engine 'fused' cannot run 'normalize' (entry {label!r}); use engine 'sb3'")
-        if algo == "olpomdp" and n_timesteps % n_envs:
-            raise UsageError(f"n_timesteps for {label!r} ({n_timesteps}) must be a multiple of n_envs ({n_envs})")
-        algo_specs.append(AlgoSpec(label=label, algo=algo, hyperparams=hp, n_timesteps=n_timesteps, engine=engine))
-
+        algo_specs += [_cell_spec(ctx, label, algo, dict(overrides), cell, len(entries)) for cell in cells]
     return ComparisonSpec(
-        name=name,
-        env=env_id,
-        env_kwargs=dict(env_kwargs),
-        algos=tuple(algo_specs),
-        seeds=seeds,
-        eval=eval_spec,
-        threshold=threshold,
-        hyperparams_dir=hp_dir.resolve(),
-        eval_env_kwargs=dict(eval_env_kwargs),
-        source=raw,
-    )
+        name=name, env=env_id, env_kwargs=env_kwargs, algos=tuple(algo_specs), seeds=seeds, eval=eval_spec,
+        threshold=threshold, hyperparams_dir=hp_dir.resolve(), eval_env_kwargs=eval_env_kwargs, multirun=multirun,
+        grid=dict(raw.get("grid") or {}), source=raw,
+    )  # fmt: skip
 
 
 def load_spec(path: str | Path) -> ComparisonSpec:

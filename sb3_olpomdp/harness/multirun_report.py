@@ -1,0 +1,175 @@
+"""The report of multi-run cells (``reproduce``'s outputs, and ``report`` of a ``multirun`` sweep).
+
+From saved cells ``(meta, binned, theta)`` it writes into one folder:
+
+* ``curves.csv`` -- alpha, beta, runs, episode (last of the bin), mean, std, sem, q25, q75 over runs;
+* ``summary.csv`` / ``summary.md`` -- converged return (mean of the last 1000 episodes: mean, std over
+  runs, best and worst run), episodes until the mean curve first reaches -150 and -120 (Markdown by
+  :func:`~sb3_olpomdp.harness.report_tables.markdown`, the one Markdown writer);
+* ``tb/<cell>/`` -- TensorBoard scalars ``reproduce/mean_return``, ``reproduce/std_return`` at step = episode
+  (by :func:`~sb3_olpomdp.harness.report_tensorboard.tensorboard_writer`, rewritten, never duplicated);
+* ``fig_alpha_<alpha>.png`` (Figs. 6-8) and ``fig9_trajectory.png`` / ``.json`` (the best cell's best run on
+  ``uris_auv``'s chase protocol).
+"""
+
+from __future__ import annotations
+
+import json
+from collections.abc import Sequence
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pandas as pd
+
+from sb3_olpomdp.harness.atomic import write_text_atomic
+from sb3_olpomdp.harness.report_tables import markdown
+from sb3_olpomdp.harness.report_tensorboard import tensorboard_writer
+
+THRESHOLDS = (-150.0, -120.0)
+CONVERGED_EPISODES = 1000
+MEAN_TAG, STD_TAG = "reproduce/mean_return", "reproduce/std_return"
+Cell = tuple[dict[str, Any], np.ndarray, np.ndarray]
+
+
+def cell_label(meta: dict[str, Any]) -> str:
+    """The paper's setting name ``a<alpha>_b<beta>`` of a cell.
+
+    :param meta: the cell's meta
+    """
+    return f"a{meta['alpha']:g}_b{meta['beta']:g}"
+
+
+def _points(meta: dict[str, Any]) -> int:
+    """Training episodes per curve point."""
+    return int(meta.get("eval_every") or meta["bin"])
+
+
+def first_reach(episodes: np.ndarray, curve: np.ndarray, threshold: float) -> float:
+    """Episode (bin end) at which ``curve`` first reaches ``threshold``; NaN if never.
+
+    :param episodes: the x of the points
+    :param curve: the y of the points
+    :param threshold: the return to reach
+    """
+    hit = np.flatnonzero(curve >= threshold)
+    return float(episodes[hit[0]]) if hit.size else float("nan")
+
+
+def curves_table(cells: Sequence[Cell]) -> pd.DataFrame:
+    """One row per (cell, point): alpha, beta, runs, episode, mean, std, sem, q25, q75 over runs.
+
+    :param cells: the saved cells
+    """
+    frames = []
+    for meta, binned, _ in cells:
+        episodes = (np.arange(binned.shape[1]) + 1) * _points(meta)
+        mean = binned.mean(axis=0)
+        std = binned.std(axis=0, ddof=1) if binned.shape[0] > 1 else np.zeros_like(mean)
+        q25, q75 = np.percentile(binned, [25, 75], axis=0)
+        frames.append(pd.DataFrame(
+            {"alpha": meta["alpha"], "beta": meta["beta"], "runs": binned.shape[0], "episode": episodes,
+             "mean": mean, "std": std, "sem": std / np.sqrt(binned.shape[0]), "q25": q25, "q75": q75}
+        ))  # fmt: skip
+    return pd.concat(frames, ignore_index=True)
+
+
+def _converged(meta: dict[str, Any], binned: np.ndarray) -> np.ndarray:
+    """(R,) each run's mean over the last 1000 episodes."""
+    return binned[:, -max(1, CONVERGED_EPISODES // _points(meta)) :].mean(axis=1)
+
+
+def summary_table(cells: Sequence[Cell]) -> pd.DataFrame:
+    """One row per cell, sorted by alpha then beta descending (see the module docstring).
+
+    :param cells: the saved cells
+    """
+    rows = []
+    for meta, binned, _ in cells:
+        episodes = (np.arange(binned.shape[1]) + 1) * _points(meta)
+        mean, last = binned.mean(axis=0), _converged(meta, binned)
+        rows.append(dict(
+            alpha=meta["alpha"], beta=meta["beta"], runs=binned.shape[0], episodes=meta["episodes"],
+            converged_mean=float(last.mean()), converged_std=float(last.std(ddof=1)) if last.size > 1 else 0.0,
+            converged_best=float(last.max()), converged_worst=float(last.min()),
+            **{f"episodes_to_{int(-t)}": first_reach(episodes, mean, t) for t in THRESHOLDS},
+            seconds=meta.get("seconds", float("nan")), command=meta.get("command", ""),
+        ))  # fmt: skip
+    return pd.DataFrame(rows).sort_values(["alpha", "beta"], ascending=[True, False])
+
+
+def summary_markdown(summary: pd.DataFrame) -> str:
+    """The Markdown table of converged performance and episodes to -150 / -120.
+
+    :param summary: :func:`summary_table`
+    """
+
+    def episodes(v: float) -> str:
+        return "never" if not np.isfinite(v) else f"{int(v):,}"
+
+    table = pd.DataFrame({
+        "alpha": [f"{v:g}" for v in summary["alpha"]], "beta": [f"{v:g}" for v in summary["beta"]],
+        "runs": [str(v) for v in summary["runs"]],
+        "converged return (last 1000 ep.), mean ± std over runs": [
+            f"{m:.1f} ± {s:.1f}" for m, s in zip(summary["converged_mean"], summary["converged_std"], strict=True)],
+        "best / worst run": [
+            f"{b:.1f} / {w:.1f}" for b, w in zip(summary["converged_best"], summary["converged_worst"], strict=True)],
+        **{f"episodes to {int(t)}": [episodes(v) for v in summary[f"episodes_to_{int(-t)}"]] for t in THRESHOLDS},
+    })  # fmt: skip
+    return markdown(table, compact=True) + "\n"
+
+
+def write_curve_scalars(log_dir: Path, curves: pd.DataFrame) -> None:
+    """One cell's curve as TensorBoard scalars (replacing the event files there).
+
+    :param log_dir: the TensorBoard run
+    :param curves: the cell's rows of :func:`curves_table`
+    """
+    with tensorboard_writer(Path(log_dir), replace=True) as writer:
+        for row in curves.itertuples():
+            writer.add_scalar(MEAN_TAG, row.mean, global_step=int(row.episode))
+            writer.add_scalar(STD_TAG, row.std, global_step=int(row.episode))
+
+
+def _trajectory(out: Path, cells: Sequence[Cell], summary: pd.DataFrame) -> None:
+    """Fig. 9: the best cell's best run driving ``uris_auv`` on the chase protocol."""
+    from sb3_olpomdp.fused.figures import plot_trajectory
+
+    best = int(np.argmax([float(_converged(m, b).mean()) for m, b, _ in cells]))
+    meta, binned, theta = cells[best]
+    run = int(np.argmax(_converged(meta, binned)))
+    returns = plot_trajectory(
+        theta[run], meta["net_arch"], out / "fig9_trajectory.png", n_jumps=6, seed=0, obs_scale=meta.get("obs_scale"),
+        env_kwargs={"actions": meta.get("actions", "single"), "coefficients": meta.get("coefficients")},
+        title=f"Fig. 9: run {run} of alpha={meta['alpha']:g}, beta={meta['beta']:g}; target jumps every 50 s",
+    )  # fmt: skip
+    info = {"alpha": meta["alpha"], "beta": meta["beta"], "run": run, "returns": returns}
+    write_text_atomic(out / "fig9_trajectory.json", json.dumps(info, indent=1))
+
+
+def write_multirun_report(
+    out: Path, cells: Sequence[Cell], figures: bool = True, labels: Sequence[str] | None = None
+) -> None:
+    """Write curves.csv, summary.csv/.md, TensorBoard scalars and the figures of ``cells`` into ``out``.
+
+    :param out: the folder
+    :param cells: the saved cells (nothing is written without any)
+    :param figures: also the PNG figures
+    :param labels: the cells' names (their TensorBoard runs ``tb/<label>``); default ``a<alpha>_b<beta>``
+    """
+    if not cells:
+        return
+    out = Path(out)
+    curves = curves_table(cells)
+    write_text_atomic(out / "curves.csv", curves.to_csv(index=False, float_format="%.4f"))
+    summary = summary_table(cells)
+    write_text_atomic(out / "summary.csv", summary.to_csv(index=False))
+    write_text_atomic(out / "summary.md", summary_markdown(summary))
+    for i, cell in enumerate(cells):
+        label = labels[i] if labels is not None else cell_label(cell[0])
+        write_curve_scalars(out / "tb" / label, curves_table([cell]))
+    if figures:
+        from sb3_olpomdp.fused.figures import plot_learning_curves
+
+        plot_learning_curves(curves, out)
+        _trajectory(out, cells, summary)
