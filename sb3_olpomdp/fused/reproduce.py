@@ -126,6 +126,14 @@ def build_parser() -> argparse.ArgumentParser:
         metavar="S",
         help="fixed factors of the inputs d, e, d_dot, e_dot, e.g. 0.05 0.318 0.333 0.333 (paper: none)",
     )
+    return _add_run_options(p)
+
+
+def _add_run_options(p: argparse.ArgumentParser) -> argparse.ArgumentParser:
+    """The options of how (not what) the settings run: engine call size, threads, outputs, spec, backend.
+
+    :param p: the parser
+    """
     p.add_argument("--chunk", type=int, default=500, help="episodes per kernel call (progress granularity)")
     p.add_argument("--threads", type=int, default=None, help="numba threads (default: all cores)")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")

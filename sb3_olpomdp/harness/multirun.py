@@ -33,6 +33,9 @@ CELL_FILE = "cell.npz"
 PARTIAL_FILE = CHECKPOINT_FILE
 #: env kwargs that are not model coefficients (the rest of ``env_kwargs`` overrides coefficients)
 _ENV_OPTIONS = ("protocol", "continuous", "max_episode_steps", "actions", "coefficients")
+#: the keys of the fused comparison's parsed options that :class:`~sb3_olpomdp.fused.FusedOLPOMDP` takes as they are
+_ENGINE_OPTIONS = ("baseline", "baseline_rate", "trace_reset", "step_rule", "step_rule_kwargs", "init", "init_scale",
+                   "actions", "obs_scale", "coefficients", "episode_steps")  # fmt: skip
 
 
 def engine_config(task: RunTask) -> dict[str, Any]:
@@ -40,11 +43,30 @@ def engine_config(task: RunTask) -> dict[str, Any]:
 
     :param task: a multi-run task (``extra["multirun"]``)
     """
+    return _config(task.env, task.env_kwargs, task.hyperparams)
+
+
+def _config(env_id: str, env_kwargs: dict[str, Any], hyperparams: dict[str, Any]) -> dict[str, Any]:
     from sb3_olpomdp.fused.comparison import _parse
     from sb3_olpomdp.harness.hyperparams import to_model_kwargs
 
-    policy, _, kwargs = to_model_kwargs(task.hyperparams)
-    return _parse(task.env, task.env_kwargs, {"policy": policy, **kwargs})
+    policy, _, kwargs = to_model_kwargs(hyperparams)
+    return _parse(env_id, env_kwargs, {"policy": policy, **kwargs})
+
+
+def check_cell(env_id: str, env_kwargs: dict[str, Any], hyperparams: dict[str, Any]) -> None:
+    """``ValueError`` (naming the option and what is allowed) unless the fused engine takes the cell's options:
+    a spec's error before any cell starts.
+
+    :param env_id: the spec's env
+    :param env_kwargs: the cell's env kwargs
+    :param hyperparams: the cell's hyperparameters
+    """
+    from sb3_olpomdp.fused import FusedOLPOMDP
+
+    cfg = _config(env_id, env_kwargs, hyperparams)
+    FusedOLPOMDP(n_runs=1, learning_rate=cfg["learning_rate"], beta=cfg["beta"], net_arch=cfg["net_arch"],
+                 protocol=cfg["protocol"], **{key: cfg[key] for key in _ENGINE_OPTIONS})  # fmt: skip
 
 
 def _coefficients(env_kwargs: dict[str, Any]) -> dict[str, Any] | None:
@@ -86,11 +108,9 @@ def make_engine(task: RunTask, cfg: dict[str, Any]) -> Any:
     """
     from sb3_olpomdp.fused import FusedOLPOMDP
 
-    variant = ("baseline", "baseline_rate", "trace_reset", "step_rule", "step_rule_kwargs", "init", "init_scale",
-               "actions", "obs_scale", "coefficients", "episode_steps")  # fmt: skip
     return FusedOLPOMDP(n_runs=int(task.extra["multirun"]["runs"]), learning_rate=cfg["learning_rate"],
                         beta=cfg["beta"], net_arch=cfg["net_arch"], protocol=cfg["protocol"], seed=task.seed,
-                        **{key: cfg[key] for key in variant})  # fmt: skip
+                        **{key: cfg[key] for key in _ENGINE_OPTIONS})  # fmt: skip
 
 
 def evaluation_point(engine: Any, cfg: dict[str, Any], settings: dict[str, Any], seed: int, k: int) -> np.ndarray:

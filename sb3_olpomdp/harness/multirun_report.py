@@ -173,3 +173,26 @@ def write_multirun_report(
 
         plot_learning_curves(curves, out)
         _trajectory(out, cells, summary)
+
+
+def load_sweep_cells(out: Path, spec: dict[str, Any]) -> tuple[list[Cell], list[str], list[str]]:
+    """The saved cells of a ``multirun`` sweep (``OUT/<label>/seed-<k>/cell.npz``), their names and the
+    problems of the cells that are missing.
+
+    :param out: the ``--out`` folder of ``compare``
+    :param spec: its stored spec
+    """
+    from sb3_olpomdp.harness.multirun import CELL_FILE, load_cell
+    from sb3_olpomdp.harness.run_data import expected_runs
+
+    runs = expected_runs(spec)
+    several = len({seed for _, seed in runs}) > 1
+    cells, labels, problems = [], [], []
+    for label, seed in runs:
+        found = load_cell(Path(out) / label / f"seed-{seed}" / CELL_FILE)
+        if found is None:
+            problems.append(f"{label}/seed-{seed}: no {CELL_FILE} (not finished)")
+            continue
+        cells.append(found)
+        labels.append(f"{label}_seed{seed}" if several else label)
+    return cells, labels, problems

@@ -230,6 +230,8 @@ def _write_report(out: Path, strict: bool) -> tuple[Path, list[RunProblem]]:
     if not out.is_dir():
         raise UsageError(f"{str(out)!r} is not a folder (pass the --out folder of 'sb3-olpomdp compare')")
     spec = load_spec_copy(out)
+    if spec.get("multirun"):
+        return _write_multirun_report(out, spec, strict), []
     table, problems = load_runs(out, spec)
     _check_problems(out, problems, strict)
     if table.empty:
@@ -244,6 +246,20 @@ def _write_report(out: Path, strict: bool) -> tuple[Path, list[RunProblem]]:
     left_out = [f"- {p}" for p in problems]
     render_report(report_dir, spec, table, left_out, spec_line(spec), problems, startup_note(out, spec))
     return report_dir, problems
+
+
+def _write_multirun_report(out: Path, spec: dict[str, Any], strict: bool) -> Path:
+    """``report`` of a ``multirun`` sweep: reproduce's tables, curves and figures of its cells in ``OUT/report``."""
+    from sb3_olpomdp.harness.multirun_report import load_sweep_cells, write_multirun_report
+
+    cells, labels, problems = load_sweep_cells(out, spec)
+    if problems and (strict or not cells):
+        raise UsageError(f"{len(problems)} cell(s) of {str(out)!r} cannot be read: {'; '.join(problems)}")
+    report_dir = out / REPORT_DIR
+    write_multirun_report(report_dir, cells, labels=labels)
+    for problem in problems:
+        print(f"left out: {problem}")
+    return report_dir
 
 
 def render_report(

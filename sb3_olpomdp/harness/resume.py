@@ -59,6 +59,9 @@ def run_conflicts(task: RunTask) -> list[str]:
         old, value = stored.get(name), new.get(name)
         if old == value:
             continue
+        if name == "extra":  # a multi-run cell's settings: as the spec's multirun section spells them
+            keys += _diff((old or {}).get("multirun"), (value or {}).get("multirun"), f"multirun (cell {task.label})")
+            continue
         spec_name = _SPEC_NAMES.get(name, name).format(label=task.label)
         keys += _diff(old, value, spec_name) if name in _NESTED else [spec_name]
     return keys

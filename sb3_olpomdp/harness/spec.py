@@ -28,7 +28,6 @@ Every user error raises :class:`~sb3_olpomdp.errors.UsageError` with one line na
 from __future__ import annotations
 
 import dataclasses
-import inspect
 import math
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -38,8 +37,12 @@ import yaml
 
 from sb3_olpomdp.errors import UsageError
 from sb3_olpomdp.harness.grid import Cell, apply_cell, parse_grid
-from sb3_olpomdp.harness.hyperparams import RUN_KEYS, load_section, normalize_kwargs, to_model_kwargs
+from sb3_olpomdp.harness.hyperparams import load_section, normalize_kwargs, to_model_kwargs
 from sb3_olpomdp.harness.multirun_spec import MultirunSpec, parse_multirun
+from sb3_olpomdp.harness.spec_checks import check_env_kwargs, check_hyperparameter_names, fused_available
+
+__all__ = ["AlgoSpec", "ComparisonSpec", "EvalSpec", "check_hyperparameter_names", "fused_available", "load_spec",
+           "parse_spec"]  # fmt: skip
 
 TOP_KEYS_REQUIRED = ("name", "env", "algos", "seeds", "n_timesteps", "eval", "threshold")
 TOP_KEYS_OPTIONAL = ("env_kwargs", "eval_env_kwargs", "hyperparams", "engine", "grid", "cells", "multirun")
@@ -147,39 +150,6 @@ def _check_finite(where: str, value: Any) -> None:
             _check_finite(f"{where}[{i}]", item)
 
 
-def check_hyperparameter_names(label: str, algo: str, engine: str, env_id: str, policy: str, kwargs: dict) -> None:
-    """:class:`UsageError` before any run starts if the algorithm (or the fused engine) does not take a key."""
-    if engine == "fused":
-        from sb3_olpomdp.fused.comparison import _parse
-
-        try:
-            _parse(env_id, {}, {"policy": policy, **kwargs})
-        except ValueError as err:
-            raise UsageError(f"algos.{label}: {err}") from None
-        return
-    from sb3_olpomdp.harness.zoo import algo_class
-
-    params = inspect.signature(algo_class(algo).__init__).parameters
-    if any(p.kind is inspect.Parameter.VAR_KEYWORD for p in params.values()):
-        return
-    allowed = sorted(set(params) - {"self", "policy", "env"})
-    unknown = sorted(set(kwargs) - set(allowed))
-    if unknown:
-        raise UsageError(
-            f"algos.{label}: {algo} does not take the hyperparameter(s) {', '.join(unknown)}; "
-            f"allowed: {', '.join(allowed)} (and rl-zoo3's {', '.join(RUN_KEYS)}, normalize)"
-        )
-
-
-def fused_available() -> bool:
-    """Whether the fused engine's comparison entry point ``train_fused`` is importable."""
-    try:
-        from sb3_olpomdp.fused.comparison import train_fused  # noqa: F401
-    except ImportError:
-        return False
-    return True
-
-
 def default_hyperparams_dir() -> Path:
     from sb3_olpomdp.harness.zoo import zoo_configs_dir
 
@@ -202,21 +172,6 @@ def _parse_env(raw: dict[str, Any], multirun: bool) -> tuple[str, dict[str, Any]
     for key, kwargs in checks:
         check_env_kwargs(key, env_id, kwargs)
     return env_id, dict(env_kwargs), dict(eval_env_kwargs)
-
-
-def check_env_kwargs(key: str, env_id: str, kwargs: dict[str, Any]) -> None:
-    """:class:`UsageError` naming ``key`` unless ``gym.make(env_id, **kwargs)`` works.
-
-    :param key: the spec key the kwargs come from (``env_kwargs``, ``grid.env_kwargs.x`` ...)
-    :param env_id: the Gymnasium id
-    :param kwargs: the env kwargs
-    """
-    import gymnasium as gym
-
-    try:  # bad kwargs are a spec error now, not a failed run later
-        gym.make(env_id, **kwargs).close()
-    except Exception as err:  # noqa: BLE001 - any constructor error is the user's kwargs
-        raise UsageError(f"spec key {key!r}: {env_id} cannot be made with {kwargs}: {err}") from None
 
 
 def _parse_seeds(raw: Any) -> tuple[int, ...]:
@@ -317,10 +272,18 @@ def _cell_spec(ctx: _Context, entry: str, algo: str, overrides: dict, cell: Cell
     hp.update(overrides)
     hp, cell_env, runs = apply_cell(label, hp, cell)
     if cell_env:
-        check_env_kwargs(f"grid (cell {cell.name})", ctx.env_id, {**ctx.env_kwargs, **cell_env})
+        check_env_kwargs(f"grid.env_kwargs (cell {cell.name})", ctx.env_id, {**ctx.env_kwargs, **cell_env})
     n_timesteps = _budget(entry, ctx.n_raw, ctx.multirun, {**ctx.env_kwargs, **cell_env})
     policy, n_envs, kwargs = to_model_kwargs(hp)  # validates the section
-    check_hyperparameter_names(label, algo, engine, ctx.env_id, policy, kwargs)
+    where = f"{entry} (grid cell {cell.name})" if cell.name else label
+    check_hyperparameter_names(where, algo, engine, ctx.env_id, policy, kwargs)
+    if ctx.multirun is not None:
+        from sb3_olpomdp.harness.multirun import check_cell
+
+        try:
+            check_cell(ctx.env_id, {**ctx.env_kwargs, **cell_env}, hp)
+        except (ValueError, TypeError) as err:
+            raise UsageError(f"algos.{where}: {err}") from None
     if engine == "fused" and normalize_kwargs(hp) is not None:
         raise UsageError(f"engine 'fused' cannot run 'normalize' (entry {label!r}); use engine 'sb3'")
     if algo == "olpomdp" and n_timesteps % n_envs:

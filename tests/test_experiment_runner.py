@@ -1,0 +1,148 @@
+"""Multi-run cells run by compare's runner: the same numbers as the engine driven directly and as ``reproduce``,
+with ``--jobs 2`` as with ``--jobs 1``, and after a kill as without one."""
+
+from __future__ import annotations
+
+import json
+import os
+import signal
+from dataclasses import replace
+from pathlib import Path
+
+import numpy as np
+import pytest
+import yaml
+from tbparse import SummaryReader
+
+from sb3_olpomdp.cli import main
+from sb3_olpomdp.fused import FusedOLPOMDP
+from sb3_olpomdp.harness.compare import make_tasks
+from sb3_olpomdp.harness.interrupts import SweepInterrupted, stop_on_signals
+from sb3_olpomdp.harness.multirun import CELL_FILE, PARTIAL_FILE, load_cell, run_cell
+from sb3_olpomdp.harness.runner import read_result, write_json_atomic
+from sb3_olpomdp.harness.spec import parse_spec
+
+RUNS, EPISODES, BIN, SEED = 3, 200, 50, 2
+SPEC = {
+    "name": "tiny",
+    "env": "URIS/TargetFollowingFixed-v0",
+    "algos": {"olpomdp": {"policy_kwargs": {"net_arch": [3]}}},
+    "seeds": [SEED],
+    "multirun": {"runs": RUNS, "episodes": EPISODES, "bin": BIN, "chunk": 50},
+    "grid": {"learning_rate": [1.0e-3, 1.0e-4], "beta": [0.9]},
+}
+CELLS = {"a0.001_b0.9": 1e-3, "a0.0001_b0.9": 1e-4}
+
+
+def direct(alpha: float, beta: float = 0.9) -> tuple[np.ndarray, np.ndarray]:
+    """The engine driven directly: R runs seeded by SeedSequence(SEED).spawn(R), returns binned as reproduce bins."""
+    engine = FusedOLPOMDP(n_runs=RUNS, learning_rate=alpha, beta=beta, net_arch=[3], protocol="fixed", seed=SEED)
+    returns = engine.learn_episodes(EPISODES)
+    return returns.reshape(RUNS, -1, BIN).mean(axis=2).astype(np.float32), engine.theta
+
+
+@pytest.fixture(scope="module")
+def expected() -> dict[str, tuple[np.ndarray, np.ndarray]]:
+    return {label: direct(alpha) for label, alpha in CELLS.items()}
+
+
+def _spec_file(tmp_path: Path, raw: dict = SPEC) -> Path:
+    path = tmp_path / "spec.yml"
+    path.write_text(yaml.safe_dump(raw, sort_keys=False))
+    return path
+
+
+def test_compare_cells_are_the_engine_driven_directly_with_any_jobs(tmp_path, expected):
+    path = _spec_file(tmp_path)
+    cells = {}
+    for jobs in ("1", "2"):
+        out = tmp_path / f"jobs{jobs}"
+        assert main(["compare", str(path), "--out", str(out), "--jobs", jobs, "--no-progress"]) == 0
+        for label in CELLS:
+            run_dir = out / label / f"seed-{SEED}"
+            assert read_result(run_dir)["status"] == "ok"
+            meta, binned, theta = load_cell(run_dir / CELL_FILE)
+            assert meta["alpha"] == CELLS[label] and meta["runs"] == RUNS and meta["seed"] == SEED
+            cells[jobs, label] = binned, theta
+    for label, (binned, theta) in expected.items():
+        for jobs in ("1", "2"):
+            np.testing.assert_array_equal(cells[jobs, label][0], binned)
+            np.testing.assert_array_equal(cells[jobs, label][1], theta)
+    tb = SummaryReader(str(tmp_path / "jobs2" / "a0.001_b0.9" / f"seed-{SEED}")).scalars
+    assert set(tb["tag"]) == {"reproduce/mean_return", "reproduce/std_return"}
+    assert sorted(tb["step"].unique()) == [50, 100, 150, 200]
+    # report of a multirun sweep: reproduce's tables and curves of its cells
+    assert main(["report", str(tmp_path / "jobs2")]) == 0
+    report = tmp_path / "jobs2" / "report"
+    assert "| 0.001 | 0.9 | 3 |" in (report / "summary.md").read_text()
+    assert (report / "tb" / "a0.0001_b0.9").is_dir() and (report / "fig_alpha_0.001.png").stat().st_size > 0
+
+
+def test_reproduce_gives_the_cells_of_the_spec(tmp_path, expected):
+    out = tmp_path / "r"
+    argv = ["--alpha", "1e-3", "--beta", "0.9", "--runs", str(RUNS), "--episodes", str(EPISODES), "--seed", str(SEED),
+            "--chunk", "100", "--out", str(out), "--no-progress", "--no-figures"]  # fmt: skip
+    assert main(["reproduce", *argv]) == 0
+    meta, binned, theta = load_cell(out / "settings" / "a0.001_b0.9.npz")
+    np.testing.assert_array_equal(binned, expected["a0.001_b0.9"][0])
+    np.testing.assert_array_equal(theta, expected["a0.001_b0.9"][1])
+    assert meta["command"].startswith("sb3-olpomdp reproduce --alpha 1e-3")
+    assert read_result(out / "runs" / "a0.001_b0.9" / f"seed-{SEED}")["status"] == "ok"
+    # the same cells from a spec file: reproduce --spec finds the first done and trains the other
+    spec = _spec_file(tmp_path)
+    assert main(["reproduce", "--spec", str(spec), "--out", str(out), "--no-progress", "--no-figures"]) == 0
+    _, binned_b, _ = load_cell(out / "settings" / "a0.0001_b0.9.npz")
+    np.testing.assert_array_equal(binned_b, expected["a0.0001_b0.9"][0])
+    assert "| 0.0001 | 0.9 | 3 |" in (out / "summary.md").read_text()
+
+
+def _task(tmp_path: Path, out: Path):
+    (task,) = [t for t in make_tasks(parse_spec(SPEC), out) if t.label == "a0.001_b0.9"]
+    return task
+
+
+def test_a_cell_stopped_by_sigterm_is_checkpointed_and_resumed_with_the_same_numbers(tmp_path, expected, capsys):
+    """SIGTERM during a cell (in a run process, between two engine calls): the cell is checkpointed and the
+    runner records it interrupted; ``compare --resume`` continues from the checkpoint to the same numbers."""
+    out = tmp_path / "out"
+    path = _spec_file(tmp_path)
+    task = _task(tmp_path, out)
+    run_dir = Path(task.run_dir)
+    calls = []
+
+    def progress(n: int) -> None:
+        calls.append(n)
+        if len(calls) == 2:  # after the 2nd engine call (100 episodes)
+            os.kill(os.getpid(), signal.SIGTERM)
+
+    with pytest.raises(SweepInterrupted), stop_on_signals():
+        run_cell(task, checkpoint=run_dir / PARTIAL_FILE, progress=progress)
+    write_json_atomic(run_dir / "result.json", {"label": task.label, "seed": SEED, "status": "interrupted"})
+    with np.load(run_dir / PARTIAL_FILE) as data:
+        assert int(data["done"]) == 100 and not data["binned"][:, 2:].any()
+    assert main(["compare", str(path), "--out", str(out), "--resume", "--no-progress"]) == 0
+    assert "resumed at episode 100" in (run_dir / "run.log").read_text()
+    assert not (run_dir / PARTIAL_FILE).exists()
+    for label, (binned, theta) in expected.items():
+        meta, got, got_theta = load_cell(out / label / f"seed-{SEED}" / CELL_FILE)
+        np.testing.assert_array_equal(got, binned)
+        np.testing.assert_array_equal(got_theta, theta)
+    # a finished sweep resumes to nothing; a changed cell is refused (it would mix two experiments)
+    capsys.readouterr()
+    assert main(["compare", str(path), "--out", str(out), "--resume", "--no-progress"]) == 0
+    changed = json.loads(json.dumps(SPEC))
+    changed["multirun"]["runs"] = 4
+    assert main(["compare", str(_spec_file(tmp_path, changed)), "--out", str(out), "--resume", "--no-progress"]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "multirun (cell a0.001_b0.9).runs" in err[0]
+
+
+def test_a_checkpoint_of_other_settings_is_not_resumed(tmp_path, expected):
+    task = _task(tmp_path, tmp_path / "out")
+    checkpoint = Path(task.run_dir) / PARTIAL_FILE
+    assert run_cell(task, checkpoint=checkpoint, checkpoint_seconds=1e9, max_chunks=2) is None
+    other = replace(task, seed=SEED + 1)
+    binned, _, _ = run_cell(other, checkpoint=checkpoint)
+    assert not np.array_equal(binned, expected["a0.001_b0.9"][0])
+    binned, _, _ = run_cell(task, checkpoint=checkpoint)
+    np.testing.assert_array_equal(binned, expected["a0.001_b0.9"][0])
