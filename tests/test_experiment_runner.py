@@ -146,3 +146,12 @@ def test_a_checkpoint_of_other_settings_is_not_resumed(tmp_path, expected):
     assert not np.array_equal(binned, expected["a0.001_b0.9"][0])
     binned, _, _ = run_cell(task, checkpoint=checkpoint)
     np.testing.assert_array_equal(binned, expected["a0.001_b0.9"][0])
+
+
+def test_reproduce_spec_takes_no_experiment_flags(tmp_path, capsys):
+    argv = ["reproduce", "--spec", str(_spec_file(tmp_path)), "--runs", "5", "--out", str(tmp_path / "o")]
+    assert main(argv) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "drop --runs" in err[0]
+    assert main(["reproduce", "--spec", str(tmp_path / "missing.yml"), "--out", str(tmp_path / "o")]) == 2
+    assert not (tmp_path / "o").exists()

@@ -27,13 +27,17 @@ def plot_learning_curves(curves: pd.DataFrame, out_dir: Path) -> list[Path]:
     :return: the written paths
     """
     plt = _pyplot()
+    import seaborn as sns  # the harness's figures are seaborn's too
+
     paths = []
     for alpha, group in curves.groupby("alpha"):
         fig, ax = plt.subplots(figsize=(7, 4.2))
-        for beta, g in sorted(group.groupby("beta"), key=lambda kv: -kv[0]):
+        betas = sorted(group.groupby("beta"), key=lambda kv: -kv[0])
+        for (beta, g), color in zip(betas, sns.color_palette(n_colors=len(betas)), strict=True):
             runs = int(g["runs"].iloc[0])
-            ax.plot(g["episode"], g["mean"], lw=1.2, label=f"beta = {beta:g} ({runs} runs)")
-            ax.fill_between(g["episode"], g["mean"] - g["std"], g["mean"] + g["std"], alpha=0.15)
+            sns.lineplot(x=g["episode"].to_numpy(), y=g["mean"].to_numpy(), ax=ax, lw=1.2, color=color,
+                         label=f"beta = {beta:g} ({runs} runs)")  # fmt: skip
+            ax.fill_between(g["episode"], g["mean"] - g["std"], g["mean"] + g["std"], color=color, alpha=0.15)
         ax.set_xlabel("episode")
         ax.set_ylabel("return per episode (bins of 50, mean over runs)")
         ax.set_title(f"OLPOMDP on URIS (assumed dynamics), alpha = {alpha:g}")

@@ -6,9 +6,13 @@ averaged in bins of 50 episodes; mean and spread over runs.  Written under ``--o
 
 * ``settings/a<alpha>_b<beta>.npz`` -- per-run binned returns (R, E/50), final weights, the arguments;
   a setting already there (same episodes, protocol, seed, bin, net, at least as many runs) is skipped;
-  a setting still being trained is checkpointed every minute to ``settings/a<alpha>_b<beta>.partial.npz``,
-  so an interrupted reproduction resumes where it stopped, with the same numbers as an uninterrupted one;
-* ``curves.csv`` -- alpha, beta, runs, episode (last of the bin), mean, std, sem, q25, q75 over runs;
+* ``runs/a<alpha>_b<beta>/seed-<seed>/`` -- the setting as a task of ``compare``'s runner (the arguments are
+  a ``multirun`` spec, the grid alpha x beta: :func:`sb3_olpomdp.harness.reproduce_run.reproduce_spec`; or
+  ``--spec FILE``): ``task.json``, ``result.json``, ``run.log``, ``cell.npz`` and, while it is trained, the
+  checkpoint ``cell.partial.npz`` (every minute and when interrupted), so an interrupted reproduction resumes
+  where it stopped, with the same numbers as an uninterrupted one; ``--jobs`` / ``--backend ray`` run several
+  settings at once;
+* ``curves.csv`` -- alpha, beta (as given), runs, episode (last of the bin), mean, std, sem, q25, q75 over runs;
 * ``summary.csv`` / ``summary.md`` -- converged return (mean of the last 1000 episodes: mean, std over
   runs), episodes until the binned mean curve first reaches -150 and -120;
 * ``tb/a<alpha>_b<beta>/`` -- TensorBoard scalars ``reproduce/mean_return``, ``reproduce/std_return``

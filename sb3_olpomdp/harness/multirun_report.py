@@ -2,7 +2,8 @@
 
 From saved cells ``(meta, binned, theta)`` it writes into one folder:
 
-* ``curves.csv`` -- alpha, beta, runs, episode (last of the bin), mean, std, sem, q25, q75 over runs;
+* ``curves.csv`` -- alpha, beta (as given, ``1e-05``), runs, episode (last of the bin), mean, std, sem, q25,
+  q75 over runs (4 decimals);
 * ``summary.csv`` / ``summary.md`` -- converged return (mean of the last 1000 episodes: mean, std over
   runs, best and worst run), episodes until the mean curve first reaches -150 and -120 (Markdown by
   :func:`~sb3_olpomdp.harness.report_tables.markdown`, the one Markdown writer);
@@ -161,7 +162,8 @@ def write_multirun_report(
         return
     out = Path(out)
     curves = curves_table(cells)
-    write_text_atomic(out / "curves.csv", curves.to_csv(index=False, float_format="%.4f"))
+    exact = curves.assign(alpha=curves["alpha"].map("{:g}".format), beta=curves["beta"].map("{:g}".format))
+    write_text_atomic(out / "curves.csv", exact.to_csv(index=False, float_format="%.4f"))  # alpha 1e-05, not 0.0000
     summary = summary_table(cells)
     write_text_atomic(out / "summary.csv", summary.to_csv(index=False))
     write_text_atomic(out / "summary.md", summary_markdown(summary))

@@ -157,11 +157,30 @@ def _check_run_options(args: argparse.Namespace) -> None:
         raise UsageError("--ray-address needs --backend ray")
 
 
+#: the arguments that say what to run (``--spec`` says it instead)
+EXPERIMENT_ARGS = ("alpha", "beta", "runs", "episodes", "protocol", "eval_protocol", "eval_every", "actions",
+                   "coefficients", "seed", "bin", "net_arch", "baseline", "baseline_rate", "trace_reset", "step_rule",
+                   "step_rule_kwargs", "init", "init_scale", "obs_scale", "chunk")  # fmt: skip
+
+
+def _check_spec_alone(args: argparse.Namespace) -> None:
+    """:class:`UsageError` if ``--spec`` comes with an argument that says what to run (the spec says it)."""
+    from sb3_olpomdp.fused.reproduce import build_parser
+
+    parser = build_parser()
+    given = [name for name in EXPERIMENT_ARGS if getattr(args, name) != parser.get_default(name)]
+    if given:
+        flags = ", ".join("--" + name.replace("_", "-") for name in given)
+        raise UsageError(f"--spec {args.spec} says what to run; drop {flags} (or change the spec)")
+
+
 def run_reproduce(args: argparse.Namespace, argv: list[str]) -> int:
     """Entry point of ``sb3-olpomdp reproduce`` (see the module docstring): the settings as the cells of a
     spec, run by ``compare``'s runner; then the report of every setting in ``--out``."""
     if args.spec is None:
         _check(args)
+    else:
+        _check_spec_alone(args)
     _check_run_options(args)
     out: Path = args.out
     tasks = reproduce_tasks(args, out)

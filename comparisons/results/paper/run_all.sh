@@ -1,10 +1,9 @@
 #!/usr/bin/env bash
-# Regenerates every setting under comparisons/results/paper/ (resumable: finished settings are skipped).
-# Full protocol (100 runs x 100,000 episodes, fixed protocol) for the paper's best setting,
-# then 20 runs x 100,000 episodes for the other eight (alpha, beta) pairs of Figs. 6-8.
+# Regenerates every setting under comparisons/results/paper/ from the spec comparisons/paper.yml
+# (resumable: finished settings are skipped, a setting being trained continues from its checkpoint).
+# The spec: the paper's 3 x 3 grid alpha x beta on the fixed protocol, seed 0, 100,000 episodes per run;
+# 100 runs for the paper's best setting (a1e-05_b0.999), 20 runs for the other eight.
 set -euo pipefail
 OUT=${OUT:-comparisons/results/paper}  # OUT=<dir> bash run_all.sh writes elsewhere
-sb3-olpomdp reproduce --alpha 1e-5 --beta 0.999 --runs 100 --episodes 100000 --protocol fixed --seed 0 --out $OUT --no-progress
-for a in 1e-4 1e-5 1e-6; do
-  sb3-olpomdp reproduce --alpha $a --beta 0.999 0.99 0.97 --runs 20 --episodes 100000 --protocol fixed --seed 0 --out $OUT --no-progress
-done
+JOBS=${JOBS:-1}                        # settings at once (each one uses every numba thread)
+sb3-olpomdp reproduce --spec comparisons/paper.yml --out $OUT --jobs $JOBS --no-progress

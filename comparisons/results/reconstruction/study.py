@@ -41,7 +41,6 @@ import argparse
 import itertools
 import json
 import math
-import os
 import sys
 import time
 from pathlib import Path
@@ -51,6 +50,7 @@ from uris_auv import dynamics
 from uris_auv.dynamics import URISCoefficients
 
 from sb3_olpomdp.fused.engine import FusedOLPOMDP, evaluate, init_weights, net_layout
+from sb3_olpomdp.harness.atomic import write_npz_atomic
 
 HERE = Path(__file__).resolve().parent
 CELLS = HERE / "cells"
@@ -176,12 +176,6 @@ def wander(coefs: URISCoefficients, actions: str, n: int = 256, seed: int = 7) -
 
 
 # ----------------------------------------------------------------------------------------------- running
-def _save(path: Path, compressed: bool = True, **arrays) -> None:
-    tmp = path.with_name(path.name + ".tmp.npz")
-    (np.savez_compressed if compressed else np.savez)(tmp, **arrays)
-    os.replace(tmp, path)
-
-
 def _engine(c: dict) -> FusedOLPOMDP:
     return FusedOLPOMDP(
         n_runs=RUNS, learning_rate=c["alpha"], beta=BETA, net_arch=NET_ARCH, protocol=c["protocol"].split("->")[0],
@@ -233,8 +227,9 @@ def run_cell(c: dict, episodes: int, start_from: Path | None = None) -> Path:
         seconds += time.perf_counter() - t0
         state = {f"state_{n}": v for n, v in engine.state_dict().items()}
         arrays = dict(train=train, evals=evals, maxprob=maxprob, first_hit=first_hit, done=done, seconds=seconds)
-        _save(partial if done < episodes else path, done >= episodes, meta=json.dumps(c | {"episodes": episodes}),
-              theta=engine.theta, **arrays, **state)  # fmt: skip
+        meta = json.dumps(c | {"episodes": episodes})
+        write_npz_atomic(partial if done < episodes else path, done >= episodes, meta=meta, theta=engine.theta,
+                         **arrays, **state)  # fmt: skip
     partial.unlink(missing_ok=True)
     return path
 
