@@ -20,14 +20,14 @@ from stable_baselines3.common.policies import BasePolicy
 from stable_baselines3.common.type_aliases import GymEnv, MaybeCallback, Schedule
 from stable_baselines3.common.utils import get_device, safe_mean
 
+from sb3_olpomdp.options import BASELINES, OLPOMDPOptions
 from sb3_olpomdp.policies import ALLOWED_ACTION_SPACES, CnnPolicy, MlpPolicy, MultiInputPolicy, OLPOMDPPolicy
 from sb3_olpomdp.score_function import make_score_function
-from sb3_olpomdp.step_rules import STEP_RULES, StepRule, make_step_rule
+from sb3_olpomdp.step_rules import StepRule, make_step_rule
 
 SelfOLPOMDP = TypeVar("SelfOLPOMDP", bound="OLPOMDP")
 
-#: Reward baselines: None is Table 1 as printed; "average" is OLGARB (Weaver & Tao, 2001)
-BASELINES = (None, "average")
+__all__ = ["BASELINES", "OLPOMDP", "ForeignPolicyError", "NonFiniteError", "ascent_direction_function"]
 SUPPORTED_ACTION_SPACES = (spaces.Discrete, spaces.Box, spaces.MultiDiscrete, spaces.MultiBinary)
 #: Observation spaces, as SB3's policies take them: these, or a (not nested) Dict of them
 SUPPORTED_OBSERVATION_SPACES = (spaces.Box, spaces.Discrete, spaces.MultiDiscrete, spaces.MultiBinary)
@@ -130,22 +130,16 @@ class OLPOMDP(BaseAlgorithm):
     ):
         if isinstance(policy, type) and not issubclass(policy, OLPOMDPPolicy):
             raise ForeignPolicyError(policy)
-        _check_step_size(learning_rate)
-        if isinstance(beta, bool) or not isinstance(beta, (int, float, np.floating)) or not 0.0 <= beta < 1.0:
-            raise ValueError(f"beta={beta!r} is not allowed: the trace discount must be a number in [0, 1)")
-        if baseline not in BASELINES:
-            raise ValueError(f"baseline={baseline!r} is not allowed: choose one of {list(BASELINES)}")
-        if baseline_rate is not None and (
-            isinstance(baseline_rate, bool)
-            or not isinstance(baseline_rate, (int, float, np.floating))
-            or not 0.0 < baseline_rate <= 1.0
-        ):
-            raise ValueError(
-                f"baseline_rate={baseline_rate!r} is not allowed: use None (running mean) or a number in (0, 1]"
-            )
-        if step_rule not in STEP_RULES:
-            raise ValueError(f"step_rule={step_rule!r} is not allowed: choose one of {sorted(STEP_RULES)}")
-        make_step_rule(step_rule, 1, step_rule_kwargs)  # validates step_rule_kwargs early
+        OLPOMDPOptions.from_sb3_kwargs(  # every option checked once, before the env and the policy are built
+            policy_kwargs,
+            learning_rate=learning_rate,
+            beta=beta,
+            baseline=baseline,
+            baseline_rate=baseline_rate,
+            trace_reset=trace_reset,
+            step_rule=step_rule,
+            step_rule_kwargs=step_rule_kwargs,
+        )
         _check_device(device)
         if env is not None:
             env = maybe_make_env(env, verbose)
@@ -180,6 +174,21 @@ class OLPOMDP(BaseAlgorithm):
         self._n_episodes_at_dump = 0
         if _init_setup_model:
             self._setup_model()
+
+    @property
+    def options(self) -> OLPOMDPOptions:
+        """This model's learning rule and policy options as one :class:`~sb3_olpomdp.options.OLPOMDPOptions`
+        (what ``FusedOLPOMDP.from_options`` takes)."""
+        return OLPOMDPOptions.from_sb3_kwargs(
+            self.policy_kwargs,
+            learning_rate=self.learning_rate,
+            beta=self.beta,
+            baseline=self.baseline,
+            baseline_rate=self.baseline_rate,
+            trace_reset=self.trace_reset,
+            step_rule=self.step_rule,
+            step_rule_kwargs=self.step_rule_kwargs,
+        )
 
     def _setup_model(self) -> None:
         self._setup_lr_schedule()
@@ -460,19 +469,6 @@ def _check_finite_obs(obs: Any, step: int) -> None:
                 f"OLPOMDP: non-finite observation {np.array2string(value, threshold=16)} at step {step}; check the env "
                 "(VecCheckNan finds where it comes from); the learner state was left at its last finite values"
             )
-
-
-def _check_step_size(learning_rate: Any) -> None:
-    if callable(learning_rate):
-        value = learning_rate(1.0)
-        where = f"learning_rate schedule (value {value!r} at the start)"
-    else:
-        value = learning_rate
-        where = f"learning_rate={learning_rate!r}"
-    if isinstance(value, bool) or not isinstance(value, (int, float, np.floating)) or not value > 0:
-        raise ValueError(f"{where} is not allowed: the step size alpha must be a number > 0")
-    if not math.isfinite(value):
-        raise ValueError(f"{where} is not allowed: the step size alpha must be finite")
 
 
 def _check_device(device: Any) -> None:

@@ -39,50 +39,15 @@ from stable_baselines3.common.torch_layers import (
 from stable_baselines3.common.type_aliases import PyTorchObs
 from torch import nn
 
+from sb3_olpomdp.options import INITS, check_init, check_net_arch, check_obs_scale
+
+__all__ = ["INITS", "CnnPolicy", "MlpPolicy", "MultiInputPolicy", "OLPOMDPPolicy", "check_init", "check_obs_scale"]
+
 #: The action spaces and the distribution each gets (SB3's ``make_proba_distribution``), for error messages
 ALLOWED_ACTION_SPACES = (
     "Discrete (soft-max policy), Box with finite bounds (diagonal Gaussian), "
     "MultiDiscrete with a 1-D nvec (independent soft-maxes) and MultiBinary with an int n (independent Bernoullis)"
 )
-
-
-def check_obs_scale(obs_scale: Any, n_inputs: int) -> list[float] | None:
-    """``obs_scale`` as a list of ``n_inputs`` floats (or None); ``ValueError`` naming what is wrong otherwise."""
-    if obs_scale is None:
-        return None
-    try:
-        values = [float(v) for v in obs_scale]
-    except (TypeError, ValueError):
-        raise ValueError(f"obs_scale={obs_scale!r} is not allowed: it must be None or a list of numbers") from None
-    if len(values) != n_inputs or not all(np.isfinite(v) and v != 0.0 for v in values):
-        raise ValueError(
-            f"obs_scale={obs_scale!r} is not allowed: it must be None or {n_inputs} finite, non-zero numbers "
-            f"(one per observation input)"
-        )
-    return values
-
-
-#: Initial-weight schemes (the paper does not say which it used): SB3's orthogonal one, PyTorch's ``nn.Linear``
-#: default, and libpg's (Baxter & Aberdeen's OLPOMDP library: every weight and bias uniform in [-s, s]).
-INITS: tuple[str, ...] = ("ortho", "default", "uniform")
-
-
-def check_init(init: Any, init_scale: Any) -> tuple[str, float | None]:
-    """``(init, init_scale)`` validated: ``init`` one of :data:`INITS`; ``init_scale`` a finite number > 0 with
-    ``"uniform"`` (the half-width ``s`` of ``U(-s, s)``) and None otherwise.  ``ValueError`` naming what is wrong."""
-    if not isinstance(init, str) or init not in INITS:
-        raise ValueError(f"init={init!r} is not allowed: choose one of {list(INITS)}")
-    if init != "uniform":
-        if init_scale is not None:
-            raise ValueError(f"init_scale={init_scale!r} is only used with init='uniform', got init={init!r}")
-        return init, None
-    ok = isinstance(init_scale, (int, float, np.integer, np.floating)) and not isinstance(init_scale, bool)
-    if not (ok and np.isfinite(init_scale) and init_scale > 0):
-        raise ValueError(
-            f"init_scale={init_scale!r} is not allowed: init='uniform' needs a finite number > 0 "
-            "(every weight and bias is drawn from U(-init_scale, init_scale))"
-        )
-    return init, float(init_scale)
 
 
 class OLPOMDPPolicy(BasePolicy):
@@ -139,12 +104,7 @@ class OLPOMDPPolicy(BasePolicy):
         )
         if net_arch is None:  # SB3's defaults: the action head right on NatureCNN's 512 features, else [64, 64]
             net_arch = [] if features_extractor_class is NatureCNN else [64, 64]
-        if isinstance(net_arch, dict) or not all(isinstance(n, (int, np.integer)) and n > 0 for n in net_arch):
-            raise ValueError(
-                f"net_arch={net_arch!r} is not supported: OLPOMDPPolicy has no value function, "
-                "so net_arch must be a list of positive hidden-layer sizes, e.g. [3] or [64, 64]"
-            )
-        self.net_arch = [int(n) for n in net_arch]
+        self.net_arch = check_net_arch(net_arch)
         self.activation_fn = activation_fn
         self.ortho_init = ortho_init
         if init is None:

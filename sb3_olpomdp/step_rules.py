@@ -136,8 +136,11 @@ STEP_RULES: dict[str, type[StepRule]] = {rule.name: rule for rule in (SGD, Adam,
 
 def make_step_rule(name: str, n_params: int, kwargs: dict | None = None) -> StepRule:
     """The step rule called ``name`` (one of :data:`STEP_RULES`) for ``n_params`` parameters."""
-    if name not in STEP_RULES:
-        raise ValueError(f"step_rule={name!r} is not allowed: choose one of {sorted(STEP_RULES)}")
+    if not isinstance(name, str) or name not in STEP_RULES:
+        raise ValueError(
+            f"step_rule={name!r} is not allowed: choose one of {list(STEP_RULES)} (sgd is Table 1's line 8; adam and "
+            "rmsprop scale it per parameter)"
+        )
     try:
         return STEP_RULES[name](n_params, **(kwargs or {}))
     except TypeError as err:

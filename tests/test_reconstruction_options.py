@@ -274,7 +274,7 @@ def test_fused_comparison_takes_the_options():
 
     cfg = _parse("URIS/TargetFollowingFixed-v0", {"actions": "combined", "gamma_x": 6.0},
                  {"policy_kwargs": {"net_arch": [3], "init": "uniform", "init_scale": 1.0}})  # fmt: skip
-    assert (cfg["actions"], cfg["init"], cfg["init_scale"], cfg["coefficients"].gamma_x) == (
+    assert (cfg["actions"], cfg["options"].init, cfg["options"].init_scale, cfg["coefficients"].gamma_x) == (
         "combined",
         "uniform",
         1.0,

@@ -13,7 +13,8 @@ from typing import Any
 
 import numpy as np
 
-from sb3_olpomdp.fused.engine import obs_scale_array
+from sb3_olpomdp.fused.network import N_INPUTS
+from sb3_olpomdp.options import OLPOMDPOptions
 
 #: Gymnasium id -> start protocol of the engine (``uris_auv`` registrations, discrete actions only).
 ENV_PROTOCOLS: dict[str, str] = {
@@ -34,21 +35,16 @@ _HYPERPARAMS = {
     "step_rule",
     "step_rule_kwargs",
 }
-#: OLPOMDP's variant options and their defaults (Table 1 as printed), passed on to :class:`FusedOLPOMDP`.
-VARIANT_DEFAULTS: dict[str, Any] = {
-    "baseline": None,
-    "baseline_rate": None,
-    "trace_reset": False,
-    "step_rule": "sgd",
-    "step_rule_kwargs": None,
-}
+#: The ``policy_kwargs`` the fused engine's soft-max MLP takes (tanh hidden layers, linear outputs).
+_POLICY_KWARGS = {"net_arch", "ortho_init", "activation_fn", "obs_scale", "init", "init_scale"}
 
 
 def _parse(env_id: str, env_kwargs: dict, hyperparams: dict) -> dict[str, Any]:
+    """The engine's arguments for ``env_id`` + ``env_kwargs`` and OLPOMDP's ``hyperparams``: ``options`` (an
+    :class:`~sb3_olpomdp.options.OLPOMDPOptions`, net_arch default ``[64, 64]`` as ``OLPOMDPPolicy``'s), and the
+    env's ``protocol``, ``episode_steps``, ``actions`` and ``coefficients``."""
     from uris_auv.dynamics import EPISODE_STEPS, action_thrusts
     from uris_auv.target_following import make_coefficients
-
-    from sb3_olpomdp.policies import check_init
 
     if env_id not in ENV_PROTOCOLS:
         raise ValueError(f"engine 'fused' runs only the URIS discrete envs {list(ENV_PROTOCOLS)}, got env {env_id!r}")
@@ -66,34 +62,25 @@ def _parse(env_id: str, env_kwargs: dict, hyperparams: dict) -> dict[str, Any]:
         raise ValueError(
             f"engine 'fused' does not know the hyperparameter(s) {unknown}; allowed: {sorted(_HYPERPARAMS)}"
         )
-    if hp.get("policy", "MlpPolicy") != "MlpPolicy":
-        raise ValueError(f"engine 'fused' trains the softmax MlpPolicy only, got policy={hp['policy']!r}")
-    policy_kwargs = dict(hp.get("policy_kwargs") or {})
-    net_arch = policy_kwargs.pop("net_arch", [64, 64])
-    extra = sorted(set(policy_kwargs) - {"ortho_init", "activation_fn", "obs_scale", "init", "init_scale"})
-    ortho_init = policy_kwargs.get("ortho_init", True)
-    if extra or not isinstance(ortho_init, bool):
+    if hp.pop("policy", "MlpPolicy") != "MlpPolicy":
+        raise ValueError(f"engine 'fused' trains the softmax MlpPolicy only, got policy={hyperparams['policy']!r}")
+    policy_kwargs = dict(hp.pop("policy_kwargs", None) or {})
+    if set(policy_kwargs) - _POLICY_KWARGS or not isinstance(policy_kwargs.get("ortho_init", True), bool):
         raise ValueError(
             "engine 'fused' supports policy_kwargs net_arch, ortho_init (True or False), init, init_scale and "
-            "obs_scale only, with "
-            f"tanh hidden layers; got {hyperparams['policy_kwargs']!r}"
+            f"obs_scale only, with tanh hidden layers; got {hyperparams['policy_kwargs']!r}"
         )
-    init, init_scale = check_init(
-        policy_kwargs.get("init") or ("ortho" if ortho_init else "default"), policy_kwargs.get("init_scale")
-    )
-    obs_scale = policy_kwargs.get("obs_scale")
-    obs_scale_array(obs_scale)  # ValueError naming a bad obs_scale
-    lr = hp.get("learning_rate", 1e-4)
-    if not isinstance(lr, (int, float)):
+    if not isinstance(hp.get("learning_rate", 1e-4), (int, float)):
         raise ValueError(  # noqa: TRY004 (a bad config value, like the others)
-            f"engine 'fused' needs a constant learning_rate, got {lr!r}"
+            f"engine 'fused' needs a constant learning_rate, got {hp['learning_rate']!r}"
         )
-    variant = {key: hp.get(key, default) for key, default in VARIANT_DEFAULTS.items()}
-    return {
-        "protocol": protocol, "episode_steps": episode_steps, "coefficients": coefficients, "net_arch": list(net_arch),
-        "learning_rate": float(lr), "beta": float(hp.get("beta", 0.99)),
-        "init": init, "init_scale": init_scale, "actions": actions, "obs_scale": obs_scale, **variant,
-    }  # fmt: skip
+    hp.pop("n_timesteps", None), hp.pop("closed_form", None)  # the harness's budget; the SB3 path's score switch
+    options = OLPOMDPOptions.from_sb3_kwargs(policy_kwargs, **hp)
+    if options.net_arch is None:
+        options = options.replace(net_arch=(64, 64))  # OLPOMDPPolicy's default
+    options.obs_scale_for(N_INPUTS)  # ValueError naming a bad obs_scale
+    return {"options": options, "protocol": protocol, "episode_steps": episode_steps, "coefficients": coefficients,
+            "actions": actions}  # fmt: skip
 
 
 def train_fused(
@@ -146,12 +133,7 @@ def train_fused(
         raise ValueError(
             f"n_timesteps={n_timesteps}, eval_freq={eval_freq}, n_eval_episodes={n_eval_episodes} must all be >= 1"
         )
-    engine = FusedOLPOMDP(
-        n_runs=1, learning_rate=cfg["learning_rate"], beta=cfg["beta"], net_arch=cfg["net_arch"],
-        protocol=cfg["protocol"], seed=seed, coefficients=cfg["coefficients"], episode_steps=cfg["episode_steps"],
-        init=cfg["init"], init_scale=cfg["init_scale"], actions=cfg["actions"], obs_scale=cfg["obs_scale"],
-        **{key: cfg[key] for key in VARIANT_DEFAULTS},
-    )  # fmt: skip
+    engine = FusedOLPOMDP.from_options(cfg["options"], n_runs=1, seed=seed, **_env(cfg))
     _warm_up(engine, cfg, eval_cfg, deterministic)
     start = time.perf_counter()  # the clock starts when learning starts: compilation and warm-up are outside it
     out = Path(log_dir)
@@ -168,10 +150,10 @@ def train_fused(
                 writer.add_scalar("rollout/ep_rew_mean", float(returns[0, : n_done[0]].mean()), steps)
             if steps % int(eval_freq) == 0:
                 ev = evaluate(
-                    engine.theta[0], n_eval_episodes, cfg["net_arch"], eval_cfg["protocol"],
+                    engine.theta[0], n_eval_episodes, engine.net_arch, eval_cfg["protocol"],
                     seed=int(seed) * 1_000_003 + n_evals, deterministic=deterministic,
                     coefficients=eval_cfg["coefficients"], episode_steps=eval_cfg["episode_steps"],
-                    obs_scale=cfg["obs_scale"], actions=eval_cfg["actions"],
+                    obs_scale=engine.options.obs_scale, actions=eval_cfg["actions"],
                 )[0]  # fmt: skip
                 n_evals += 1
                 final_mean = float(ev.mean())
@@ -180,7 +162,8 @@ def train_fused(
                 writer.add_scalar("eval/elapsed_seconds", time.perf_counter() - start, steps)
     elapsed = time.perf_counter() - start
     np.save(out / "fused_theta.npy", engine.theta[0])
-    record = {k: v for k, v in cfg.items() if k != "coefficients"}
+    options = {f: getattr(engine.options, f) for f in OLPOMDPOptions.__dataclass_fields__}
+    record = {k: v for k, v in cfg.items() if k not in ("coefficients", "options")} | options
     record |= {"coefficients": cfg["coefficients"].as_tuple(), "step_rule_kwargs": engine.step_rule_kwargs}
     record["eval_protocol"] = eval_cfg["protocol"]
     (out / "fused_run.json").write_text(
@@ -200,11 +183,13 @@ def _warm_up(engine: Any, cfg: dict[str, Any], eval_cfg: dict[str, Any], determi
     that no run's clock includes compilation: one training step and one 1-step evaluation episode."""
     from sb3_olpomdp.fused.engine import FusedOLPOMDP, evaluate
 
-    twin = FusedOLPOMDP(
-        n_runs=engine.n_runs, learning_rate=cfg["learning_rate"], beta=cfg["beta"], net_arch=cfg["net_arch"],
-        protocol=cfg["protocol"], seed=0, coefficients=cfg["coefficients"], episode_steps=cfg["episode_steps"],
-        init=cfg["init"], obs_scale=cfg["obs_scale"], **{key: cfg[key] for key in VARIANT_DEFAULTS},
-    )  # fmt: skip
+    twin = FusedOLPOMDP.from_options(cfg["options"], n_runs=engine.n_runs, seed=0, **_env(cfg))
     twin.learn_steps(1)
-    evaluate(twin.theta[0], 1, cfg["net_arch"], eval_cfg["protocol"], seed=0, deterministic=deterministic,
-             coefficients=eval_cfg["coefficients"], episode_steps=1, obs_scale=cfg["obs_scale"])  # fmt: skip
+    evaluate(twin.theta[0], 1, twin.net_arch, eval_cfg["protocol"], seed=0, deterministic=deterministic,
+             coefficients=eval_cfg["coefficients"], episode_steps=1, obs_scale=twin.options.obs_scale,
+             actions=eval_cfg["actions"])  # fmt: skip
+
+
+def _env(cfg: dict[str, Any]) -> dict[str, Any]:
+    """The env's arguments of :class:`FusedOLPOMDP` in a parsed config."""
+    return {key: cfg[key] for key in ("protocol", "coefficients", "episode_steps", "actions")}

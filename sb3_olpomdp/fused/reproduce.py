@@ -34,6 +34,7 @@ from the paper's algorithm (so settings of the paper's algorithm read as they al
 from __future__ import annotations
 
 import argparse
+import itertools
 import json
 import os
 import shlex
@@ -45,6 +46,7 @@ from pathlib import Path
 import numpy as np
 
 from sb3_olpomdp.errors import UsageError
+from sb3_olpomdp.options import OLPOMDPOptions
 
 PAPER_ALPHAS = (1e-6, 1e-5, 1e-4)
 PAPER_BETAS = (0.999, 0.99, 0.97)
@@ -146,40 +148,53 @@ def setting_name(alpha: float, beta: float) -> str:
     return f"a{alpha:g}_b{beta:g}"
 
 
+#: The flags of :class:`~sb3_olpomdp.options.OLPOMDPOptions`' fields, for its error messages.
+_FLAGS = {
+    "learning_rate": "--alpha", "beta": "--beta", "baseline_rate": "--baseline-rate", "step_rule_kwargs":
+    "--step-rule-kwargs", "init_scale": "--init-scale", "obs_scale": "--obs-scale", "net_arch": "--net-arch",
+}  # fmt: skip
+
+
 def _check(args: argparse.Namespace) -> None:
-    for a in args.alpha:
-        if not (np.isfinite(a) and a > 0):
-            raise UsageError(f"--alpha {a:g} is not allowed: step sizes must be > 0")
-    for b in args.beta:
-        if not 0.0 <= b < 1.0:
-            raise UsageError(f"--beta {b:g} is not allowed: trace discounts must be in [0, 1)")
+    """``UsageError`` (one line, exit 2) naming the flag of the first bad argument."""
     if args.runs < 1:
         raise UsageError(f"--runs {args.runs} is not allowed: it must be >= 1")
     if args.bin < 1 or args.episodes < args.bin or args.episodes % args.bin:
         raise UsageError(f"--episodes {args.episodes} must be a positive multiple of --bin {args.bin}")
-    if any(n < 1 for n in args.net_arch):
-        raise UsageError(f"--net-arch {args.net_arch} is not allowed: hidden sizes must be >= 1")
     if args.chunk < 1:
         raise UsageError(f"--chunk {args.chunk} is not allowed: it must be >= 1")
     if args.baseline_rate is not None and args.baseline != "average":
         raise UsageError(f"--baseline-rate {args.baseline_rate:g} needs --baseline average")
-    _json_object(args.step_rule_kwargs, "--step-rule-kwargs")
     if args.eval_protocol is not None and (args.eval_every < 1 or args.episodes % args.eval_every):
         raise UsageError(f"--episodes {args.episodes} must be a positive multiple of --eval-every {args.eval_every}")
     try:
         from uris_auv.target_following import make_coefficients
 
-        from sb3_olpomdp.fused.engine import check_variant, obs_scale_array
-        from sb3_olpomdp.policies import check_init
+        for alpha, beta in itertools.product(args.alpha, args.beta):
+            options_for(args, alpha, beta)
+        make_coefficients(_json_object(args.coefficients, "--coefficients"))
+    except (ValueError, TypeError) as err:  # the messages name the option and the allowed values
+        message = str(err)
+        for name, flag in _FLAGS.items():
+            message = message.replace(f"{name}=", f"{flag} ")
+        raise UsageError(message) from None
 
-        variant = engine_variant(args)
-        check_variant(**{k: variant[k] for k in ("baseline", "baseline_rate", "trace_reset", "step_rule")},
-                      step_rule_kwargs=variant["step_rule_kwargs"])  # fmt: skip
-        obs_scale_array(args.obs_scale)
-        check_init(args.init, args.init_scale)
-        make_coefficients(variant["coefficients"])  # engine_variant parsed --coefficients (UsageError if not JSON)
-    except (ValueError, TypeError) as err:  # the messages name the argument and the allowed values
-        raise UsageError(str(err).replace("init_scale=", "--init-scale ")) from None
+
+def options_for(args: argparse.Namespace, alpha: float, beta: float) -> OLPOMDPOptions:
+    """The learning rule of the setting ``(alpha, beta)`` (``ValueError`` naming the option if one is bad)."""
+    return OLPOMDPOptions(
+        learning_rate=alpha,
+        beta=beta,
+        baseline=None if args.baseline == "none" else args.baseline,
+        baseline_rate=args.baseline_rate,
+        trace_reset=bool(args.trace_reset),
+        step_rule=args.step_rule,
+        step_rule_kwargs=_json_object(args.step_rule_kwargs, "--step-rule-kwargs"),
+        init=args.init,
+        init_scale=args.init_scale,
+        obs_scale=args.obs_scale,
+        net_arch=args.net_arch,
+    )
 
 
 def _json_object(text: str | None, flag: str) -> dict | None:
@@ -213,26 +228,19 @@ VARIANT_DEFAULTS = {
 
 
 def engine_variant(args: argparse.Namespace) -> dict:
-    """The options of :class:`FusedOLPOMDP` that the arguments ask for (the engine's keys of VARIANT_DEFAULTS).
-
-    ``step_rule_kwargs`` keeps only the values that differ from the step rule's defaults (None if none does).
-    """
-    from sb3_olpomdp.fused.engine import check_variant
-
-    kwargs = json.loads(args.step_rule_kwargs) if args.step_rule_kwargs is not None else None
-    if kwargs:
-        given = check_variant(step_rule=args.step_rule, step_rule_kwargs=kwargs)
-        defaults = check_variant(step_rule=args.step_rule)
-        kwargs = {k: v for k, v in given.items() if v != defaults[k]}
+    """The options of :class:`FusedOLPOMDP` besides alpha, beta and net_arch that the arguments ask for (the
+    engine's keys of VARIANT_DEFAULTS); ``step_rule_kwargs`` keeps only the values that differ from the step rule's
+    defaults (None if none does)."""
+    options = options_for(args, args.alpha[0], args.beta[0])
     return {
-        "baseline": None if args.baseline == "none" else args.baseline,
-        "baseline_rate": args.baseline_rate,
-        "trace_reset": bool(args.trace_reset),
-        "step_rule": args.step_rule,
-        "step_rule_kwargs": kwargs or None,
-        "init": args.init,
-        "obs_scale": None if args.obs_scale is None else [float(s) for s in args.obs_scale],
-        "init_scale": args.init_scale,
+        "baseline": options.baseline,
+        "baseline_rate": options.baseline_rate,
+        "trace_reset": options.trace_reset,
+        "step_rule": options.step_rule,
+        "step_rule_kwargs": options.changed_rule_kwargs,
+        "init": options.init,
+        "obs_scale": None if options.obs_scale is None else list(options.obs_scale),
+        "init_scale": options.init_scale,
         "actions": args.actions,
         "coefficients": _json_object(args.coefficients, "--coefficients") or None,
     }
@@ -304,14 +312,13 @@ def run_setting(
     """
     from sb3_olpomdp.fused.engine import FusedOLPOMDP
 
-    engine = FusedOLPOMDP(
+    engine = FusedOLPOMDP.from_options(
+        options_for(args, alpha, beta),
         n_runs=args.runs,
-        learning_rate=alpha,
-        beta=beta,
-        net_arch=args.net_arch,
         protocol=args.protocol,
         seed=args.seed,
-        **engine_variant(args),
+        actions=args.actions,
+        coefficients=engine_variant(args)["coefficients"],
     )
     meta = _meta(args, alpha, beta)
     curve = curve_options(args)
