@@ -20,7 +20,7 @@ from stable_baselines3.common.policies import BasePolicy
 from stable_baselines3.common.type_aliases import GymEnv, MaybeCallback, Schedule
 from stable_baselines3.common.utils import get_device, safe_mean
 
-from sb3_olpomdp.options import BASELINES, OLPOMDPOptions
+from sb3_olpomdp.options import ALGORITHM_OPTIONS, BASELINES, OLPOMDPOptions
 from sb3_olpomdp.policies import ALLOWED_ACTION_SPACES, CnnPolicy, MlpPolicy, MultiInputPolicy, OLPOMDPPolicy
 from sb3_olpomdp.score_function import make_score_function
 from sb3_olpomdp.step_rules import StepRule, make_step_rule
@@ -130,16 +130,11 @@ class OLPOMDP(BaseAlgorithm):
     ):
         if isinstance(policy, type) and not issubclass(policy, OLPOMDPPolicy):
             raise ForeignPolicyError(policy)
-        OLPOMDPOptions.from_sb3_kwargs(  # every option checked once, before the env and the policy are built
-            policy_kwargs,
-            learning_rate=learning_rate,
-            beta=beta,
-            baseline=baseline,
-            baseline_rate=baseline_rate,
-            trace_reset=trace_reset,
-            step_rule=step_rule,
-            step_rule_kwargs=step_rule_kwargs,
-        )
+        # every option checked once (OLPOMDPOptions), before the env and the policy are built
+        options = OLPOMDPOptions.from_sb3_kwargs(
+            policy_kwargs, learning_rate=learning_rate, beta=beta, baseline=baseline, baseline_rate=baseline_rate,
+            trace_reset=trace_reset, step_rule=step_rule, step_rule_kwargs=step_rule_kwargs,
+        )  # fmt: skip
         _check_device(device)
         if env is not None:
             env = maybe_make_env(env, verbose)
@@ -157,13 +152,9 @@ class OLPOMDP(BaseAlgorithm):
             seed=seed,
         )
         self._maybe_recommend_cpu()
-        self.beta = float(beta)
-        self.trace_reset = trace_reset
+        self.beta, self.trace_reset, self.baseline = options.beta, options.trace_reset, options.baseline
+        self.baseline_rate, self.step_rule, self.step_rule_kwargs = baseline_rate, step_rule, step_rule_kwargs
         self.closed_form = closed_form
-        self.baseline = baseline
-        self.baseline_rate = baseline_rate
-        self.step_rule = step_rule
-        self.step_rule_kwargs = step_rule_kwargs
         #: The reward baseline b (OLGARB) and the number of steps averaged into it
         self.baseline_value = 0.0
         self._baseline_count = 0
@@ -179,16 +170,8 @@ class OLPOMDP(BaseAlgorithm):
     def options(self) -> OLPOMDPOptions:
         """This model's learning rule and policy options as one :class:`~sb3_olpomdp.options.OLPOMDPOptions`
         (what ``FusedOLPOMDP.from_options`` takes)."""
-        return OLPOMDPOptions.from_sb3_kwargs(
-            self.policy_kwargs,
-            learning_rate=self.learning_rate,
-            beta=self.beta,
-            baseline=self.baseline,
-            baseline_rate=self.baseline_rate,
-            trace_reset=self.trace_reset,
-            step_rule=self.step_rule,
-            step_rule_kwargs=self.step_rule_kwargs,
-        )
+        algorithm = {name: getattr(self, name) for name in ALGORITHM_OPTIONS}
+        return OLPOMDPOptions.from_sb3_kwargs(self.policy_kwargs, **algorithm)
 
     def _setup_model(self) -> None:
         self._setup_lr_schedule()

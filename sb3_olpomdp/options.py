@@ -31,6 +31,10 @@ BASELINES: tuple[str | None, ...] = (None, "average")
 INITS: tuple[str, ...] = ("ortho", "default", "uniform")
 #: The keyword arguments of each step rule (:mod:`sb3_olpomdp.step_rules`).
 STEP_RULE_KWARGS: dict[str, tuple[str, ...]] = {"sgd": (), "adam": ("beta1", "beta2", "eps"), "rmsprop": ("rho", "eps")}
+#: Options of :class:`OLPOMDPOptions` that are keyword arguments of ``OLPOMDP`` itself.
+ALGORITHM_OPTIONS = (
+    "learning_rate", "beta", "baseline", "baseline_rate", "trace_reset", "step_rule", "step_rule_kwargs",
+)  # fmt: skip
 #: Options of :class:`OLPOMDPOptions` that live in ``policy_kwargs`` on the SB3 path.
 POLICY_OPTIONS = ("net_arch", "init", "init_scale", "obs_scale")
 

@@ -75,10 +75,14 @@ class OLPOMDPPolicy(BasePolicy):
         are not saturated by a distance of 28.  ``None`` (the default, the paper) leaves the inputs as they
         are.  A known, constant normalisation: it needs no statistics, so it also works on the fused engine
         (``VecNormalize`` is the adaptive alternative on the SB3 path).
-    :param features_extractor_class: Features extractor to use (``FlattenExtractor`` by default)
+    :param features_extractor_class: Features extractor to use (None: the class's
+        :attr:`default_features_extractor_class`, ``FlattenExtractor`` here)
     :param features_extractor_kwargs: Keyword arguments to pass to the features extractor
     :param normalize_images: Whether to divide image observations by 255
     """
+
+    #: The features extractor when none is given (SB3's for each policy alias)
+    default_features_extractor_class: type[BaseFeaturesExtractor] = FlattenExtractor
 
     def __init__(
         self,
@@ -91,10 +95,11 @@ class OLPOMDPPolicy(BasePolicy):
         obs_scale: list[float] | None = None,
         init: str | None = None,
         init_scale: float | None = None,
-        features_extractor_class: type[BaseFeaturesExtractor] = FlattenExtractor,
+        features_extractor_class: type[BaseFeaturesExtractor] | None = None,
         features_extractor_kwargs: dict[str, Any] | None = None,
         normalize_images: bool = True,
     ):
+        features_extractor_class = features_extractor_class or self.default_features_extractor_class
         super().__init__(
             observation_space,
             action_space,
@@ -261,14 +266,7 @@ class CnnPolicy(OLPOMDPPolicy):
     :param kwargs: Every other argument of :class:`OLPOMDPPolicy`
     """
 
-    def __init__(
-        self,
-        observation_space: spaces.Space,
-        action_space: spaces.Space,
-        features_extractor_class: type[BaseFeaturesExtractor] = NatureCNN,
-        **kwargs: Any,
-    ):
-        super().__init__(observation_space, action_space, features_extractor_class=features_extractor_class, **kwargs)
+    default_features_extractor_class = NatureCNN
 
 
 class MultiInputPolicy(OLPOMDPPolicy):
@@ -283,14 +281,7 @@ class MultiInputPolicy(OLPOMDPPolicy):
     :param kwargs: Every other argument of :class:`OLPOMDPPolicy`
     """
 
-    def __init__(
-        self,
-        observation_space: spaces.Space,
-        action_space: spaces.Space,
-        features_extractor_class: type[BaseFeaturesExtractor] = CombinedExtractor,
-        **kwargs: Any,
-    ):
-        super().__init__(observation_space, action_space, features_extractor_class=features_extractor_class, **kwargs)
+    default_features_extractor_class = CombinedExtractor
 
 
 MlpPolicy = OLPOMDPPolicy

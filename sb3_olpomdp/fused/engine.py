@@ -33,16 +33,8 @@ from uris_auv import dynamics
 from uris_auv.dynamics import URISCoefficients
 from uris_auv.target_following import make_coefficients
 
-from sb3_olpomdp.fused.arguments import (
-    block_size,
-    env_parameters,
-    kernel_options,
-    kernel_runs,
-    kernel_task,
-    protocol_code,
-    rng_states,
-    run_seeds,
-)
+from sb3_olpomdp.fused import arguments
+from sb3_olpomdp.fused.arguments import env_parameters, run_seeds
 from sb3_olpomdp.fused.network import (
     N_ACTIONS,
     N_INPUTS,
@@ -160,7 +152,7 @@ class FusedOLPOMDP:
         self.n_runs = int(n_runs)
         self.net = net_layout(options.net_arch)
         self.protocol = protocol
-        self._protocol = protocol_code(protocol)
+        self._protocol = arguments.protocol_code(protocol)
         self.seed = int(seed)
         self.actions = actions
         self.coefficients = make_coefficients(coefficients)
@@ -185,7 +177,7 @@ class FusedOLPOMDP:
         self.ep_step = np.zeros(self.n_runs, dtype=np.int64)
         self.ep_return = np.zeros(self.n_runs, dtype=np.float64)
         self.started = np.zeros(self.n_runs, dtype=np.bool_)
-        self.rng = rng_states(seqs, 0)
+        self.rng = arguments.rng_states(seqs, 0)
         self.num_timesteps = 0  # per run
         # the variants' state: OLGARB's b, Adam's moments (m, v), RMSprop's v; (R, 0) when not used
         self.baseline_value = np.zeros(self.n_runs, dtype=np.float64)
@@ -282,15 +274,15 @@ class FusedOLPOMDP:
 
         cap = int(max_episodes if max_episodes is not None else n_steps // self.episode_steps + 1)
         out = np.zeros((self.n_runs, cap))
-        runs = kernel_runs(
+        runs = arguments.kernel_runs(
             self.theta, out, z=self.z, m1=self.adam_m, m2=self.adam_v if self.step_rule == "adam" else self.rmsprop_v,
             baseline=self.baseline_value, state=self.state, target=self.target, rng=self.rng, started=self.started,
             ep_step=self.ep_step, ep_return=self.ep_return,
         )  # fmt: skip
-        block = block_size(self.n_runs, self.block, bool(np.all(self.ep_step == self.ep_step[0])))
-        task = kernel_task(self.net, self.coef, self.obs_scale, self._protocol, self.episode_steps)
+        block = arguments.block_size(self.n_runs, self.block, bool(np.all(self.ep_step == self.ep_step[0])))
+        task = arguments.kernel_task(self.net, self.coef, self.obs_scale, self._protocol, self.episode_steps)
         t0 = int(self.num_timesteps)
-        options = kernel_options(self.options)
+        options = arguments.kernel_options(self.options)
         run_blocks(runs, task, options, int(n_steps), t0, block, LANE_MULTIPLE, True, False, nothing_given())
         self.num_timesteps += int(n_steps)
         if not np.isfinite(self.theta).all():
