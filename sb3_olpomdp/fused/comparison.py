@@ -124,7 +124,7 @@ def train_fused(
     """
     from torch.utils.tensorboard import SummaryWriter
 
-    from sb3_olpomdp.fused.engine import FusedOLPOMDP, evaluate
+    from sb3_olpomdp.fused.engine import FusedOLPOMDP
 
     t_call = time.perf_counter()
     cfg = _parse(env_id, env_kwargs, hyperparams)
@@ -138,28 +138,9 @@ def train_fused(
     start = time.perf_counter()  # the clock starts when learning starts: compilation and warm-up are outside it
     out = Path(log_dir)
     out.mkdir(parents=True, exist_ok=True)
-    final_mean = float("nan")
-    n_evals = 0
     with SummaryWriter(str(out)) as writer:
-        steps = 0
-        while steps < n_timesteps:
-            n = min(int(eval_freq) - steps % int(eval_freq), int(n_timesteps) - steps)
-            returns, n_done = engine.learn_steps(n)
-            steps += n
-            if n_done[0]:
-                writer.add_scalar("rollout/ep_rew_mean", float(returns[0, : n_done[0]].mean()), steps)
-            if steps % int(eval_freq) == 0:
-                ev = evaluate(
-                    engine.theta[0], n_eval_episodes, engine.net_arch, eval_cfg["protocol"],
-                    seed=int(seed) * 1_000_003 + n_evals, deterministic=deterministic,
-                    coefficients=eval_cfg["coefficients"], episode_steps=eval_cfg["episode_steps"],
-                    obs_scale=engine.options.obs_scale, actions=eval_cfg["actions"],
-                )[0]  # fmt: skip
-                n_evals += 1
-                final_mean = float(ev.mean())
-                writer.add_scalar("eval/mean_reward", final_mean, steps)
-                writer.add_scalar("eval/std_reward", float(ev.std()), steps)
-                writer.add_scalar("eval/elapsed_seconds", time.perf_counter() - start, steps)
+        final_mean = _learn_logging(engine, writer, eval_cfg, seed, n_timesteps, eval_freq, n_eval_episodes,
+                                    deterministic, start)  # fmt: skip
     elapsed = time.perf_counter() - start
     np.save(out / "fused_theta.npy", engine.theta[0])
     options = {f: getattr(engine.options, f) for f in OLPOMDPOptions.__dataclass_fields__}
@@ -176,6 +157,33 @@ def train_fused(
     last_eval_step = int(n_timesteps) // int(eval_freq) * int(eval_freq)
     return {"final_mean_reward": final_mean, "elapsed_seconds": elapsed, "startup_seconds": start - t_call,
             "last_eval_step": last_eval_step}  # fmt: skip
+
+
+def _learn_logging(engine: Any, writer: Any, eval_cfg: dict[str, Any], seed: int, n_timesteps: int, eval_freq: int,
+                   n_eval_episodes: int, deterministic: bool, start: float) -> float:  # fmt: skip
+    """Train ``engine`` for ``n_timesteps``, evaluating and logging every ``eval_freq``; the last mean return."""
+    from sb3_olpomdp.fused.engine import evaluate
+
+    final_mean, n_evals, steps = float("nan"), 0, 0
+    while steps < n_timesteps:
+        n = min(int(eval_freq) - steps % int(eval_freq), int(n_timesteps) - steps)
+        returns, n_done = engine.learn_steps(n)
+        steps += n
+        if n_done[0]:
+            writer.add_scalar("rollout/ep_rew_mean", float(returns[0, : n_done[0]].mean()), steps)
+        if steps % int(eval_freq) == 0:
+            ev = evaluate(
+                engine.theta[0], n_eval_episodes, engine.net_arch, eval_cfg["protocol"],
+                seed=int(seed) * 1_000_003 + n_evals, deterministic=deterministic,
+                coefficients=eval_cfg["coefficients"], episode_steps=eval_cfg["episode_steps"],
+                obs_scale=engine.options.obs_scale, actions=eval_cfg["actions"],
+            )[0]  # fmt: skip
+            n_evals += 1
+            final_mean = float(ev.mean())
+            writer.add_scalar("eval/mean_reward", final_mean, steps)
+            writer.add_scalar("eval/std_reward", float(ev.std()), steps)
+            writer.add_scalar("eval/elapsed_seconds", time.perf_counter() - start, steps)
+    return final_mean
 
 
 def _warm_up(engine: Any, cfg: dict[str, Any], eval_cfg: dict[str, Any], deterministic: bool) -> None:
