@@ -19,3 +19,12 @@ def test_algorithm_imports_no_uris_and_no_harness():
     modules = imported_after("import sb3_olpomdp; from sb3_olpomdp import OLPOMDP")
     assert "uris_auv" not in modules
     assert not {m for m in modules if m.startswith(("sb3_olpomdp.harness", "sb3_olpomdp.fused", "rl_zoo3", "ray"))}
+
+
+def test_fused_engine_imports_no_torch_or_sb3():
+    """The numba engine needs neither: ``sb3_olpomdp`` imports them only when OLPOMDP or a policy is used."""
+    modules = imported_after(
+        "from sb3_olpomdp.fused import FusedOLPOMDP, evaluate; from sb3_olpomdp import OLPOMDPOptions"
+    )
+    assert not {m for m in modules if m.split(".")[0] in ("stable_baselines3", "torch")}
+    assert "sb3_olpomdp.olpomdp" not in modules
