@@ -111,6 +111,11 @@ class FusedOLPOMDP:
     With every option at its default the engine is the paper's algorithm and gives the numbers it always gave;
     the options cost nothing when off.  Adam's step count and the running mean's ``t`` are
     :attr:`num_timesteps` (every run takes every step).
+
+    The learning rule and network options (``learning_rate`` ... ``obs_scale``, ``net_arch``) are validated by
+    :class:`sb3_olpomdp.options.OLPOMDPOptions`, with the messages ``OLPOMDP`` gives, and kept as :attr:`options`
+    (read-only attributes of the same names read it); :meth:`from_options` builds an engine from one, e.g. from
+    ``OLPOMDP(...).options``.
     """
 
     def __init__(
