@@ -33,9 +33,6 @@ CELL_FILE = "cell.npz"
 PARTIAL_FILE = CHECKPOINT_FILE
 #: env kwargs that are not model coefficients (the rest of ``env_kwargs`` overrides coefficients)
 _ENV_OPTIONS = ("protocol", "continuous", "max_episode_steps", "actions", "coefficients")
-#: the keys of the fused comparison's parsed options that :class:`~sb3_olpomdp.fused.FusedOLPOMDP` takes as they are
-_ENGINE_OPTIONS = ("baseline", "baseline_rate", "trace_reset", "step_rule", "step_rule_kwargs", "init", "init_scale",
-                   "actions", "obs_scale", "coefficients", "episode_steps")  # fmt: skip
 
 
 def engine_config(task: RunTask) -> dict[str, Any]:
@@ -62,11 +59,7 @@ def check_cell(env_id: str, env_kwargs: dict[str, Any], hyperparams: dict[str, A
     :param env_kwargs: the cell's env kwargs
     :param hyperparams: the cell's hyperparameters
     """
-    from sb3_olpomdp.fused import FusedOLPOMDP
-
-    cfg = _config(env_id, env_kwargs, hyperparams)
-    FusedOLPOMDP(n_runs=1, learning_rate=cfg["learning_rate"], beta=cfg["beta"], net_arch=cfg["net_arch"],
-                 protocol=cfg["protocol"], **{key: cfg[key] for key in _ENGINE_OPTIONS})  # fmt: skip
+    _engine(_config(env_id, env_kwargs, hyperparams), 1, 0)
 
 
 def _coefficients(env_kwargs: dict[str, Any]) -> dict[str, Any] | None:
@@ -86,18 +79,26 @@ def cell_meta(task: RunTask, cfg: dict[str, Any] | None = None) -> dict[str, Any
     from sb3_olpomdp.fused.reproduce import variant_meta
 
     cfg = engine_config(task) if cfg is None else cfg
-    settings = task.extra["multirun"]
-    found = {key: cfg[key] for key in ("baseline", "baseline_rate", "trace_reset", "step_rule", "init", "init_scale",
-                                       "actions")}  # fmt: skip
-    found["step_rule_kwargs"] = cfg["step_rule_kwargs"] or None
-    found["obs_scale"] = None if cfg["obs_scale"] is None else [float(s) for s in cfg["obs_scale"]]
-    found["coefficients"] = _coefficients(task.env_kwargs)
+    options, settings = cfg["options"], task.extra["multirun"]
+    found = {key: getattr(options, key) for key in ("baseline", "baseline_rate", "trace_reset", "step_rule", "init",
+                                                    "init_scale")}  # fmt: skip
+    found["step_rule_kwargs"] = options.changed_rule_kwargs
+    found["obs_scale"] = None if options.obs_scale is None else [float(s) for s in options.obs_scale]
+    found |= {"actions": cfg["actions"], "coefficients": _coefficients(task.env_kwargs)}
     found |= {"eval_protocol": settings["eval_protocol"], "eval_every": settings["eval_every"]}
     return {
-        "alpha": cfg["learning_rate"], "beta": cfg["beta"], "runs": int(settings["runs"]),
+        "alpha": options.learning_rate, "beta": options.beta, "runs": int(settings["runs"]),
         "episodes": int(settings["episodes"]), "protocol": cfg["protocol"], "seed": int(task.seed),
-        "bin": int(settings["bin"]), "net_arch": [int(n) for n in cfg["net_arch"]],
+        "bin": int(settings["bin"]), "net_arch": [int(n) for n in options.net_arch],
     } | variant_meta(found)  # fmt: skip
+
+
+def _engine(cfg: dict[str, Any], n_runs: int, seed: int) -> Any:
+    """The fused engine of the parsed options ``cfg`` (:func:`engine_config`)."""
+    from sb3_olpomdp.fused import FusedOLPOMDP
+
+    env = {key: cfg[key] for key in ("protocol", "actions", "coefficients", "episode_steps")}
+    return FusedOLPOMDP.from_options(cfg["options"], n_runs=n_runs, seed=seed, **env)
 
 
 def make_engine(task: RunTask, cfg: dict[str, Any]) -> Any:
@@ -106,11 +107,7 @@ def make_engine(task: RunTask, cfg: dict[str, Any]) -> Any:
     :param task: a multi-run task
     :param cfg: its :func:`engine_config`
     """
-    from sb3_olpomdp.fused import FusedOLPOMDP
-
-    return FusedOLPOMDP(n_runs=int(task.extra["multirun"]["runs"]), learning_rate=cfg["learning_rate"],
-                        beta=cfg["beta"], net_arch=cfg["net_arch"], protocol=cfg["protocol"], seed=task.seed,
-                        **{key: cfg[key] for key in _ENGINE_OPTIONS})  # fmt: skip
+    return _engine(cfg, int(task.extra["multirun"]["runs"]), task.seed)
 
 
 def evaluation_point(engine: Any, cfg: dict[str, Any], settings: dict[str, Any], seed: int, k: int) -> np.ndarray:
@@ -127,7 +124,7 @@ def evaluation_point(engine: Any, cfg: dict[str, Any], settings: dict[str, Any],
 
     returns = evaluate(
         engine.theta, settings["bin"], engine.net_arch, settings["eval_protocol"], seed=seed * 1_000_003 + 1_000 + k,
-        coefficients=engine.coefficients, episode_steps=engine.episode_steps, obs_scale=cfg["obs_scale"],
+        coefficients=engine.coefficients, episode_steps=engine.episode_steps, obs_scale=cfg["options"].obs_scale,
         actions=engine.actions,
     )  # fmt: skip
     return returns.mean(axis=1)
