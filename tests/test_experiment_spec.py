@@ -15,7 +15,7 @@ from sb3_olpomdp.errors import UsageError
 from sb3_olpomdp.fused.reproduce import VARIANT_DEFAULTS, _meta, build_parser
 from sb3_olpomdp.harness.compare import make_tasks
 from sb3_olpomdp.harness.multirun import cell_meta
-from sb3_olpomdp.harness.reproduce_run import reproduce_tasks
+from sb3_olpomdp.harness.reproduce_run import _to_train, reproduce_tasks
 from sb3_olpomdp.harness.spec import load_spec, parse_spec
 
 REPO = Path(__file__).resolve().parents[1]
@@ -160,3 +160,5 @@ def test_the_paper_spec_describes_the_committed_settings():
         assert {k: v for k, v in saved.items() if k not in ("seconds", "env_steps", "command")} == cell_meta(task)
     assert {t.label: t.extra["multirun"]["runs"] for t in tasks}["a1e-05_b0.999"] == 100
     assert sorted(t.extra["multirun"]["runs"] for t in tasks) == [20] * 8 + [100]
+    # so `reproduce --spec comparisons/paper.yml --out comparisons/results/paper` has nothing to train
+    assert _to_train(REPO / "comparisons" / "results" / "paper", tasks, 1) == []
