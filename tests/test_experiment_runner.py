@@ -6,6 +6,9 @@ from __future__ import annotations
 import json
 import os
 import signal
+import subprocess
+import sys
+import time
 from dataclasses import replace
 from pathlib import Path
 
@@ -155,3 +158,39 @@ def test_reproduce_spec_takes_no_experiment_flags(tmp_path, capsys):
     assert len(err) == 1 and "drop --runs" in err[0]
     assert main(["reproduce", "--spec", str(tmp_path / "missing.yml"), "--out", str(tmp_path / "o")]) == 2
     assert not (tmp_path / "o").exists()
+
+
+def test_sigterm_to_compare_checkpoints_the_running_cell_and_resume_ends_with_the_same_numbers(tmp_path):
+    """A real ``compare`` process running a multi-run cell gets SIGTERM once the cell has a checkpoint: it exits
+    143, the cell says interrupted and keeps its checkpoint, and ``--resume`` continues it to the numbers of the
+    engine driven directly."""
+    episodes = 8000
+    raw = json.loads(json.dumps(SPEC))
+    raw["multirun"] = {"runs": 1, "episodes": episodes, "bin": BIN, "chunk": 50, "checkpoint_seconds": 0}
+    raw["grid"] = {"learning_rate": [1.0e-3], "beta": [0.9]}
+    path, out = _spec_file(tmp_path, raw), tmp_path / "out"
+    run_dir = out / "a0.001_b0.9" / f"seed-{SEED}"
+    proc = subprocess.Popen([sys.executable, "-m", "sb3_olpomdp.cli", "compare", str(path), "--out", str(out),
+                             "--no-progress"], start_new_session=True, stdout=subprocess.PIPE,
+                            stderr=subprocess.PIPE, text=True)  # fmt: skip
+    try:
+        deadline = time.monotonic() + 240  # a safety net, not a measurement
+        while not (run_dir / PARTIAL_FILE).exists() and proc.poll() is None and time.monotonic() < deadline:
+            time.sleep(0.02)
+        os.kill(proc.pid, signal.SIGTERM)
+        _, stderr = proc.communicate(timeout=120)
+    finally:
+        if proc.poll() is None:
+            os.killpg(proc.pid, signal.SIGKILL)
+    assert proc.returncode == 143, stderr
+    assert read_result(run_dir)["status"] == "interrupted"
+    with np.load(run_dir / PARTIAL_FILE) as data:
+        done = int(data["done"])
+    assert 0 < done < episodes
+    assert main(["compare", str(path), "--out", str(out), "--resume", "--no-progress"]) == 0
+    assert f"resumed at episode {done:,}" in (run_dir / "run.log").read_text()
+    engine = FusedOLPOMDP(n_runs=1, learning_rate=1e-3, beta=0.9, net_arch=[3], protocol="fixed", seed=SEED)
+    returns = engine.learn_episodes(episodes)
+    _, binned, theta = load_cell(run_dir / CELL_FILE)
+    np.testing.assert_array_equal(binned, returns.reshape(1, -1, BIN).mean(axis=2).astype(np.float32))
+    np.testing.assert_array_equal(theta, engine.theta)
