@@ -198,3 +198,23 @@ def load_sweep_cells(out: Path, spec: dict[str, Any]) -> tuple[list[Cell], list[
         cells.append(found)
         labels.append(f"{label}_seed{seed}" if several else label)
     return cells, labels, problems
+
+
+def write_sweep_report(out: Path, spec: dict[str, Any], strict: bool) -> Path:
+    """``report OUT`` of a ``multirun`` sweep: :func:`write_multirun_report` of its cells into ``OUT/report``.
+
+    :param out: the ``--out`` folder of ``compare``
+    :param spec: its stored spec
+    :param strict: a cell that is not finished is an error (else it is named and left out)
+    :raises UsageError: no cell (or, with ``strict``, not every cell) can be read
+    """
+    from sb3_olpomdp.errors import UsageError
+
+    cells, labels, problems = load_sweep_cells(out, spec)
+    if problems and (strict or not cells):
+        raise UsageError(f"{len(problems)} cell(s) of {str(out)!r} cannot be read: {'; '.join(problems)}")
+    report_dir = Path(out) / "report"
+    write_multirun_report(report_dir, cells, labels=labels)
+    for problem in problems:
+        print(f"left out: {problem}")
+    return report_dir

@@ -36,6 +36,7 @@ import yaml
 
 from sb3_olpomdp.errors import UsageError, UsageParser
 from sb3_olpomdp.harness import report_tables as tables
+from sb3_olpomdp.harness.atomic import write_text_atomic
 from sb3_olpomdp.harness.report_curves import BOOT_SEED, N_BOOT, curve_vs_seconds, curve_vs_steps
 from sb3_olpomdp.harness.report_figures import plot_curves
 from sb3_olpomdp.harness.report_tensorboard import write_tensorboard
@@ -230,8 +231,10 @@ def _write_report(out: Path, strict: bool) -> tuple[Path, list[RunProblem]]:
     if not out.is_dir():
         raise UsageError(f"{str(out)!r} is not a folder (pass the --out folder of 'sb3-olpomdp compare')")
     spec = load_spec_copy(out)
-    if spec.get("multirun"):
-        return _write_multirun_report(out, spec, strict), []
+    if spec.get("multirun"):  # cells of R runs each: reproduce's tables, curves and figures
+        from sb3_olpomdp.harness.multirun_report import write_sweep_report
+
+        return write_sweep_report(out, spec, strict), []
     table, problems = load_runs(out, spec)
     _check_problems(out, problems, strict)
     if table.empty:
@@ -246,20 +249,6 @@ def _write_report(out: Path, strict: bool) -> tuple[Path, list[RunProblem]]:
     left_out = [f"- {p}" for p in problems]
     render_report(report_dir, spec, table, left_out, spec_line(spec), problems, startup_note(out, spec))
     return report_dir, problems
-
-
-def _write_multirun_report(out: Path, spec: dict[str, Any], strict: bool) -> Path:
-    """``report`` of a ``multirun`` sweep: reproduce's tables, curves and figures of its cells in ``OUT/report``."""
-    from sb3_olpomdp.harness.multirun_report import load_sweep_cells, write_multirun_report
-
-    cells, labels, problems = load_sweep_cells(out, spec)
-    if problems and (strict or not cells):
-        raise UsageError(f"{len(problems)} cell(s) of {str(out)!r} cannot be read: {'; '.join(problems)}")
-    report_dir = out / REPORT_DIR
-    write_multirun_report(report_dir, cells, labels=labels)
-    for problem in problems:
-        print(f"left out: {problem}")
-    return report_dir
 
 
 def render_report(
@@ -303,13 +292,35 @@ def render_report(
     write_tensorboard(report_dir, steps_curve, seconds_curve, per_seed, spec, threshold)
 
     short_md = tables.markdown(tables.short_table(conv, agg, threshold))
-    (report_dir / "summary.md").write_text(f"{RANK_NOTE.format(threshold=threshold)}\n\n{short_md}\n")
+    write_text_atomic(report_dir / "summary.md", f"{RANK_NOTE.format(threshold=threshold)}\n\n{short_md}\n")
     conv_md = tables.markdown(tables.full_table(conv))
-    (report_dir / "convergence.md").write_text(
-        f"Threshold: evaluation mean >= {threshold:g}. Medians/IQR/CIs over converged seeds only.\n\n{conv_md}\n"
+    write_text_atomic(
+        report_dir / "convergence.md",
+        f"Threshold: evaluation mean >= {threshold:g}. Medians/IQR/CIs over converged seeds only.\n\n{conv_md}\n",
     )
-    md = [
-        f"# Report: {name}",
+    sections = {"short": short_md, "convergence": conv_md, "startup": startup,
+                "rliable": tables.markdown(tables.humanize(agg.set_index("algo").loc[order].reset_index())),
+                "improvement": tables.markdown(tables.humanize(poi)),
+                "per_seed": tables.markdown(tables.humanize(per_seed))}  # fmt: skip
+    md = _report_page(f"# Report: {name}", header, threshold, report_dir, sections)
+    if failed:
+        md += ["## Runs left out (could not be read in full)", "", *failed, ""]
+    write_text_atomic(report_dir / "report.md", "\n".join(md))
+    return report_dir
+
+
+def _report_page(title: str, header: str, threshold: float, report_dir: Path, sections: dict[str, str]) -> list[str]:
+    """The lines of ``report.md`` (before the runs left out).
+
+    :param title: its first line
+    :param header: the line under it (what was run)
+    :param threshold: the spec's threshold
+    :param report_dir: the report folder (for the TensorBoard hint)
+    :param sections: the Markdown tables ``short``, ``convergence``, ``rliable``, ``improvement``, ``per_seed`` and
+        the ``startup`` sentence
+    """
+    return [
+        title,
         "",
         header,
         "",
@@ -317,7 +328,7 @@ def render_report(
         "",
         RANK_NOTE.format(threshold=threshold),
         "",
-        short_md,
+        sections["short"],
         "",
         f"In TensorBoard: `tensorboard --logdir {report_dir.parent}` (scalars `vs_env_steps/*` and `vs_wallclock_ms/*` "
         "of the runs `report/tb/mean/<algo>`, the custom-scalars layout, and one HParams session per run).",
@@ -328,31 +339,27 @@ def render_report(
         "seeds that never reached the threshold count only in `seeds converged`. `n_seeds` is what the spec "
         "asked for: runs that could not be read in full (`n_unread`, listed below) count as not converged.",
         "",
-        startup,
+        sections["startup"],
         "",
-        conv_md,
+        sections["convergence"],
         "",
         "## Final evaluation return (rliable, stratified bootstrap 95% CIs)",
         "",
-        tables.markdown(tables.humanize(agg.set_index("algo").loc[order].reset_index())),
+        sections["rliable"],
         "",
         "## Probability of improvement P(X > Y) of final returns",
         "",
-        tables.markdown(tables.humanize(poi)),
+        sections["improvement"],
         "",
         "## Per seed",
         "",
-        tables.markdown(tables.humanize(per_seed)),
+        sections["per_seed"],
         "",
         "![learning curves vs env steps](learning_curves_steps.png)",
         "",
         "![learning curves vs wall-clock](learning_curves_seconds.png)",
         "",
     ]
-    if failed:
-        md += ["## Runs left out (could not be read in full)", "", *failed, ""]
-    (report_dir / "report.md").write_text("\n".join(md))
-    return report_dir
 
 
 def report_main(argv: Sequence[str]) -> int:
