@@ -194,3 +194,18 @@ def test_sigterm_to_compare_checkpoints_the_running_cell_and_resume_ends_with_th
     _, binned, theta = load_cell(run_dir / CELL_FILE)
     np.testing.assert_array_equal(binned, returns.reshape(1, -1, BIN).mean(axis=2).astype(np.float32))
     np.testing.assert_array_equal(theta, engine.theta)
+
+
+def test_reproduce_on_a_local_ray_gives_the_same_cells(tmp_path, expected):
+    pytest.importorskip("ray")
+    out = tmp_path / "ray"
+    argv = ["reproduce", "--alpha", "1e-3", "1e-4", "--beta", "0.9", "--runs", str(RUNS), "--episodes", str(EPISODES),
+            "--seed", str(SEED), "--out", str(out), "--backend", "ray", "--jobs", "2", "--no-progress", "--no-figures"]
+    assert main(argv) == 0
+    pids = set()
+    for label, (binned, theta) in expected.items():
+        _, got, got_theta = load_cell(out / "settings" / f"{label}.npz")
+        np.testing.assert_array_equal(got, binned)
+        np.testing.assert_array_equal(got_theta, theta)
+        pids.add(read_result(out / "runs" / label / f"seed-{SEED}")["pid"])
+    assert len(pids) == 2  # every cell in its own process
