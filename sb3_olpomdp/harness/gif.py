@@ -7,12 +7,12 @@ import argparse
 from collections.abc import Sequence
 from pathlib import Path
 
-from sb3_olpomdp.errors import UsageError
+from sb3_olpomdp.errors import UsageError, UsageParser
 from sb3_olpomdp.harness.expressions import parse_expression
 
 
 def _parser() -> argparse.ArgumentParser:
-    p = argparse.ArgumentParser(prog="sb3-olpomdp enjoy --gif PATH", add_help=False)
+    p = UsageParser(prog="sb3-olpomdp enjoy --gif PATH", add_help=False)
     p.add_argument("--algo", default="ppo")
     p.add_argument("--env", default="CartPole-v1")
     p.add_argument("-f", "--folder", default="rl-trained-agents")
