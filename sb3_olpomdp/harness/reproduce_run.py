@@ -139,10 +139,14 @@ def _publish(out: Path, tasks: list, n_seeds: int, command: str) -> list[str]:
     return errors
 
 
-def _settings(out: Path) -> list[tuple[dict, np.ndarray, np.ndarray]]:
-    """Every saved setting of ``out`` (of earlier invocations too)."""
-    paths = sorted((out / "settings").glob("*.npz"))
-    return [s for p in paths if ".partial" not in p.name and ".tmp" not in p.name and (s := load_cell(p)) is not None]
+def saved_settings(out: Path) -> tuple[list[tuple[dict, np.ndarray, np.ndarray]], list[str]]:
+    """Every saved setting of ``out`` (of earlier invocations too) and its name (the file's stem).
+
+    :param out: the ``--out`` folder
+    """
+    paths = [p for p in sorted((out / "settings").glob("*.npz")) if ".partial" not in p.name and ".tmp" not in p.name]
+    found = [(p.stem, cell) for p in paths if (cell := load_cell(p)) is not None]
+    return [cell for _, cell in found], [name for name, _ in found]
 
 
 def _check_run_options(args: argparse.Namespace) -> None:
@@ -198,7 +202,8 @@ def run_reproduce(args: argparse.Namespace, argv: list[str]) -> int:
               f"{out / RUNS_DIR}; run the same command again to continue", file=sys.stderr)  # fmt: skip
         return err.exit_code
     errors = _publish(out, todo, n_seeds, command)
-    write_multirun_report(out, _settings(out), figures=not args.no_figures)
+    cells, labels = saved_settings(out)
+    write_multirun_report(out, cells, figures=not args.no_figures, labels=labels)
     print(f"[reproduce] wrote {out}/curves.csv, summary.md, tb/, figures")
     for error in errors:
         print(f"[reproduce] failed: {error} (see {out / RUNS_DIR}/<setting>/seed-<k>/run.log)", file=sys.stderr)
