@@ -59,8 +59,6 @@ def tensorboard_writer(path: Path, replace: bool = False) -> Any:
     return SummaryWriter(log_dir=str(path))
 
 
-_writer = tensorboard_writer
-
 
 def _write_curve(writer: Any, curve: pd.DataFrame, family: str, to_step: Any, base: float) -> None:
     """One algo's mean and CI on ``family/``; ``to_step`` maps the curve's ``x`` to an integer step."""
@@ -95,7 +93,7 @@ def _write_threshold(
     tb: Path, steps_curve: pd.DataFrame, seconds_curve: pd.DataFrame, threshold: float, name: str, base: float
 ) -> None:
     """The run ``threshold``: the threshold on both tag families, over the x range of the curves, and the layout."""
-    writer = _writer(tb / "threshold")
+    writer = tensorboard_writer(tb / "threshold")
     for family, curve, to_step in ((STEPS_FAMILY, steps_curve, int), (SECONDS_FAMILY, seconds_curve, _ms)):
         if curve.empty:
             continue
@@ -169,11 +167,11 @@ def _write_hparams(tb: Path, per_seed: pd.DataFrame, entries: dict[str, dict[str
     from tensorboard.plugins.hparams import summary_v2 as hp
 
     rows = [run_hparams(r.algo, int(r.seed), entries.get(r.algo)) for r in per_seed.itertuples(index=False)]
-    writer = _writer(tb / "hparams")
+    writer = tensorboard_writer(tb / "hparams")
     writer.file_writer.add_summary(_experiment_pb(rows, base), walltime=base)
     writer.close()
     for row, r in zip(rows, per_seed.itertuples(index=False)):
-        writer = _writer(tb / "hparams" / str(r.algo) / f"seed-{int(r.seed)}")  # the session's run
+        writer = tensorboard_writer(tb / "hparams" / str(r.algo) / f"seed-{int(r.seed)}")  # the session's run
         trial = f"{r.algo}/seed-{int(r.seed)}"
         writer.file_writer.add_summary(hp.hparams_pb(row, trial_id=trial, start_time_secs=base))
         metrics = {"final_return": r.final_mean_reward, "converged": float(r.converged)}
@@ -215,7 +213,7 @@ def write_tensorboard(
     shutil.rmtree(tb, ignore_errors=True)
     base = time.time()
     for algo in sorted(steps_curve["algo"].unique()):
-        writer = _writer(tb / "mean" / str(algo))
+        writer = tensorboard_writer(tb / "mean" / str(algo))
         _write_curve(writer, steps_curve[steps_curve["algo"] == algo], STEPS_FAMILY, int, base)
         seconds = seconds_curve[seconds_curve["algo"] == algo].assign(elapsed_seconds=lambda d: d["x"])
         _write_curve(writer, seconds, SECONDS_FAMILY, _ms, base)
