@@ -56,82 +56,47 @@ RUNS_DIR = "runs"
 
 
 def build_parser() -> argparse.ArgumentParser:
+    from uris_auv.dynamics import ACTION_SETS
+
+    from sb3_olpomdp.options import INITS, STEP_RULE_KWARGS
+
+    protocols = ["fixed", "random", "chase"]
     p = UsageParser(prog="sb3-olpomdp reproduce", description=__doc__.split("\n\n")[0])
-    p.add_argument("--alpha", type=float, nargs="+", default=list(PAPER_ALPHAS), help="step sizes (Table 1 line 8)")
-    p.add_argument("--beta", type=float, nargs="+", default=list(PAPER_BETAS), help="trace discounts (line 7)")
-    p.add_argument("--runs", type=int, default=100, help="independent runs per setting (paper: 100)")
-    p.add_argument("--episodes", type=int, default=100_000, help="episodes per run (paper: 100,000)")
-    p.add_argument("--protocol", choices=["fixed", "random", "chase"], default="fixed", help="start protocol")
-    p.add_argument(
-        "--eval-protocol",
-        choices=["fixed", "random", "chase"],
-        default=None,
-        help="plot evaluation episodes of this protocol instead of the training episodes (see --eval-every)",
-    )
-    p.add_argument(
-        "--eval-every",
-        type=int,
-        default=1000,
-        help="with --eval-protocol: training episodes between evaluations of --bin episodes (one curve point)",
-    )
-    p.add_argument(
-        "--actions",
-        choices=["single", "combined"],
-        default="single",
-        help="the env's action set: single (one force per action) or combined (surge and yaw force together)",
-    )
-    p.add_argument(
-        "--coefficients",
-        type=str,
-        default=None,
-        metavar="JSON",
-        help='model coefficients of eq. (10)-(11) as JSON, e.g. \'{"gamma_x": 6.0, "gamma_psi": 5.2}\'',
-    )
-    p.add_argument("--seed", type=int, default=0, help="master seed (run r uses SeedSequence(seed).spawn(R)[r])")
-    p.add_argument("--out", type=Path, default=Path("reproduce"), help="output directory")
-    p.add_argument("--bin", type=int, default=50, help="episodes per bin (paper: 50)")
-    p.add_argument("--net-arch", type=int, nargs="+", default=[3], help="hidden layer sizes (paper: 3)")
-    p.add_argument(
-        "--baseline",
-        choices=["none", "average"],
-        default="none",
-        help="reward baseline: none (Table 1) or average (OLGARB, Weaver & Tao 2001)",
-    )
-    p.add_argument(
-        "--baseline-rate",
-        type=float,
-        default=None,
-        help="with --baseline average: exponential rate in (0, 1] (default: the running mean)",
-    )
-    p.add_argument("--trace-reset", action="store_true", help="zero the trace at episode ends (paper: never)")
-    p.add_argument(
-        "--step-rule",
-        choices=["sgd", "adam", "rmsprop"],
-        default="sgd",
-        help="step of Table 1 line 8: sgd (the paper), adam (Kingma & Ba 2015) or rmsprop",
-    )
-    p.add_argument(
-        "--step-rule-kwargs",
-        type=str,
-        default=None,
-        metavar="JSON",
-        help='step rule options as JSON, e.g. \'{"beta1": 0.9, "beta2": 0.999, "eps": 1e-8}\'',
-    )
-    p.add_argument(
-        "--init",
-        choices=["ortho", "default", "uniform"],
-        default="ortho",
-        help="initial weights: ortho (SB3's, ortho_init=True), default (PyTorch's nn.Linear) or uniform (libpg's)",
-    )
-    p.add_argument("--init-scale", type=float, default=None, metavar="S", help="with --init uniform: U(-S, S)")
-    p.add_argument(
-        "--obs-scale",
-        type=float,
-        nargs=4,
-        default=None,
-        metavar="S",
-        help="fixed factors of the inputs d, e, d_dot, e_dot, e.g. 0.05 0.318 0.333 0.333 (paper: none)",
-    )
+    add = p.add_argument
+    # fmt: off
+    add("--alpha", type=float, nargs="+", default=list(PAPER_ALPHAS), help="step sizes (Table 1 line 8)")
+    add("--beta", type=float, nargs="+", default=list(PAPER_BETAS), help="trace discounts (line 7)")
+    add("--runs", type=int, default=100, help="independent runs per setting (paper: 100)")
+    add("--episodes", type=int, default=100_000, help="episodes per run (paper: 100,000)")
+    add("--protocol", choices=protocols, default="fixed", help="start protocol")
+    add("--eval-protocol", choices=protocols, default=None,
+        help="plot evaluation episodes of this protocol instead of the training episodes (see --eval-every)")
+    add("--eval-every", type=int, default=1000,
+        help="with --eval-protocol: training episodes between evaluations of --bin episodes (one curve point)")
+    add("--actions", choices=list(ACTION_SETS), default="single",
+        help="the env's action set: single (one force per action) or combined (surge and yaw force together)")
+    add("--coefficients", type=str, default=None, metavar="JSON",
+        help='model coefficients of eq. (10)-(11) as JSON, e.g. \'{"gamma_x": 6.0, "gamma_psi": 5.2}\'')
+    add("--seed", type=int, default=0, help="master seed (run r uses SeedSequence(seed).spawn(R)[r])")
+    add("--out", type=Path, default=Path("reproduce"), help="output directory")
+    add("--bin", type=int, default=50, help="episodes per bin (paper: 50)")
+    # OLPOMDP's options beyond alpha and beta (sb3_olpomdp.options.OLPOMDPOptions checks them all)
+    add("--net-arch", type=int, nargs="+", default=[3], help="hidden layer sizes (paper: 3)")
+    add("--baseline", choices=["none", "average"], default="none",
+        help="reward baseline: none (Table 1) or average (OLGARB, Weaver & Tao 2001)")
+    add("--baseline-rate", type=float, default=None,
+        help="with --baseline average: exponential rate in (0, 1] (default: the running mean)")
+    add("--trace-reset", action="store_true", help="zero the trace at episode ends (paper: never)")
+    add("--step-rule", choices=list(STEP_RULE_KWARGS), default="sgd",
+        help="step of Table 1 line 8: sgd (the paper), adam (Kingma & Ba 2015) or rmsprop")
+    add("--step-rule-kwargs", type=str, default=None, metavar="JSON",
+        help='step rule options as JSON, e.g. \'{"beta1": 0.9, "beta2": 0.999, "eps": 1e-8}\'')
+    add("--init", choices=list(INITS), default="ortho",
+        help="initial weights: ortho (SB3's, ortho_init=True), default (PyTorch's nn.Linear) or uniform (libpg's)")
+    add("--init-scale", type=float, default=None, metavar="S", help="with --init uniform: U(-S, S)")
+    add("--obs-scale", type=float, nargs=4, default=None, metavar="S",
+        help="fixed factors of the inputs d, e, d_dot, e_dot, e.g. 0.05 0.318 0.333 0.333 (paper: none)")
+    # fmt: on
     return _add_run_options(p)
 
 
