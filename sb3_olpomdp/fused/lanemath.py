@@ -22,7 +22,8 @@ bit: the engine's vehicle states equal the Gymnasium env's to ~1e-13 rather than
   reduction intervals (0, 7/16, 11/16, 1] and its degree-22 polynomial, then the octant's reflections
   with pi/2 and pi split in two parts.  ``atan2(+-0, +0) = +-0`` and ``atan2(+-0, -0) = +-pi`` as libm;
   infinite arguments give NaN (libm gives multiples of pi/4).
-* :func:`exp` -- fdlibm's ``exp`` with ``2^k`` from a table; for the soft-max and ``tanh`` of the policy.
+* :func:`exp` -- fdlibm's ``exp`` with ``2^k`` built from its exponent bits (a bit cast, :func:`_pow2`; a table
+  lookup would be a gather, 20% of the policy's time); for the soft-max and ``tanh`` of the policy.
 * ``sqrt``, ``floor`` (as a float) and ``pi`` are the standard library's and NumPy's (LLVM vectorises
   ``sqrt`` and ``floor`` itself), so that this module can stand for ``math`` in the dynamics.
 """
@@ -33,6 +34,9 @@ import math
 
 import numba
 import numpy as np
+from llvmlite import ir
+from numba import types
+from numba.extending import intrinsic
 
 pi = math.pi
 
@@ -87,14 +91,30 @@ _P2 = -2.77777777770155933842e-03
 _P3 = 6.61375632143793436117e-05
 _P4 = -1.65339022054652515390e-06
 _P5 = 4.13813679705723846039e-08
-#: 2^k for k = -1022 ... 1023 (the exponents of normal doubles), indexed by k + 1022.
-_POW2 = np.ldexp(1.0, np.arange(-1022, 1024))
 #: Above this, e^x overflows to inf (fdlibm's o_threshold).
 _EXP_OVERFLOW = 7.09782712893383973096e02
 #: Below this |x|, sin x rounds to x (fdlibm's threshold 2^-27).
 _TINY = 7.450580596923828e-09
 
 _jit = numba.njit(cache=True, error_model="numpy")
+
+
+@intrinsic
+def _double_from_bits(typingctx, bits):  # noqa: ARG001 (numba's signature)
+    """The float64 whose IEEE-754 bit pattern is the int64 ``bits`` (a bit cast: no instruction in a vector)."""
+    if not isinstance(bits, types.Integer):
+        return None
+
+    def codegen(context, builder, signature, args):
+        return builder.bitcast(args[0], ir.DoubleType())
+
+    return types.float64(types.int64), codegen
+
+
+@_jit
+def _pow2(k: float) -> float:
+    """``2^k`` for an integral float ``k`` in [-1022, 1023], built from its exponent bits (no table gather)."""
+    return _double_from_bits((np.int64(k) + 1023) << 52)
 
 
 @_jit
@@ -186,7 +206,7 @@ def exp(x: float) -> float:
     """``e^x`` within 1 ulp for -708 <= x <= 709.78, branch-free: fdlibm ``__ieee754_exp``.
 
     ``x = k ln2 + r`` (|r| <= ln2/2, ln2 in two parts), e^r from fdlibm's degree-5 Remez polynomial in the
-    form ``1 - ((lo - r c / (2 - c)) - hi)``, times ``2^k`` from a table (so that the lanes gather it).
+    form ``1 - ((lo - r c / (2 - c)) - hi)``, times ``2^k`` (:func:`_pow2`, exact).
     Below -708 it gives 0 (libm: subnormals down to -745), above 709.78 ``inf``; NaN gives NaN.
     """
     xc = min(max(x, -708.0), _EXP_OVERFLOW)
@@ -197,7 +217,7 @@ def exp(x: float) -> float:
     t = r * r
     c = r - t * (_P1 + t * (_P2 + t * (_P3 + t * (_P4 + t * _P5))))
     y = 1.0 - ((lo - (r * c) / (2.0 - c)) - hi)
-    v = y * _POW2[np.int64(min(k, 1023.0)) + 1022] * (2.0 if k > 1023.0 else 1.0)  # k = 1024 near the top
+    v = y * _pow2(min(k, 1023.0)) * (2.0 if k > 1023.0 else 1.0)  # k = 1024 near the top
     v = 0.0 if x < -708.0 else v
     return math.inf if x > _EXP_OVERFLOW else v
 
