@@ -85,22 +85,22 @@ def forward(theta: np.ndarray, layout: np.ndarray, work: Scratch, n_b: int) -> N
 @_jit
 def soft_max(layout: np.ndarray, work: Scratch, n_b: int) -> None:
     """eq. (3)'s numerators in place of the logits in ``work.delta[L - 1]``: ``exp(o_j - max o)``, stabilised by the
-    max like the SB3 path, those below :data:`SUBNORMAL_FLUSH` set to 0; their sum into ``work.lanes_f32[1]``."""
+    max like the SB3 path, those below :data:`SUBNORMAL_FLUSH` set to 0; their sum into ``work.total``."""
     last = layout.shape[0] - 1
     n_act = layout[last, 3]
-    out, mx, total = work.delta[last], work.lanes_f32[0], work.lanes_f32[1]
+    delta, mx, total = work.delta, work.mx, work.total
     for b in range(n_b):
-        mx[b] = out[0, b]
+        mx[b] = delta[last, 0, b]
         total[b] = np.float32(0.0)
     for j in range(1, n_act):
         for b in range(n_b):
-            mx[b] = max(mx[b], out[j, b])
+            mx[b] = max(mx[b], delta[last, j, b])
     for j in range(n_act):
         for b in range(n_b):
-            ex = exp32(out[j, b] - mx[b])
+            ex = exp32(delta[last, j, b] - mx[b])
             if ex < SUBNORMAL_FLUSH:
                 ex = np.float32(0.0)
-            out[j, b] = ex
+            delta[last, j, b] = ex
             total[b] += ex
 
 
@@ -109,20 +109,19 @@ def draw(layout: np.ndarray, work: Scratch, n_b: int) -> None:
     """Table 1 line 5: ``u_t ~ mu(theta, y_t)`` by inverting the CDF with one float32 uniform ``work.u[b]``
     (``sb3_olpomdp.score_function.sample_categorical``: the count of ``cumsum(Pr) <= u``), into ``work.action``.
 
-    ``work.delta[L - 1]`` must hold the soft-max numerators and ``work.lanes_f32[1]`` their sum (:func:`soft_max`);
+    ``work.delta[L - 1]`` must hold the soft-max numerators and ``work.total`` their sum (:func:`soft_max`);
     it is left holding ``-Pr_j`` (eq. 4 with ``d_j = 0``, completed by :func:`choose`).
     """
     last = layout.shape[0] - 1
     n_act = layout[last, 3]
-    out, u, action = work.delta[last], work.u, work.action
-    total, cum = work.lanes_f32[1], work.lanes_f32[2]
+    delta, u, action, total, cum = work.delta, work.u, work.action, work.total, work.cum
     for b in range(n_b):
         cum[b] = np.float32(0.0)
         action[b] = 0
     for j in range(n_act):
         for b in range(n_b):
-            p = out[j, b] / total[b]
-            out[j, b] = -p
+            p = delta[last, j, b] / total[b]
+            delta[last, j, b] = -p
             cum[b] += p
             if cum[b] <= u[b]:
                 action[b] += 1
@@ -132,13 +131,13 @@ def draw(layout: np.ndarray, work: Scratch, n_b: int) -> None:
 def most_probable(layout: np.ndarray, work: Scratch, n_b: int) -> None:
     """The first most probable action instead of the drawn one (greedy evaluation), from ``-Pr_j`` (:func:`draw`)."""
     last = layout.shape[0] - 1
-    out, best, action = work.delta[last], work.lanes_f32[3], work.action
+    delta, best, action = work.delta, work.best, work.action
     for b in range(n_b):
         best[b] = np.float32(-1.0)
         action[b] = 0
     for j in range(layout[last, 3]):
         for b in range(n_b):
-            p = -out[j, b]
+            p = -delta[last, j, b]
             better = p > best[b]
             best[b] = p if better else best[b]
             action[b] = j if better else action[b]
@@ -151,13 +150,13 @@ def choose(layout: np.ndarray, work: Scratch, n_b: int) -> None:
     (eq. 5, the outputs being linear)."""
     last = layout.shape[0] - 1
     n_act = layout[last, 3]
-    out, action = work.delta[last], work.action
+    delta, action = work.delta, work.action
     for b in range(n_b):
         action[b] = min(action[b], n_act - 1)
     for j in range(n_act):  # a select, so that the loop vectorises
         for b in range(n_b):
-            dj = out[j, b]
-            out[j, b] = (dj + np.float32(1.0)) if action[b] == j else dj
+            dj = delta[last, j, b]
+            delta[last, j, b] = (dj + np.float32(1.0)) if action[b] == j else dj
 
 
 @_jit

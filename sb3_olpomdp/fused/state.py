@@ -97,8 +97,9 @@ class Scratch(NamedTuple):
     :param acts: (L + 1, width + 1, B) float32; ``acts[l]`` is layer ``l``'s input, and ``acts[l, n_in]`` the
         constant 1 whose weight is the bias
     :param delta: (L, width, B) float32 local gradients of each layer's outputs (first the logits)
-    :param acc: (B,) float32 sums; ``lanes_f32``: (4, B) float32 (the soft-max's max, total, cumulative sum and
-        the greedy choice's best probability)
+    :param acc: (B,) float32 sums; ``mx``, ``total``, ``cum``: (B,) float32 the soft-max's max, sum and cumulative
+        sum; ``best``: (B,) float32 the greedy choice's best probability (every array of the step is a field of its
+        own: a view such as ``delta[l]`` would count a reference at every step)
     :param u: (B,) float32 action uniforms of the step; ``sig``: (B,) float32 reward signal of eq. (7)
     :param action: (B,) int64 chosen actions; ``tau``: (2, B) float64 their thrusts; ``reward``: (B,) float64
     """
@@ -106,7 +107,10 @@ class Scratch(NamedTuple):
     acts: np.ndarray
     delta: np.ndarray
     acc: np.ndarray
-    lanes_f32: np.ndarray
+    mx: np.ndarray
+    total: np.ndarray
+    cum: np.ndarray
+    best: np.ndarray
     u: np.ndarray
     sig: np.ndarray
     action: np.ndarray
@@ -122,12 +126,10 @@ def scratch(layout: np.ndarray, width: int, n_b: int) -> Scratch:
     for layer in range(n_layers):
         acts[layer, layout[layer, 2], :] = np.float32(1.0)
     delta = np.zeros((n_layers, width, n_b), dtype=np.float32)
-    acc = np.zeros(n_b, dtype=np.float32)
-    lanes_f32 = np.zeros((4, n_b), dtype=np.float32)
-    u = np.zeros(n_b, dtype=np.float32)
-    sig = np.zeros(n_b, dtype=np.float32)
+    f32 = [np.zeros(n_b, dtype=np.float32) for _ in range(7)]  # acc, mx, total, cum, best, u, sig
     action = np.zeros(n_b, dtype=np.int64)
-    return Scratch(acts, delta, acc, lanes_f32, u, sig, action, np.zeros((2, n_b)), np.zeros(n_b))
+    return Scratch(acts, delta, f32[0], f32[1], f32[2], f32[3], f32[4], f32[5], f32[6], action, np.zeros((2, n_b)),
+                   np.zeros(n_b))  # fmt: skip
 
 
 @numba.njit(cache=True)

@@ -102,14 +102,14 @@ def draw_start(protocol: int, rng: np.ndarray, b: int, state: np.ndarray, target
 def observe_lanes(lanes: Lanes, obs_scale: np.ndarray, work: Scratch, n_b: int) -> None:
     """Table 1 line 4: ``y_t = float32(observe(state_t)) * obs_scale`` (Sec. 3.3: d, e, d_dot, e_dot) into
     ``work.acts[0, :4]`` (float32 product, as ``OLPOMDPPolicy.extract_features``)."""
-    state, target, y = lanes.state, lanes.target, work.acts[0]
+    state, target, acts = lanes.state, lanes.target, work.acts
     for b in range(n_b):
-        x, y_, psi, vx, vpsi = state[0, b], state[1, b], state[2, b], state[3, b], state[4, b]
-        d, e, d_dot, e_dot = observe(x, y_, psi, vx, vpsi, target[0, b], target[1, b])
-        y[0, b] = np.float32(d) * obs_scale[0]
-        y[1, b] = np.float32(e) * obs_scale[1]
-        y[2, b] = np.float32(d_dot) * obs_scale[2]
-        y[3, b] = np.float32(e_dot) * obs_scale[3]
+        x, y, psi, vx, vpsi = state[0, b], state[1, b], state[2, b], state[3, b], state[4, b]
+        d, e, d_dot, e_dot = observe(x, y, psi, vx, vpsi, target[0, b], target[1, b])
+        acts[0, 0, b] = np.float32(d) * obs_scale[0]
+        acts[0, 1, b] = np.float32(e) * obs_scale[1]
+        acts[0, 2, b] = np.float32(d_dot) * obs_scale[2]
+        acts[0, 3, b] = np.float32(e_dot) * obs_scale[3]
 
 
 @_inline_dynamics
