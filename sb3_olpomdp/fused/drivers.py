@@ -36,7 +36,7 @@ def padded_width(n: int, lanes: int) -> int:
 
 @numba.njit(parallel=True, cache=True)
 def run_blocks(runs: Runs, task: Task, opts: Options, n_steps: int, t0: int, block: int, lanes: int, learn: bool,
-               greedy: bool, given: Given) -> None:  # fmt: skip
+               greedy: bool, given: Given | None) -> None:  # fmt: skip
     """Advance every run by ``n_steps`` steps of Table 1 (``learn``) or of its fixed policy (evaluation), in
     blocks of up to ``block`` runs in lock-step, parallel over blocks.
 
@@ -44,7 +44,7 @@ def run_blocks(runs: Runs, task: Task, opts: Options, n_steps: int, t0: int, blo
     :param t0: updates done so far (the same for every run)
     :param lanes: pad blocks as :func:`padded_width` says for it (:data:`LANE_MULTIPLE`; 1: never)
     :param greedy: take the most probable actions (evaluation); the uniforms are drawn all the same
-    :param given: :func:`.state.nothing_given`, or for one run (replay, ``block`` 1) its episode starts and
+    :param given: None (:func:`.state.nothing_given`), or for one run (replay, ``block`` 1) its episode starts and
         uniforms, and the arrays to record its steps in
     """
     n_runs = runs.theta.shape[0]

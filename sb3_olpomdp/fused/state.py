@@ -69,8 +69,8 @@ class Lanes(NamedTuple):
 
 
 class Given(NamedTuple):
-    """Draws given instead of taken from the generators, and the record of each step (replay, for tests); every
-    array empty (:func:`nothing_given`) to draw and record nothing.
+    """Draws given instead of taken from the generators, and the record of each step (replay, for tests); None
+    (:func:`nothing_given`) to draw and record nothing.
 
     :param starts: (n_episodes, 7) float64 episode starts ``(x, y, psi, v_x, v_psi, tx, ty)`` of lane 0
     :param uniforms: (k,) float32 action uniforms of lane 0, one per step
@@ -84,11 +84,10 @@ class Given(NamedTuple):
     rewards: np.ndarray
 
 
-@numba.njit(cache=True)
-def nothing_given() -> Given:
-    """A :class:`Given` of empty arrays: draws from the generators, no record."""
-    return Given(np.zeros((0, 7)), np.zeros(0, dtype=np.float32), np.zeros((0, 5)), np.zeros(0, dtype=np.int64),
-                 np.zeros(0))  # fmt: skip
+def nothing_given() -> None:
+    """No :class:`Given`: draws from the generators, no record (None: the kernels' branches for a replay are
+    compiled out)."""
+    return None
 
 
 class Scratch(NamedTuple):

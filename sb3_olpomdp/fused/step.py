@@ -35,10 +35,10 @@ from sb3_olpomdp.fused.update import Options, ascend, rule_coefficients, signal
 
 
 @numba.njit(cache=True, error_model="numpy")
-def start_episodes(lanes: Lanes, protocol: int, given: Given, n_b: int) -> None:
+def start_episodes(lanes: Lanes, protocol: int, given: Given | None, n_b: int) -> None:
     """Every lane's episode start: the given one (replay) or drawn (:func:`.task.draw_start`; the first episode's
     for lanes not started)."""
-    if given.starts.shape[0] > 0:
+    if given is not None:
         lanes.state[:, 0] = given.starts[lanes.n_done[0], :5]
         lanes.target[:, 0] = given.starts[lanes.n_done[0], 5:]
         return
@@ -62,7 +62,7 @@ def end_episodes(lanes: Lanes, opts: Options, learn: bool, n_b: int) -> None:
 
 @numba.njit(cache=True, error_model="numpy")
 def advance(lanes: Lanes, work: Scratch, task: Task, opts: Options, n_b: int, es: int, n_steps: int, t0: int,
-            learn: bool, greedy: bool, given: Given) -> int:  # fmt: skip
+            learn: bool, greedy: bool, given: Given | None) -> int:  # fmt: skip
     """``n_steps`` steps of Table 1 (lines 4-8) for the first ``n_b`` lanes of a block, in place.
 
     :param lanes: the block; ``work``: its work arrays (:func:`.state.scratch`: allocated by the caller, as
@@ -73,20 +73,21 @@ def advance(lanes: Lanes, work: Scratch, task: Task, opts: Options, n_b: int, es
     :param t0: updates done before (Adam's bias correction and the running mean's ``1/t`` count from it)
     :param learn: do lines 7-8 (training, replay), or not (evaluation: ``theta`` fixed)
     :param greedy: take the most probable action instead of drawing (evaluation; the uniforms are drawn all the same)
-    :param given: draws to use instead of the generators' and arrays to record each step in (lane 0; replay)
+    :param given: None, or draws to use instead of the generators' and arrays to record each step in (lane 0;
+        replay).  A type, not a value, so that numba compiles the replay apart: its stores into ``given`` could
+        alias the lanes' arrays, which made the single-run step 25% slower.
     :return: the block's step in the episode after the call
     """
     layout = task.layout
-    replaying, record = given.uniforms.shape[0] > 0, given.states.shape[0] > 0
     t = t0
     for i in range(n_steps):
         if es == 0:
             start_episodes(lanes, task.protocol, given, n_b)
-        if replaying:
-            work.u[0] = given.uniforms[i]
-        else:
+        if given is None:
             for b in range(n_b):
                 work.u[b] = uniform_f32(lanes.rng, b)
+        else:
+            work.u[0] = given.uniforms[i]
         observe_lanes(lanes, task.obs_scale, work, n_b)  # line 4: y_t
         forward(lanes.theta, layout, work, n_b)  # line 5: Fig. 1, eq. (12)
         soft_max(layout, work, n_b)  # line 5: eq. (3)
@@ -107,7 +108,7 @@ def advance(lanes: Lanes, work: Scratch, task: Task, opts: Options, n_b: int, es
         if es >= task.episode_steps:
             es = 0
             end_episodes(lanes, opts, learn, n_b)
-        if record:
+        if given is not None:
             given.states[i] = lanes.state[:, 0]
             given.actions[i] = work.action[0]
             given.rewards[i] = work.reward[0]
