@@ -1,17 +1,20 @@
 """The driver of :func:`sb3_olpomdp.fused.step.advance`: training, evaluation and replay of R runs in blocks
 (:func:`run_blocks`, parallel over blocks).
 
-:func:`run_blocks` cuts the runs into blocks of up to ``block``, one block per ``prange`` iteration, copies each
-into private lane-major arrays (:func:`.state.lanes_of`; no false sharing between threads), advances it and
-writes it back.  A block's runs must be at the same step of their episodes (they reset together); blocks are
-padded to whole vectors as :func:`padded_width` says.  Results do not depend on the blocks: a lane does exactly
-the operations of a single learner.
+:func:`run_blocks` cuts the runs into blocks of up to ``block`` and gives them to numba's number of threads;
+each thread's :func:`run_block` copies its block into private lane-major arrays (:func:`.state.lanes_of`; no
+false sharing between threads), advances it and writes it back, the GIL released.  (Python threads rather than
+a ``prange``: the parallel-loop machinery of numba cost a third of a cold start's compilation.)  A block's runs
+must be at the same step of their episodes (they reset together); blocks are padded to whole vectors as
+:func:`padded_width` says.  Results do not depend on the blocks: a lane does exactly the operations of a single
+learner.
 """
 
 from __future__ import annotations
 
+from concurrent.futures import ThreadPoolExecutor
+
 import numba
-from numba import prange
 
 from sb3_olpomdp.fused.state import Given, Runs, lanes_of, scratch, store
 from sb3_olpomdp.fused.step import advance
@@ -34,11 +37,27 @@ def padded_width(n: int, lanes: int) -> int:
     return w if 4 * n >= w else n
 
 
-@numba.njit(parallel=True, cache=True)
+@numba.njit(cache=True, nogil=True)
+def run_block(runs: Runs, task: Task, opts: Options, n_steps: int, t0: int, lo: int, hi: int, lanes: int,
+              learn: bool, greedy: bool, given: Given | None) -> None:  # fmt: skip
+    """Advance runs ``lo .. hi - 1`` (one block, at the same ``ep_step``) by ``n_steps`` steps in lock-step, in place
+    (the arguments as :func:`run_blocks`'s)."""
+    w = padded_width(hi - lo, lanes)
+    blk_lanes = lanes_of(runs, lo, hi, w)
+    es0 = runs.ep_step[lo]
+    if w == 1:  # a literal width: the single-run specialisation of the step, its lane loops gone
+        work = scratch(task.layout, task.width, 1)
+        es = advance(blk_lanes, work, task, opts, 1, es0, n_steps, t0, learn, greedy, given)
+    else:
+        work = scratch(task.layout, task.width, w)
+        es = advance(blk_lanes, work, task, opts, w, es0, n_steps, t0, learn, greedy, given)
+    store(runs, blk_lanes, lo, hi, es)
+
+
 def run_blocks(runs: Runs, task: Task, opts: Options, n_steps: int, t0: int, block: int, lanes: int, learn: bool,
                greedy: bool, given: Given | None) -> None:  # fmt: skip
     """Advance every run by ``n_steps`` steps of Table 1 (``learn``) or of its fixed policy (evaluation), in
-    blocks of up to ``block`` runs in lock-step, parallel over blocks.
+    blocks of up to ``block`` runs in lock-step, parallel over blocks (``numba.get_num_threads()`` threads).
 
     :param runs: the runs (updated in place); the runs of a block must be at the same ``ep_step``
     :param t0: updates done so far (the same for every run)
@@ -48,17 +67,14 @@ def run_blocks(runs: Runs, task: Task, opts: Options, n_steps: int, t0: int, blo
         uniforms, and the arrays to record its steps in
     """
     n_runs = runs.theta.shape[0]
-    n_blocks = (n_runs + block - 1) // block
-    for blk in prange(n_blocks):
-        lo = blk * block
-        hi = min(n_runs, lo + block)
-        w = padded_width(hi - lo, lanes)
-        blk_lanes = lanes_of(runs, lo, hi, w)
-        es0 = runs.ep_step[lo]
-        if w == 1:  # a literal width: the single-run specialisation of the step, its lane loops gone
-            work = scratch(task.layout, task.width, 1)
-            es = advance(blk_lanes, work, task, opts, 1, es0, n_steps, t0, learn, greedy, given)
-        else:
-            work = scratch(task.layout, task.width, w)
-            es = advance(blk_lanes, work, task, opts, w, es0, n_steps, t0, learn, greedy, given)
-        store(runs, blk_lanes, lo, hi, es)
+    spans = [(lo, min(n_runs, lo + block)) for lo in range(0, n_runs, block)]
+    args = (int(n_steps), int(t0))
+    flags = (int(lanes), bool(learn), bool(greedy), given)
+    threads = min(numba.get_num_threads(), len(spans))
+    if threads <= 1:
+        for lo, hi in spans:
+            run_block(runs, task, opts, *args, lo, hi, *flags)
+        return
+    with ThreadPoolExecutor(threads) as pool:
+        for done in [pool.submit(run_block, runs, task, opts, *args, lo, hi, *flags) for lo, hi in spans]:
+            done.result()

@@ -132,20 +132,35 @@ def scratch(layout: np.ndarray, width: int, n_b: int) -> Scratch:
 
 
 @numba.njit(cache=True)
-def padded_rows(rows: np.ndarray, width: int) -> np.ndarray:
-    """A copy of ``rows`` (n, ...) with ``width`` rows, rows ``n ..`` copies of row 0."""
-    n = rows.shape[0]
-    out = np.empty((width,) + rows.shape[1:], dtype=rows.dtype)
-    out[:n] = rows
-    for b in range(n, width):
-        out[b] = rows[0]
+def _lane_columns(rows: np.ndarray, lo: int, hi: int, width: int) -> np.ndarray:
+    """Rows ``lo .. hi - 1`` of ``rows`` (R, m) as columns, (m, width) C-contiguous, the columns from ``hi - lo`` on
+    copies of row ``lo`` (element loops: a slice assignment would compile numba's shape-mismatch messages)."""
+    out = np.empty((rows.shape[1], width), dtype=rows.dtype)
+    for b in range(width):
+        r = lo + b if lo + b < hi else lo
+        for q in range(rows.shape[1]):
+            out[q, b] = rows[r, q]
     return out
 
 
 @numba.njit(cache=True)
-def _columns(rows: np.ndarray, width: int) -> np.ndarray:
-    """The rows (n, m) padded to ``width`` (:func:`padded_rows`), transposed: (m, width), C-contiguous."""
-    return np.ascontiguousarray(padded_rows(rows, width).T)
+def _lane_values(values: np.ndarray, lo: int, hi: int, width: int) -> np.ndarray:
+    """Entries ``lo .. hi - 1`` of ``values`` (R,), padded to ``width`` with copies of entry ``lo``."""
+    out = np.empty(width, dtype=values.dtype)
+    for b in range(width):
+        out[b] = values[lo + b if lo + b < hi else lo]
+    return out
+
+
+@numba.njit(cache=True)
+def _lane_rows(rows: np.ndarray, lo: int, hi: int, width: int) -> np.ndarray:
+    """Rows ``lo .. hi - 1`` of ``rows`` (R, m), padded to ``width`` rows with copies of row ``lo`` (not transposed)."""
+    out = np.empty((width, rows.shape[1]), dtype=rows.dtype)
+    for b in range(width):
+        r = lo + b if lo + b < hi else lo
+        for q in range(rows.shape[1]):
+            out[b, q] = rows[r, q]
+    return out
 
 
 @numba.njit(cache=True)
@@ -153,28 +168,46 @@ def lanes_of(runs: Runs, lo: int, hi: int, width: int) -> Lanes:
     """Private, lane-major copies of runs ``lo .. hi - 1``, padded to ``width`` lanes with copies of run ``lo``
     (padded lanes compute what run ``lo`` computes and are discarded by :func:`store`)."""
     return Lanes(
-        _columns(runs.theta[lo:hi], width), _columns(runs.z[lo:hi], width), _columns(runs.m1[lo:hi], width),
-        _columns(runs.m2[lo:hi], width), padded_rows(runs.baseline[lo:hi], width),
-        _columns(runs.state[lo:hi], width), _columns(runs.target[lo:hi], width), padded_rows(runs.rng[lo:hi], width),
-        padded_rows(runs.started[lo:hi], width), padded_rows(runs.ep_return[lo:hi], width),
-        padded_rows(runs.n_done[lo:hi], width), padded_rows(runs.returns[lo:hi], width),
+        _lane_columns(runs.theta, lo, hi, width), _lane_columns(runs.z, lo, hi, width),
+        _lane_columns(runs.m1, lo, hi, width), _lane_columns(runs.m2, lo, hi, width),
+        _lane_values(runs.baseline, lo, hi, width), _lane_columns(runs.state, lo, hi, width),
+        _lane_columns(runs.target, lo, hi, width), _lane_values(runs.rng, lo, hi, width),
+        _lane_values(runs.started, lo, hi, width), _lane_values(runs.ep_return, lo, hi, width),
+        _lane_values(runs.n_done, lo, hi, width), _lane_rows(runs.returns, lo, hi, width),
     )  # fmt: skip
+
+
+@numba.njit(cache=True)
+def _store_columns(rows: np.ndarray, columns: np.ndarray, lo: int, hi: int) -> None:
+    """``rows[lo + b, q] = columns[q, b]`` for the first ``hi - lo`` columns (the inverse of :func:`_lane_columns`)."""
+    for b in range(hi - lo):
+        for q in range(rows.shape[1]):
+            rows[lo + b, q] = columns[q, b]
+
+
+@numba.njit(cache=True)
+def _store_values(values: np.ndarray, lanes: np.ndarray, lo: int, hi: int) -> None:
+    """``values[lo + b] = lanes[b]`` for the first ``hi - lo`` lanes."""
+    for b in range(hi - lo):
+        values[lo + b] = lanes[b]
 
 
 @numba.njit(cache=True)
 def store(runs: Runs, lanes: Lanes, lo: int, hi: int, ep_step: int) -> None:
     """Write the first ``hi - lo`` lanes back to runs ``lo .. hi - 1``, now at step ``ep_step`` of their episode."""
-    n = hi - lo
-    runs.theta[lo:hi] = lanes.theta[:, :n].T
-    runs.z[lo:hi] = lanes.z[:, :n].T
-    runs.m1[lo:hi] = lanes.m1[:, :n].T
-    runs.m2[lo:hi] = lanes.m2[:, :n].T
-    runs.baseline[lo:hi] = lanes.baseline[:n]
-    runs.state[lo:hi] = lanes.state[:, :n].T
-    runs.target[lo:hi] = lanes.target[:, :n].T
-    runs.rng[lo:hi] = lanes.rng[:n]
-    runs.started[lo:hi] = lanes.started[:n]
-    runs.ep_step[lo:hi] = ep_step
-    runs.ep_return[lo:hi] = lanes.ep_return[:n]
-    runs.n_done[lo:hi] = lanes.n_done[:n]
-    runs.returns[lo:hi] = lanes.returns[:n]
+    _store_columns(runs.theta, lanes.theta, lo, hi)
+    _store_columns(runs.z, lanes.z, lo, hi)
+    _store_columns(runs.m1, lanes.m1, lo, hi)
+    _store_columns(runs.m2, lanes.m2, lo, hi)
+    _store_values(runs.baseline, lanes.baseline, lo, hi)
+    _store_columns(runs.state, lanes.state, lo, hi)
+    _store_columns(runs.target, lanes.target, lo, hi)
+    _store_values(runs.rng, lanes.rng, lo, hi)
+    _store_values(runs.started, lanes.started, lo, hi)
+    for b in range(hi - lo):
+        runs.ep_step[lo + b] = ep_step
+    _store_values(runs.ep_return, lanes.ep_return, lo, hi)
+    _store_values(runs.n_done, lanes.n_done, lo, hi)
+    for b in range(hi - lo):
+        for e in range(runs.returns.shape[1]):
+            runs.returns[lo + b, e] = lanes.returns[b, e]
