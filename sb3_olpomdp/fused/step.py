@@ -29,6 +29,7 @@ import numpy as np
 
 from sb3_olpomdp.fused.policy import back_propagate, choose, draw, forward, most_probable, soft_max
 from sb3_olpomdp.fused.rng import uniform_f32
+from sb3_olpomdp.fused.simd import arrays_do_not_overlap, prefer_wide_vectors
 from sb3_olpomdp.fused.state import Given, Lanes, Scratch
 from sb3_olpomdp.fused.task import Task, draw_start, move_lanes, observe_lanes
 from sb3_olpomdp.fused.update import Options, ascend, rule_coefficients, signal
@@ -78,6 +79,8 @@ def advance(lanes: Lanes, work: Scratch, task: Task, opts: Options, n_b: int, es
         alias the lanes' arrays, which made the single-run step 25% slower.
     :return: the block's step in the episode after the call
     """
+    prefer_wide_vectors(n_b)  # :mod:`.simd`: 8 doubles or 16 floats per vector on AVX-512
+    arrays_do_not_overlap(n_b)  # the block's arrays are private copies, the task's read only
     layout = task.layout
     t = t0
     for i in range(n_steps):
