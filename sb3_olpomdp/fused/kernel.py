@@ -9,6 +9,7 @@ The kernels are modules of one concept each:
 * :mod:`.update` -- the trace (eq. 2) and the step (eq. 7) with OLPOMDP's variants (:class:`Options`);
 * :mod:`.state` -- the learner state as data (:class:`Runs`, :class:`Lanes`) and a step's work arrays;
 * :mod:`.step` -- :func:`advance`, the steps of Table 1 for a block of any width: the only place where they meet;
+* :mod:`.simd` -- the code-generation hints of the block step (512-bit vectors, arrays that do not overlap);
 * :mod:`.drivers` -- :func:`run_blocks`: training, evaluation and replay, in parallel blocks.
 """
 

@@ -16,7 +16,8 @@ Per environment step, for every lane (run) ``b`` of the block (one iteration of 
 flags: ``learn`` (lines 7-8), ``greedy`` (the most probable action), and :class:`~.state.Given` draws with a
 record of every step.  A block of any width B (1 included) is advanced in lock-step: every loop over lanes is
 independent and free of calls and branches, so LLVM vectorises the whole step across runs, and a lane does the
-scalar operations of one learner.  Called with the width a literal 1, numba compiles it once more for a single
+scalar operations of one learner; for a block, LLVM is told to use 512-bit vectors and that the block's arrays
+do not overlap (:mod:`.simd`).  Called with the width a literal 1, numba compiles it once more for a single
 run, the loops over lanes gone.  The pieces are inlined (numba IR) into this one function: a call per piece, or
 a piece inlined into another, would count the references of every array of the block at every step, which costs
 more than the arithmetic of a single run.
