@@ -25,6 +25,7 @@ from __future__ import annotations
 import argparse
 import importlib
 import os
+import resource
 import subprocess
 import sys
 import tempfile
@@ -43,14 +44,18 @@ _STARTUP = (
 )
 
 
-def startup_seconds(cache_dir: str, package: str = "sb3_olpomdp", path: str | None = None) -> float:
-    """Seconds from import to the first finished kernel call, in a fresh interpreter using ``cache_dir``."""
+def startup_seconds(cache_dir: str, package: str = "sb3_olpomdp", path: str | None = None) -> tuple[float, float]:
+    """(wall seconds from import to the first finished kernel call, CPU seconds of the whole interpreter), in a
+    fresh interpreter using ``cache_dir``."""
     env = dict(os.environ, NUMBA_CACHE_DIR=cache_dir)
     if path:
         env["PYTHONPATH"] = os.pathsep.join([path, env.get("PYTHONPATH", "")])
     code = _STARTUP.replace("PKG", package)
+    before = resource.getrusage(resource.RUSAGE_CHILDREN)
     out = subprocess.run([sys.executable, "-c", code], env=env, check=True, capture_output=True, text=True)
-    return float(out.stdout.strip().splitlines()[-1])
+    after = resource.getrusage(resource.RUSAGE_CHILDREN)
+    cpu = (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime)
+    return float(out.stdout.strip().splitlines()[-1]), cpu
 
 
 def _timed(n_steps: int, run: Callable[[], object]) -> tuple[float, float]:
@@ -154,7 +159,8 @@ def main() -> None:
             with tempfile.TemporaryDirectory() as cache:
                 cold = startup_seconds(cache, package, args.baseline_path)
                 warm = startup_seconds(cache, package, args.baseline_path)
-            print(f"{package} start-up: first (compiling) {cold:.1f} s, second (cached) {warm:.1f} s")
+            print(f"{package} start-up: first (compiling) {cold[0]:.1f} s ({cold[1]:.1f} s CPU), "
+                  f"second (cached) {warm[0]:.1f} s ({warm[1]:.1f} s CPU)")  # fmt: skip
     contenders = _contenders(args, "sb3_olpomdp", "")
     if args.baseline_package:
         contenders += _contenders(args, args.baseline_package, "baseline: ")

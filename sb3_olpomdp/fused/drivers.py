@@ -45,11 +45,10 @@ def run_block(runs: Runs, task: Task, opts: Options, n_steps: int, t0: int, lo: 
     w = padded_width(hi - lo, lanes)
     blk_lanes = lanes_of(runs, lo, hi, w)
     es0 = runs.ep_step[lo]
+    work = scratch(task.layout, task.width, w)
     if w == 1:  # a literal width: the single-run specialisation of the step, its lane loops gone
-        work = scratch(task.layout, task.width, 1)
         es = advance(blk_lanes, work, task, opts, 1, es0, n_steps, t0, learn, greedy, given)
     else:
-        work = scratch(task.layout, task.width, w)
         es = advance(blk_lanes, work, task, opts, w, es0, n_steps, t0, learn, greedy, given)
     store(runs, blk_lanes, lo, hi, es)
 

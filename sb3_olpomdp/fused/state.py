@@ -17,6 +17,10 @@ from typing import NamedTuple
 import numba
 import numpy as np
 
+#: The copies' element loops are inlined into :func:`lanes_of` and :func:`store` (numba IR): one compiled function
+#: each, not one per array type (a cold start compiles faster).
+_inline = numba.njit(cache=True, inline="always")
+
 
 class Runs(NamedTuple):
     """The arrays of R runs a kernel call advances, one row per run (all updated in place).
@@ -131,7 +135,7 @@ def scratch(layout: np.ndarray, width: int, n_b: int) -> Scratch:
                    np.zeros(n_b))  # fmt: skip
 
 
-@numba.njit(cache=True)
+@_inline
 def _lane_columns(rows: np.ndarray, lo: int, hi: int, width: int) -> np.ndarray:
     """Rows ``lo .. hi - 1`` of ``rows`` (R, m) as columns, (m, width) C-contiguous, the columns from ``hi - lo`` on
     copies of row ``lo`` (element loops: a slice assignment would compile numba's shape-mismatch messages)."""
@@ -143,7 +147,7 @@ def _lane_columns(rows: np.ndarray, lo: int, hi: int, width: int) -> np.ndarray:
     return out
 
 
-@numba.njit(cache=True)
+@_inline
 def _lane_values(values: np.ndarray, lo: int, hi: int, width: int) -> np.ndarray:
     """Entries ``lo .. hi - 1`` of ``values`` (R,), padded to ``width`` with copies of entry ``lo``."""
     out = np.empty(width, dtype=values.dtype)
@@ -152,7 +156,7 @@ def _lane_values(values: np.ndarray, lo: int, hi: int, width: int) -> np.ndarray
     return out
 
 
-@numba.njit(cache=True)
+@_inline
 def _lane_rows(rows: np.ndarray, lo: int, hi: int, width: int) -> np.ndarray:
     """Rows ``lo .. hi - 1`` of ``rows`` (R, m), padded to ``width`` rows with copies of row ``lo`` (not transposed)."""
     out = np.empty((width, rows.shape[1]), dtype=rows.dtype)
@@ -177,7 +181,7 @@ def lanes_of(runs: Runs, lo: int, hi: int, width: int) -> Lanes:
     )  # fmt: skip
 
 
-@numba.njit(cache=True)
+@_inline
 def _store_columns(rows: np.ndarray, columns: np.ndarray, lo: int, hi: int) -> None:
     """``rows[lo + b, q] = columns[q, b]`` for the first ``hi - lo`` columns (the inverse of :func:`_lane_columns`)."""
     for b in range(hi - lo):
@@ -185,7 +189,7 @@ def _store_columns(rows: np.ndarray, columns: np.ndarray, lo: int, hi: int) -> N
             rows[lo + b, q] = columns[q, b]
 
 
-@numba.njit(cache=True)
+@_inline
 def _store_values(values: np.ndarray, lanes: np.ndarray, lo: int, hi: int) -> None:
     """``values[lo + b] = lanes[b]`` for the first ``hi - lo`` lanes."""
     for b in range(hi - lo):
