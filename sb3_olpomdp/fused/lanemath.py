@@ -129,13 +129,17 @@ def _kernel_cos(r: float) -> float:
 
 
 @_jit
+def _quadrant(x: float) -> tuple[float, float, float]:
+    """``(q, sin r, cos r)`` for ``x = k pi/2 + r``, ``q = k mod 4`` (fdlibm's reduction and kernels)."""
+    q, r = _reduce(x)
+    return q, _kernel_sin(r), _kernel_cos(r)
+
+
+@_jit
 def sin(x: float) -> float:
     """``sin x`` within 1 ulp for |x| < 2^20 pi/2, branch-free (see the module docstring)."""
-    q, r = _reduce(x)
-    s = _kernel_sin(r)
-    c = _kernel_cos(r)
-    odd = (q == 1.0) | (q == 3.0)
-    v = c if odd else s
+    q, s, c = _quadrant(x)
+    v = c if (q == 1.0) | (q == 3.0) else s
     v = -v if q >= 2.0 else v
     return x if abs(x) < _TINY else v  # fdlibm's sin(x) = x below 2^-27: keeps the sign of -0.0
 
@@ -143,11 +147,8 @@ def sin(x: float) -> float:
 @_jit
 def cos(x: float) -> float:
     """``cos x`` within 1 ulp for |x| < 2^20 pi/2, branch-free (see the module docstring)."""
-    q, r = _reduce(x)
-    s = _kernel_sin(r)
-    c = _kernel_cos(r)
-    odd = (q == 1.0) | (q == 3.0)
-    v = s if odd else c
+    q, s, c = _quadrant(x)
+    v = s if (q == 1.0) | (q == 3.0) else c
     return -v if (q == 1.0) | (q == 2.0) else v
 
 
