@@ -43,7 +43,10 @@ def prefer_wide_vectors(typingctx, n_b):  # noqa: ARG001 (numba's signature)
 
     def codegen(context, builder, signature, args):
         if not one:
-            set.add(builder.function.attributes, PREFER_WIDE)
+            try:
+                set.add(builder.function.attributes, PREFER_WIDE)
+            except TypeError:  # an llvmlite whose attributes are not a set: no hint, the same numbers, slower
+                pass
         return context.get_dummy_value()
 
     return types.none(n_b), codegen
