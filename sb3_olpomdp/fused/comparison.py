@@ -124,8 +124,6 @@ def train_fused(
     """
     from torch.utils.tensorboard import SummaryWriter
 
-    from sb3_olpomdp.fused.engine import FusedOLPOMDP
-
     t_call = time.perf_counter()
     cfg = _parse(env_id, env_kwargs, hyperparams)
     eval_cfg = _parse(env_id, {**(env_kwargs or {}), **(eval_env_kwargs or {})}, hyperparams)
@@ -133,7 +131,7 @@ def train_fused(
         raise ValueError(
             f"n_timesteps={n_timesteps}, eval_freq={eval_freq}, n_eval_episodes={n_eval_episodes} must all be >= 1"
         )
-    engine = FusedOLPOMDP.from_options(cfg["options"], n_runs=1, seed=seed, **_env(cfg))
+    engine = make_engine(cfg, 1, seed)
     _warm_up(engine, cfg, eval_cfg, deterministic)
     start = time.perf_counter()  # the clock starts when learning starts: compilation and warm-up are outside it
     out = Path(log_dir)
@@ -189,15 +187,23 @@ def _learn_logging(engine: Any, writer: Any, eval_cfg: dict[str, Any], seed: int
 def _warm_up(engine: Any, cfg: dict[str, Any], eval_cfg: dict[str, Any], deterministic: bool) -> None:
     """Compile (or load from numba's cache) the kernels this run calls, on a throwaway copy of ``engine``, so
     that no run's clock includes compilation: one training step and one 1-step evaluation episode."""
-    from sb3_olpomdp.fused.engine import FusedOLPOMDP, evaluate
+    from sb3_olpomdp.fused.engine import evaluate
 
-    twin = FusedOLPOMDP.from_options(cfg["options"], n_runs=engine.n_runs, seed=0, **_env(cfg))
+    twin = make_engine(cfg, engine.n_runs, 0)
     twin.learn_steps(1)
     evaluate(twin.theta[0], 1, twin.net_arch, eval_cfg["protocol"], seed=0, deterministic=deterministic,
              coefficients=eval_cfg["coefficients"], episode_steps=1, obs_scale=twin.options.obs_scale,
              actions=eval_cfg["actions"])  # fmt: skip
 
 
-def _env(cfg: dict[str, Any]) -> dict[str, Any]:
-    """The env's arguments of :class:`FusedOLPOMDP` in a parsed config."""
-    return {key: cfg[key] for key in ("protocol", "coefficients", "episode_steps", "actions")}
+def make_engine(cfg: dict[str, Any], n_runs: int, seed: int) -> Any:
+    """The :class:`~sb3_olpomdp.fused.FusedOLPOMDP` of a parsed config (:func:`_parse`): its options and env.
+
+    :param cfg: the parsed config
+    :param n_runs: independent runs
+    :param seed: the master seed
+    """
+    from sb3_olpomdp.fused.engine import FusedOLPOMDP
+
+    env = {key: cfg[key] for key in ("protocol", "coefficients", "episode_steps", "actions")}
+    return FusedOLPOMDP.from_options(cfg["options"], n_runs=n_runs, seed=seed, **env)

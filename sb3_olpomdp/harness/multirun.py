@@ -59,7 +59,9 @@ def check_cell(env_id: str, env_kwargs: dict[str, Any], hyperparams: dict[str, A
     :param env_kwargs: the cell's env kwargs
     :param hyperparams: the cell's hyperparameters
     """
-    _engine(_config(env_id, env_kwargs, hyperparams), 1, 0)
+    from sb3_olpomdp.fused.comparison import make_engine as engine_of
+
+    engine_of(_config(env_id, env_kwargs, hyperparams), 1, 0)
 
 
 def _coefficients(env_kwargs: dict[str, Any]) -> dict[str, Any] | None:
@@ -93,21 +95,15 @@ def cell_meta(task: RunTask, cfg: dict[str, Any] | None = None) -> dict[str, Any
     } | variant_meta(found)  # fmt: skip
 
 
-def _engine(cfg: dict[str, Any], n_runs: int, seed: int) -> Any:
-    """The fused engine of the parsed options ``cfg`` (:func:`engine_config`)."""
-    from sb3_olpomdp.fused import FusedOLPOMDP
-
-    env = {key: cfg[key] for key in ("protocol", "actions", "coefficients", "episode_steps")}
-    return FusedOLPOMDP.from_options(cfg["options"], n_runs=n_runs, seed=seed, **env)
-
-
 def make_engine(task: RunTask, cfg: dict[str, Any]) -> Any:
     """The cell's :class:`~sb3_olpomdp.fused.FusedOLPOMDP` (R runs, seeded by the task's seed).
 
     :param task: a multi-run task
     :param cfg: its :func:`engine_config`
     """
-    return _engine(cfg, int(task.extra["multirun"]["runs"]), task.seed)
+    from sb3_olpomdp.fused.comparison import make_engine as engine_of
+
+    return engine_of(cfg, int(task.extra["multirun"]["runs"]), task.seed)
 
 
 def evaluation_point(engine: Any, cfg: dict[str, Any], settings: dict[str, Any], seed: int, k: int) -> np.ndarray:
