@@ -205,23 +205,21 @@ VARIANT_DEFAULTS = {
 }
 
 
+def options_variant(options: OLPOMDPOptions, actions: str, coefficients: dict | None) -> dict:
+    """The variant keys of a setting's ``meta`` (the engine's keys of VARIANT_DEFAULTS): the learning rule's
+    options besides alpha, beta and net_arch, with ``step_rule_kwargs`` only the values that differ from the step
+    rule's defaults (None if none does), and the env's action set and coefficient overrides."""
+    found = {key: getattr(options, key) for key in ("baseline", "baseline_rate", "trace_reset", "step_rule", "init",
+                                                    "init_scale")}  # fmt: skip
+    found["step_rule_kwargs"] = options.changed_rule_kwargs
+    found["obs_scale"] = None if options.obs_scale is None else list(options.obs_scale)
+    return found | {"actions": actions, "coefficients": coefficients}
+
+
 def engine_variant(args: argparse.Namespace) -> dict:
-    """The options of :class:`FusedOLPOMDP` besides alpha, beta and net_arch that the arguments ask for (the
-    engine's keys of VARIANT_DEFAULTS); ``step_rule_kwargs`` keeps only the values that differ from the step rule's
-    defaults (None if none does)."""
-    options = options_for(args, args.alpha[0], args.beta[0])
-    return {
-        "baseline": options.baseline,
-        "baseline_rate": options.baseline_rate,
-        "trace_reset": options.trace_reset,
-        "step_rule": options.step_rule,
-        "step_rule_kwargs": options.changed_rule_kwargs,
-        "init": options.init,
-        "obs_scale": None if options.obs_scale is None else list(options.obs_scale),
-        "init_scale": options.init_scale,
-        "actions": args.actions,
-        "coefficients": _json_object(args.coefficients, "--coefficients") or None,
-    }
+    """:func:`options_variant` of the arguments."""
+    coefficients = _json_object(args.coefficients, "--coefficients") or None
+    return options_variant(options_for(args, args.alpha[0], args.beta[0]), args.actions, coefficients)
 
 
 def curve_options(args: argparse.Namespace) -> dict:

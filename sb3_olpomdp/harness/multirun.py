@@ -78,15 +78,11 @@ def cell_meta(task: RunTask, cfg: dict[str, Any] | None = None) -> dict[str, Any
     :param task: a multi-run task
     :param cfg: its :func:`engine_config` (computed if not given)
     """
-    from sb3_olpomdp.fused.reproduce import variant_meta
+    from sb3_olpomdp.fused.reproduce import options_variant, variant_meta
 
     cfg = engine_config(task) if cfg is None else cfg
     options, settings = cfg["options"], task.extra["multirun"]
-    found = {key: getattr(options, key) for key in ("baseline", "baseline_rate", "trace_reset", "step_rule", "init",
-                                                    "init_scale")}  # fmt: skip
-    found["step_rule_kwargs"] = options.changed_rule_kwargs
-    found["obs_scale"] = None if options.obs_scale is None else [float(s) for s in options.obs_scale]
-    found |= {"actions": cfg["actions"], "coefficients": _coefficients(task.env_kwargs)}
+    found = options_variant(options, cfg["actions"], _coefficients(task.env_kwargs))
     found |= {"eval_protocol": settings["eval_protocol"], "eval_every": settings["eval_every"]}
     return {
         "alpha": options.learning_rate, "beta": options.beta, "runs": int(settings["runs"]),
