@@ -35,8 +35,9 @@ STEP_RULE_KWARGS: dict[str, tuple[str, ...]] = {"sgd": (), "adam": ("beta1", "be
 ALGORITHM_OPTIONS = (
     "learning_rate", "beta", "baseline", "baseline_rate", "trace_reset", "step_rule", "step_rule_kwargs",
 )  # fmt: skip
-#: Options of :class:`OLPOMDPOptions` that live in ``policy_kwargs`` on the SB3 path.
-POLICY_OPTIONS = ("net_arch", "init", "init_scale", "obs_scale")
+#: Options of :class:`OLPOMDPOptions` that live in ``policy_kwargs`` on the SB3 path (and ``init``, which
+#: ``ortho_init`` may give instead).
+POLICY_OPTIONS = ("net_arch", "init_scale", "obs_scale")
 
 
 def _is_number(x: Any) -> bool:
@@ -193,10 +194,7 @@ class OLPOMDPOptions:
         plus ``net_arch``, ``init`` (or ``ortho_init``), ``init_scale`` and ``obs_scale`` of the policy's."""
         policy_kwargs = dict(policy_kwargs or {})
         init = policy_kwargs.get("init") or ("ortho" if policy_kwargs.get("ortho_init", True) else "default")
-        found = {name: policy_kwargs[name] for name in POLICY_OPTIONS[2:] if name in policy_kwargs}
-        net_arch = policy_kwargs.get("net_arch")
-        if net_arch is not None:
-            found["net_arch"] = check_net_arch(net_arch)
+        found = {name: policy_kwargs[name] for name in POLICY_OPTIONS if name in policy_kwargs}
         return cls(init=init, **found, **kwargs)
 
     def replace(self, **changes: Any) -> OLPOMDPOptions:

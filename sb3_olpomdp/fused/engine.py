@@ -47,6 +47,7 @@ from sb3_olpomdp.fused.network import (
 )
 from sb3_olpomdp.fused.rollouts import evaluate, replay
 from sb3_olpomdp.options import BASELINES, INITS, OLPOMDPOptions
+from sb3_olpomdp.step_rules import STEP_RULES
 
 __all__ = [
     "BASELINES", "INITS", "N_ACTIONS", "N_INPUTS", "STEP_RULES", "FusedOLPOMDP", "NetLayout", "action_probabilities",
@@ -54,7 +55,6 @@ __all__ = [
     "run_seeds",
 ]  # fmt: skip
 
-STEP_RULES = ("sgd", "adam", "rmsprop")
 #: The state arrays each variant adds to :meth:`FusedOLPOMDP.state_dict`.
 VARIANT_STATE = {"baseline_value": "baseline", "adam_m": "adam", "adam_v": "adam", "rmsprop_v": "rmsprop"}
 
