@@ -70,18 +70,19 @@ def kernel_runs(theta: np.ndarray, returns: np.ndarray, **arrays: np.ndarray):  
 
 def block_size(n_runs: int, block: int, aligned: bool = True) -> int:
     """Runs per lock-step block: at most ``block``, with the number of blocks a multiple of the numba threads;
-    1 (every run its own single-run block) where the blocks would not fill a vector (1-3 runs: the single-run
-    specialisation of the step is faster there) or the runs are not ``aligned`` at the same step of their episodes.
+    1 (every run its own single-run block) where the blocks would hold fewer than ``MIN_BLOCK_RUNS`` runs (1-3: the
+    single-run specialisation of the step is faster there) or the runs are not ``aligned`` at the same step of their
+    episodes.
     """
     import numba
 
-    from sb3_olpomdp.fused.kernel import LANE_MULTIPLE, padded_width
+    from sb3_olpomdp.fused.drivers import MIN_BLOCK_RUNS
 
     threads = numba.get_num_threads()
     n_blocks = -(-n_runs // block)
     n_blocks = -(-n_blocks // threads) * threads
     size = max(1, -(-n_runs // n_blocks))
-    return size if aligned and padded_width(size, LANE_MULTIPLE) >= LANE_MULTIPLE else 1
+    return size if aligned and size >= MIN_BLOCK_RUNS else 1
 
 
 def run_seeds(seed: int, n_runs: int) -> list[np.random.SeedSequence]:

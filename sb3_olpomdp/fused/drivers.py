@@ -21,10 +21,14 @@ from sb3_olpomdp.fused.step import advance
 from sb3_olpomdp.fused.task import Task
 from sb3_olpomdp.fused.update import Options
 
-#: A block of fewer runs than a multiple of this is padded up to one with copies of its first run: the
-#: compiler's vector loop takes 16 lanes at a time (4 doubles x 4 interleaved), and lanes beyond the last
-#: multiple of 16 run in a scalar remainder loop at a quarter of the speed (see ``benchmarks/``).
-LANE_MULTIPLE = 16
+#: A block of fewer runs than a multiple of this is padded up to one with copies of its first run: a vector
+#: holds 8 doubles (AVX-512, :mod:`.simd`), and lanes beyond the last whole vector run in a scalar remainder loop
+#: at a fraction of the speed.  (16 padded a setting's 50 runs per thread to 64 lanes: 9% slower than 56,
+#: ``benchmarks/fused_throughput.py``.)
+LANE_MULTIPLE = 8
+#: Fewer runs than this per block take the single-run step, run by run: a block of 2-3 runs padded to a vector
+#: is slower than 2-3 single runs.
+MIN_BLOCK_RUNS = 4
 
 
 @numba.njit(cache=True)

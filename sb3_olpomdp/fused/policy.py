@@ -68,9 +68,10 @@ def forward(theta: np.ndarray, layout: np.ndarray, work: Scratch, n_b: int) -> N
     for layer in range(last + 1):
         w_off, b_off, n_in, n_out = layout[layer, 0], layout[layer, 1], layout[layer, 2], layout[layer, 3]
         for j in range(n_out):
-            for b in range(n_b):
-                acc[b] = np.float32(0.0)
-            for i in range(n_in + 1):  # o_j = sum_i w_ji y_i + bias_j (the bias last)
+            k = param_index(w_off, b_off, n_in, j, 0)
+            for b in range(n_b):  # the first term as it is (0 + p == p): no zeroing, which LLVM makes a memset call
+                acc[b] = theta[k, b] * acts[layer, 0, b]
+            for i in range(1, n_in + 1):  # o_j = sum_i w_ji y_i + bias_j (the bias last)
                 k = param_index(w_off, b_off, n_in, j, i)
                 for b in range(n_b):
                     acc[b] += theta[k, b] * acts[layer, i, b]
@@ -167,9 +168,9 @@ def back_propagate(theta: np.ndarray, layout: np.ndarray, work: Scratch, layer: 
     acts, delta, acc = work.acts, work.delta, work.acc
     w_off, n_in, n_out = layout[layer, 0], layout[layer, 2], layout[layer, 3]
     for i in range(n_in):
-        for b in range(n_b):
-            acc[b] = np.float32(0.0)
-        for j in range(n_out):
+        for b in range(n_b):  # the first term as it is (see :func:`forward`)
+            acc[b] = delta[layer, 0, b] * theta[w_off + i, b]
+        for j in range(1, n_out):
             k = w_off + j * n_in + i
             for b in range(n_b):
                 acc[b] += delta[layer, j, b] * theta[k, b]
