@@ -13,6 +13,7 @@ from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
+import pandas as pd
 import pytest
 import yaml
 from tbparse import SummaryReader
@@ -209,3 +210,23 @@ def test_reproduce_on_a_local_ray_gives_the_same_cells(tmp_path, expected):
         np.testing.assert_array_equal(got_theta, theta)
         pids.add(read_result(out / "runs" / label / f"seed-{SEED}")["pid"])
     assert len(pids) == 2  # every cell in its own process
+
+
+def test_a_grid_over_an_env_kwarg_names_its_cells_in_the_report(tmp_path):
+    """Cells that share alpha and beta (a grid over the action set) are told apart by name in curves.csv,
+    summary.csv/.md and the figure's legend, not merged into one (alpha, beta) row."""
+    raw = dict(SPEC, grid={"env_kwargs.actions": ["single", "combined"]},
+               multirun={"runs": 2, "episodes": 100, "bin": 50, "chunk": 50})  # fmt: skip
+    raw["algos"] = {"olpomdp": {"learning_rate": 1e-3, "beta": 0.9, "policy_kwargs": {"net_arch": [3]}}}
+    sweep = tmp_path / "sweep"
+    assert main(["compare", str(_spec_file(tmp_path, raw)), "--out", str(sweep), "--jobs", "2", "--no-progress"]) == 0
+    assert main(["report", str(sweep)]) == 0
+    out = sweep / "report"
+    summary = pd.read_csv(out / "summary.csv")
+    assert sorted(summary["cell"]) == sorted(p.parent.parent.name for p in sweep.glob(f"*/seed-*/{CELL_FILE}"))
+    assert len(summary) == 2 and summary["alpha"].nunique() == 1 and summary["beta"].nunique() == 1
+    curves = pd.read_csv(out / "curves.csv")
+    assert curves.groupby("cell").size().tolist() == [2, 2]  # 100 episodes in bins of 50, per cell
+    table = (out / "summary.md").read_text()
+    assert all(f"| {name} |" in table for name in summary["cell"])
+    assert (out / "fig_alpha_0.001.png").stat().st_size > 0

@@ -20,9 +20,10 @@ def _pyplot():
 
 
 def plot_learning_curves(curves: pd.DataFrame, out_dir: Path) -> list[Path]:
-    """One PNG per alpha, in the style of Figs. 6-8: binned return vs episode, a curve per beta.
+    """One PNG per alpha, in the style of Figs. 6-8: binned return vs episode, a curve per beta (per cell, where
+    ``curves`` has a ``cell`` column: cells that alpha and beta do not name).
 
-    :param curves: rows ``alpha, beta, runs, episode, mean, std`` (``episode`` = last episode of the bin)
+    :param curves: rows ``[cell,] alpha, beta, runs, episode, mean, std`` (``episode`` = last episode of the bin)
     :param out_dir: where ``fig_alpha_<alpha>.png`` are written
     :return: the written paths
     """
@@ -32,11 +33,14 @@ def plot_learning_curves(curves: pd.DataFrame, out_dir: Path) -> list[Path]:
     paths = []
     for alpha, group in curves.groupby("alpha"):
         fig, ax = plt.subplots(figsize=(7, 4.2))
-        betas = sorted(group.groupby("beta"), key=lambda kv: -kv[0])
-        for (beta, g), color in zip(betas, sns.color_palette(n_colors=len(betas)), strict=True):
+        if "cell" in group:
+            lines = [(f"{name}", g) for name, g in group.groupby("cell", sort=False)]
+        else:
+            lines = [(f"beta = {beta:g}", g) for beta, g in sorted(group.groupby("beta"), key=lambda kv: -kv[0])]
+        for (name, g), color in zip(lines, sns.color_palette(n_colors=len(lines)), strict=True):
             runs = int(g["runs"].iloc[0])
             sns.lineplot(x=g["episode"].to_numpy(), y=g["mean"].to_numpy(), ax=ax, lw=1.2, color=color,
-                         label=f"beta = {beta:g} ({runs} runs)")  # fmt: skip
+                         label=f"{name} ({runs} runs)")  # fmt: skip
             ax.fill_between(g["episode"], g["mean"] - g["std"], g["mean"] + g["std"], color=color, alpha=0.15)
         ax.set_xlabel("episode")
         ax.set_ylabel("return per episode (bins of 50, mean over runs)")

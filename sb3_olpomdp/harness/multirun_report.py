@@ -3,14 +3,15 @@
 From saved cells ``(meta, binned, theta)`` it writes into one folder:
 
 * ``curves.csv`` -- alpha, beta (as given, ``1e-05``), runs, episode (last of the bin), mean, std, sem, q25,
-  q75 over runs (4 decimals);
+  q75 over runs (4 decimals); first a ``cell`` column (the cell's name) where alpha and beta do not name the
+  cells (a grid over another option or an env kwarg, several seeds): :func:`named_by_alpha_beta`;
 * ``summary.csv`` / ``summary.md`` -- converged return (mean of the last 1000 episodes: mean, std over
   runs, best and worst run), episodes until the mean curve first reaches -150 and -120 (Markdown by
-  :func:`~sb3_olpomdp.harness.report_tables.markdown`, the one Markdown writer);
+  :func:`~sb3_olpomdp.harness.report_tables.markdown`, the one Markdown writer); the ``cell`` column as above;
 * ``tb/<cell>/`` -- TensorBoard scalars ``reproduce/mean_return``, ``reproduce/std_return`` at step = episode
   (by :func:`~sb3_olpomdp.harness.report_tensorboard.tensorboard_writer`, rewritten, never duplicated);
-* ``fig_alpha_<alpha>.png`` (Figs. 6-8) and ``fig9_trajectory.png`` / ``.json`` (the best cell's best run on
-  ``uris_auv``'s chase protocol).
+* ``fig_alpha_<alpha>.png`` (Figs. 6-8: a curve per beta, or per cell where alpha and beta do not name them)
+  and ``fig9_trajectory.png`` / ``.json`` (the best cell's best run on ``uris_auv``'s chase protocol).
 """
 
 from __future__ import annotations
@@ -41,6 +42,17 @@ def cell_label(meta: dict[str, Any]) -> str:
     return f"a{meta['alpha']:g}_b{meta['beta']:g}"
 
 
+def named_by_alpha_beta(cells: Sequence[Cell], labels: Sequence[str]) -> bool:
+    """Whether every cell is named ``a<alpha>_b<beta>`` (:func:`cell_label`) and no two share alpha and beta: then
+    the tables and figures name the cells by alpha and beta alone (the paper's 3 x 3 grid), else by name too.
+
+    :param cells: the saved cells
+    :param labels: their names
+    """
+    names = [cell_label(meta) for meta, _, _ in cells]
+    return list(labels) == names and len(set(names)) == len(names)
+
+
 def _points(meta: dict[str, Any]) -> int:
     """Training episodes per curve point."""
     return int(meta.get("eval_every") or meta["bin"])
@@ -57,20 +69,23 @@ def first_reach(episodes: np.ndarray, curve: np.ndarray, threshold: float) -> fl
     return float(episodes[hit[0]]) if hit.size else float("nan")
 
 
-def curves_table(cells: Sequence[Cell]) -> pd.DataFrame:
-    """One row per (cell, point): alpha, beta, runs, episode, mean, std, sem, q25, q75 over runs.
+def curves_table(cells: Sequence[Cell], labels: Sequence[str] | None = None) -> pd.DataFrame:
+    """One row per (cell, point): alpha, beta, runs, episode, mean, std, sem, q25, q75 over runs; with ``labels``
+    first the cell's name (``cell``).
 
     :param cells: the saved cells
+    :param labels: their names, or None for no ``cell`` column
     """
     frames = []
-    for meta, binned, _ in cells:
+    for c, (meta, binned, _) in enumerate(cells):
         episodes = (np.arange(binned.shape[1]) + 1) * _points(meta)
         mean = binned.mean(axis=0)
         std = binned.std(axis=0, ddof=1) if binned.shape[0] > 1 else np.zeros_like(mean)
         q25, q75 = np.percentile(binned, [25, 75], axis=0)
         frames.append(pd.DataFrame(
-            {"alpha": meta["alpha"], "beta": meta["beta"], "runs": binned.shape[0], "episode": episodes,
-             "mean": mean, "std": std, "sem": std / np.sqrt(binned.shape[0]), "q25": q25, "q75": q75}
+            ({} if labels is None else {"cell": labels[c]})
+            | {"alpha": meta["alpha"], "beta": meta["beta"], "runs": binned.shape[0], "episode": episodes,
+               "mean": mean, "std": std, "sem": std / np.sqrt(binned.shape[0]), "q25": q25, "q75": q75}
         ))  # fmt: skip
     return pd.concat(frames, ignore_index=True)
 
@@ -80,23 +95,25 @@ def _converged(meta: dict[str, Any], binned: np.ndarray) -> np.ndarray:
     return binned[:, -max(1, CONVERGED_EPISODES // _points(meta)) :].mean(axis=1)
 
 
-def summary_table(cells: Sequence[Cell]) -> pd.DataFrame:
-    """One row per cell, sorted by alpha then beta descending (see the module docstring).
+def summary_table(cells: Sequence[Cell], labels: Sequence[str] | None = None) -> pd.DataFrame:
+    """One row per cell, sorted by alpha, then beta descending, then name (see the module docstring).
 
     :param cells: the saved cells
+    :param labels: their names, or None for no ``cell`` column
     """
     rows = []
-    for meta, binned, _ in cells:
+    for c, (meta, binned, _) in enumerate(cells):
         episodes = (np.arange(binned.shape[1]) + 1) * _points(meta)
         mean, last = binned.mean(axis=0), _converged(meta, binned)
-        rows.append(dict(
+        rows.append(({} if labels is None else {"cell": labels[c]}) | dict(
             alpha=meta["alpha"], beta=meta["beta"], runs=binned.shape[0], episodes=meta["episodes"],
             converged_mean=float(last.mean()), converged_std=float(last.std(ddof=1)) if last.size > 1 else 0.0,
             converged_best=float(last.max()), converged_worst=float(last.min()),
             **{f"episodes_to_{int(-t)}": first_reach(episodes, mean, t) for t in THRESHOLDS},
             seconds=meta.get("seconds", float("nan")), command=meta.get("command", ""),
         ))  # fmt: skip
-    return pd.DataFrame(rows).sort_values(["alpha", "beta"], ascending=[True, False])
+    order = ["alpha", "beta"] + ([] if labels is None else ["cell"])
+    return pd.DataFrame(rows).sort_values(order, ascending=[True, False, True][: len(order)], kind="stable")
 
 
 def summary_markdown(summary: pd.DataFrame) -> str:
@@ -108,7 +125,7 @@ def summary_markdown(summary: pd.DataFrame) -> str:
     def episodes(v: float) -> str:
         return "never" if not np.isfinite(v) else f"{int(v):,}"
 
-    table = pd.DataFrame({
+    table = pd.DataFrame(({"cell": list(summary["cell"])} if "cell" in summary else {}) | {
         "alpha": [f"{v:g}" for v in summary["alpha"]], "beta": [f"{v:g}" for v in summary["beta"]],
         "runs": [str(v) for v in summary["runs"]],
         "converged return (last 1000 ep.), mean ± std over runs": [
@@ -161,14 +178,15 @@ def write_multirun_report(
     if not cells:
         return
     out = Path(out)
-    curves = curves_table(cells)
+    labels = [cell_label(meta) for meta, _, _ in cells] if labels is None else list(labels)
+    named = None if named_by_alpha_beta(cells, labels) else labels  # the cell column, where alpha, beta don't name
+    curves = curves_table(cells, named)
     exact = curves.assign(alpha=curves["alpha"].map("{:g}".format), beta=curves["beta"].map("{:g}".format))
     write_text_atomic(out / "curves.csv", exact.to_csv(index=False, float_format="%.4f"))  # alpha 1e-05, not 0.0000
-    summary = summary_table(cells)
+    summary = summary_table(cells, named)
     write_text_atomic(out / "summary.csv", summary.to_csv(index=False))
     write_text_atomic(out / "summary.md", summary_markdown(summary))
-    for i, cell in enumerate(cells):
-        label = labels[i] if labels is not None else cell_label(cell[0])
+    for label, cell in zip(labels, cells, strict=True):
         write_curve_scalars(out / "tb" / label, curves_table([cell]))
     if figures:
         from sb3_olpomdp.fused.figures import plot_learning_curves
