@@ -230,3 +230,19 @@ def test_a_grid_over_an_env_kwarg_names_its_cells_in_the_report(tmp_path):
     table = (out / "summary.md").read_text()
     assert all(f"| {name} |" in table for name in summary["cell"])
     assert (out / "fig_alpha_0.001.png").stat().st_size > 0
+
+
+def test_report_compare_puts_the_cells_of_two_multirun_sweeps_in_one_report(tmp_path):
+    raw = dict(SPEC, multirun={"runs": 2, "episodes": 100, "bin": 50, "chunk": 50})
+    for name, seed in (("first", 0), ("second", 1)):
+        spec = _spec_file(tmp_path, dict(raw, seeds=[seed]))
+        assert main(["compare", str(spec), "--out", str(tmp_path / name), "--no-progress"]) == 0
+    out = tmp_path / "both"
+    assert main(["report", "--compare", str(tmp_path / "first"), str(tmp_path / "second"), "--out", str(out)]) == 0
+    summary = pd.read_csv(out / "report" / "summary.csv")
+    assert sorted(summary["cell"]) == sorted(f"{d}/{c}" for d in ("first", "second") for c in CELLS)
+    for d, seed in (("first", 0), ("second", 1)):  # each row is its folder's cell
+        _, binned, _ = load_cell(tmp_path / d / "a0.001_b0.9" / f"seed-{seed}" / CELL_FILE)
+        row = summary[summary["cell"] == f"{d}/a0.001_b0.9"].iloc[0]
+        assert row["converged_mean"] == pytest.approx(float(binned[:, -20:].mean(axis=1).mean()))
+    assert (out / "report" / "tb" / "second" / "a0.0001_b0.9").is_dir()

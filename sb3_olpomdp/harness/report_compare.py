@@ -7,6 +7,9 @@ are read where they are and the report (tables, figures, TensorBoard data) is wr
 
 Labels are kept as they are when no two folders share one; otherwise every label is prefixed with its folder's
 name (``random_starts/ppo``), or with its parent's too when folder names collide.
+
+Folders of ``multirun`` sweeps (cells of R runs each) are compared with each other the same way: their cells go into
+one multi-run report (``reproduce``'s tables, curves and figures), each named ``<folder>/<cell>``.
 """
 
 from __future__ import annotations
@@ -82,6 +85,9 @@ def write_compare_report(dirs: Sequence[Path], out: Path) -> Path:
             raise UsageError(f"--out {str(out)!r} is one of the compared folders: pass a new folder")
     specs = {d: load_spec_copy(d) for d in dirs}
     check_comparable(specs)
+    kinds = {d: bool(spec.get("multirun")) for d, spec in specs.items()}
+    if any(kinds.values()):
+        return _write_multirun_compare(dirs, specs, kinds, Path(out))
     loaded = {d: load_runs(d, specs[d]) for d in dirs}  # (table, runs not read in full) per folder
     tables = {d: table for d, (table, _) in loaded.items()}
     for d, table in tables.items():
@@ -104,3 +110,28 @@ def write_compare_report(dirs: Sequence[Path], out: Path) -> Path:
     table = pd.concat(frames, ignore_index=True).sort_values(["algo", "seed", "step"], ignore_index=True)
     Path(out).mkdir(parents=True, exist_ok=True)
     return render_report(Path(out) / REPORT_DIR, merged, table, failed, "\n".join(header))
+
+
+def _write_multirun_compare(dirs: list[Path], specs: dict[Path, dict[str, Any]], kinds: dict[Path, bool],
+                            out: Path) -> Path:  # fmt: skip
+    """``--compare`` of ``multirun`` sweeps: the cells of every folder in one multi-run report (``reproduce``'s
+    tables, curves and figures), each cell named ``<folder>/<cell>``; cells not finished are named and left out."""
+    from sb3_olpomdp.harness.multirun_report import load_sweep_cells, write_multirun_report
+
+    single = [str(d) for d, multirun in kinds.items() if not multirun]
+    if single:
+        raise UsageError(f"--compare mixes multirun sweeps with runs of single learners ({', '.join(single)}): "
+                         "compare multirun sweeps with multirun sweeps")  # fmt: skip
+    cells, labels, problems = [], [], []
+    for d, tag in zip(dirs, folder_tags(dirs), strict=True):
+        found, names, missing = load_sweep_cells(d, specs[d])
+        cells += found
+        labels += [f"{tag}/{name}" for name in names]
+        problems += [f"{tag}/{problem}" for problem in missing]
+    if not cells:
+        raise UsageError(f"no cell of {[str(d) for d in dirs]} can be read: {'; '.join(problems)}")
+    report_dir = out / REPORT_DIR
+    write_multirun_report(report_dir, cells, labels=labels)
+    for problem in problems:
+        print(f"left out: {problem}")
+    return report_dir
