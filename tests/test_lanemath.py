@@ -105,6 +105,22 @@ def test_exp_within_an_ulp_of_libm():
     assert np.isnan(edges[4]) and edges[5] == 1.0
 
 
+def test_expf_within_an_ulp_of_float32_exp():
+    """The soft-max's float32 exp (``kernel.exp32``) on its range, the soft-max's arguments o - max <= 0 most."""
+    rng = np.random.default_rng(4)
+    xs = np.r_[-rng.exponential(8.0, 200_000), rng.uniform(-87, 88.7, 100_000), [0.0, -1e-8, 1.0, -87.0, 88.7]]
+    xs = xs.astype(np.float32)
+    xs = xs[xs >= -87.0]  # below: 0 (the edges below), where float32 has only subnormals left
+    got = _map(kernel.exp32, xs)
+    assert got.dtype == np.float32
+    ref = np.exp(xs.astype(np.float64)).astype(np.float32)  # e^x of the float32 input, rounded once
+    bits = np.abs(got.view(np.int32).astype(np.int64) - ref.view(np.int32).astype(np.int64))
+    assert bits.max() <= 1 and 0.0 < np.mean(bits > 0) < 0.2  # within an ulp, most of them exact
+    edges = _map(kernel.exp32, np.array([-87.5, -1e4, 88.8, np.inf, -np.inf, np.nan], dtype=np.float32))
+    np.testing.assert_array_equal(edges[:5], [0.0, 0.0, np.inf, np.inf, 0.0])
+    assert np.isnan(edges[5])
+
+
 def test_tanh32_is_float32_tanh_correctly_rounded():
     rng = np.random.default_rng(3)
     xs = np.r_[rng.normal(size=200_000) * 4, [0.0, -0.0, 1e-4, -5e-4, 1e-3, 9.99, 10.0, 11.0, -11.0, 80.0]]

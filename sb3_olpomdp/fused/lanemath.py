@@ -24,6 +24,8 @@ bit: the engine's vehicle states equal the Gymnasium env's to ~1e-13 rather than
   infinite arguments give NaN (libm gives multiples of pi/4).
 * :func:`exp` -- fdlibm's ``exp`` with ``2^k`` built from its exponent bits (a bit cast, :func:`_pow2`; a table
   lookup would be a gather, 20% of the policy's time); for the soft-max and ``tanh`` of the policy.
+* :func:`expf` -- a float32 ``e^x`` (Cephes ``expf``: the same reduction in float32 and a degree-7 polynomial, no
+  division), within 1 ulp of ``float32(e^x)``: the soft-max's (eq. 3) numerators, float32 like the SB3 path's.
 * ``sqrt``, ``floor`` (as a float) and ``pi`` are the standard library's and NumPy's (LLVM vectorises
   ``sqrt`` and ``floor`` itself), so that this module can stand for ``math`` in the dynamics.
 """
@@ -74,12 +76,35 @@ _LN2_HI, _LN2_LO, _INVLN2, _P1, _P2, _P3, _P4, _P5 = (
     6.93147180369123816490e-01, 1.90821492927058770002e-10, 1.44269504088896338700e00, 1.66666666666666019037e-01,
     -2.77777777770155933842e-03, 6.61375632143793436117e-05, -1.65339022054652515390e-06, 4.13813679705723846039e-08,
 )
+# Cephes expf.c: ln2 in two parts (C1 = 0.693359375 exact in 9 bits), log2(e), the coefficients of e^r on
+# |r| <= ln2/2 in float32
+_F32 = np.float32
+_LN2_HI_F, _LN2_LO_F, _LOG2E_F = _F32(0.693359375), _F32(-2.12194440e-4), _F32(1.44269504088896341)
+_E0, _E1, _E2, _E3, _E4, _E5 = (
+    _F32(1.9875691500e-4), _F32(1.3981999507e-3), _F32(8.3334519073e-3), _F32(4.1665795894e-2),
+    _F32(1.6666665459e-1), _F32(5.0000001201e-1),
+)
+#: expf's range: above it e^x overflows float32; below it the result would be below float32's normal range.
+_EXPF_OVERFLOW, _EXPF_UNDERFLOW = _F32(88.72283), _F32(-87.0)
+
 #: Above this, e^x overflows to inf (fdlibm's o_threshold).
 _EXP_OVERFLOW = 7.09782712893383973096e02
 #: Below this |x|, sin x rounds to x (fdlibm's threshold 2^-27).
 _TINY = 7.450580596923828e-09
 
 _jit = numba.njit(cache=True, error_model="numpy")
+
+
+@intrinsic
+def _float_from_bits(typingctx, bits):  # noqa: ARG001 (numba's signature)
+    """The float32 whose IEEE-754 bit pattern is the int32 ``bits`` (a bit cast)."""
+    if not isinstance(bits, types.Integer):
+        return None
+
+    def codegen(context, builder, signature, args):
+        return builder.bitcast(builder.trunc(args[0], ir.IntType(32)), ir.FloatType())
+
+    return types.float32(bits), codegen
 
 
 @intrinsic
@@ -204,6 +229,26 @@ def exp(x: float) -> float:
     v = y * _pow2(min(k, 1023.0)) * (2.0 if k > 1023.0 else 1.0)  # k = 1024 near the top
     v = 0.0 if x < -708.0 else v
     return math.inf if x > _EXP_OVERFLOW else v
+
+
+@_jit
+def expf(x: np.float32) -> np.float32:
+    """float32 ``e^x`` within 1 ulp of ``float32(e^x)`` for -87 <= x <= 88.72, branch-free: Cephes ``expf``.
+
+    ``x = k ln2 + r`` (|r| <= ln2/2, ln2 in two parts, float32), ``e^r = 1 + r + r^2 P(r)`` with P of degree 5,
+    times ``2^k`` from its exponent bits.  Below -87 it gives 0 (float32's subnormals, and the soft-max flushes
+    anything below 1e-30 anyway), above 88.72 ``inf``; NaN gives NaN.
+    """
+    xc = min(max(x, _EXPF_UNDERFLOW), _EXPF_OVERFLOW)
+    k = np.floor(xc * _LOG2E_F + _F32(0.5))
+    r = (xc - k * _LN2_HI_F) - k * _LN2_LO_F
+    p = ((((_E0 * r + _E1) * r + _E2) * r + _E3) * r + _E4) * r + _E5
+    y = p * (r * r) + r + _F32(1.0)
+    ki = np.int64(k)
+    v = y * _float_from_bits((min(ki, 127) + 127) << 23) * (_F32(2.0) if ki > 127 else _F32(1.0))
+    v = _F32(0.0) if x < _EXPF_UNDERFLOW else v
+    v = _F32(np.inf) if x > _EXPF_OVERFLOW else v
+    return x if x != x else v  # NaN stays NaN
 
 
 @_jit

@@ -9,7 +9,8 @@ and, at row ``n_in``, the constant 1 whose weight is the bias; ``delta[l]`` (wid
 layer ``l``'s outputs.  Every loop over lanes is free of calls and branches (selects only), so LLVM
 vectorises it; the float32 operations of a lane are those of ``sb3_olpomdp.score_function``, in its order.
 
-``tanh`` and the soft-max ``exp`` use :func:`.lanemath.exp` (libm calls do not vectorise).
+``tanh`` uses :func:`.lanemath.exp` (float64) and the soft-max :func:`.lanemath.expf` (float32); libm calls do not
+vectorise.
 """
 
 from __future__ import annotations
@@ -49,8 +50,10 @@ def tanh32(a: np.float32) -> np.float32:
 
 @numba.njit(cache=True, error_model="numpy", inline="always")
 def exp32(a: np.float32) -> np.float32:
-    """float32 ``exp`` of the soft-max (eq. 3) through the float64 :func:`.lanemath.exp` (vectorisable)."""
-    return np.float32(lanemath.exp(float(a)))
+    """float32 ``exp`` of the soft-max (eq. 3): :func:`.lanemath.expf`, within 1 ulp of ``float32(e^a)`` like the
+    SB3 path's float32 soft-max (vectorisable, 16 floats a vector; the float64 ``exp`` it replaced cost the single
+    run 9% of its step)."""
+    return lanemath.expf(a)
 
 
 @numba.njit(cache=True, error_model="numpy", inline="always")
