@@ -12,6 +12,13 @@ from __future__ import annotations
 
 from typing import Any
 
+try:  # before any kernel is defined: numba's cache of the kernels is stale when any of their files changes
+    from sb3_olpomdp.fused.cache import install_engine_cache
+except ImportError:  # numba (the 'fused' extra) is not installed: nothing to cache
+    pass
+else:
+    install_engine_cache()
+
 __all__ = ["FusedOLPOMDP", "evaluate", "net_layout", "replay"]
 
 
