@@ -287,6 +287,20 @@ def test_compare_refuses_sweeps_with_different_thresholds(
     assert "--out" in capsys.readouterr().err
 
 
+def test_compare_refuses_to_mix_multirun_sweeps_with_runs_of_single_learners(
+    sweep: Path, tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    cells = tmp_path / "cells"
+    shutil.copytree(sweep, cells, ignore=shutil.ignore_patterns("report"))
+    spec = yaml.safe_load((cells / "spec.yml").read_text())
+    spec["multirun"] = {"runs": 2, "episodes": 100, "bin": 50}  # the same env and threshold, cells of R runs
+    (cells / "spec.yml").write_text(yaml.safe_dump(spec))
+    assert cli_main(["report", "--compare", str(cells), str(sweep), "--out", str(tmp_path / "x")]) == 2
+    err = capsys.readouterr().err.strip()
+    assert len(err.splitlines()) == 1 and "multirun" in err and str(sweep) in err
+    assert not (tmp_path / "x").exists()
+
+
 def test_compare_names_folders_by_their_shortest_distinct_suffix(tmp_path: Path) -> None:
     from sb3_olpomdp.harness.report_compare import folder_tags
 
