@@ -54,6 +54,10 @@ class SourceTreeLocator(caching._CacheLocator):
     :param tree: the files of the function's tree
     """
 
+    #: Marks the tree locators (those of other copies of this module too, e.g. a benchmark's renamed baseline
+    #: package): each leaves the others out when it looks for numba's own locator.
+    tree_locator = True
+
     def __init__(self, inner: caching._CacheLocator, tree: tuple[str, ...]) -> None:
         self._inner = inner
         self._tree = tree
@@ -77,7 +81,7 @@ class SourceTreeLocator(caching._CacheLocator):
         if tree is None:
             return None
         for other in _CACHE_IMPL._locator_classes:
-            if other is not cls:
+            if not getattr(other, "tree_locator", False):
                 inner = other.from_function(py_func, py_file)
                 if inner is not None:
                     return cls(inner, tree)

@@ -40,9 +40,12 @@ from sb3_olpomdp.fused.update import Options, ascend, rule_coefficients, signal
 def start_episodes(lanes: Lanes, protocol: int, given: Given | None, n_b: int) -> None:
     """Every lane's episode start: the given one (replay) or drawn (:func:`.task.draw_start`; the first episode's
     for lanes not started)."""
-    if given is not None:
-        lanes.state[:, 0] = given.starts[lanes.n_done[0], :5]
-        lanes.target[:, 0] = given.starts[lanes.n_done[0], 5:]
+    if given is not None:  # element loops: a slice is a view, which needs NRT (see :func:`advance`)
+        e = lanes.n_done[0]
+        for q in range(5):
+            lanes.state[q, 0] = given.starts[e, q]
+        for q in range(2):
+            lanes.target[q, 0] = given.starts[e, 5 + q]
         return
     for b in range(n_b):
         draw_start(protocol, lanes.rng, b, lanes.state, lanes.target, not lanes.started[b])
@@ -54,7 +57,9 @@ def start_episodes(lanes: Lanes, protocol: int, given: Given | None, n_b: int) -
 def end_episodes(lanes: Lanes, opts: Options, learn: bool, n_b: int) -> None:
     """Record every lane's return (while ``returns`` has room); with ``trace_reset`` zero the traces."""
     if learn and opts.trace_reset:
-        lanes.z[:, :] = np.float32(0.0)
+        for k in range(lanes.z.shape[0]):
+            for b in range(n_b):
+                lanes.z[k, b] = np.float32(0.0)
     cap = lanes.returns.shape[1]
     for b in range(n_b):
         if lanes.n_done[b] < cap:
@@ -62,7 +67,7 @@ def end_episodes(lanes: Lanes, opts: Options, learn: bool, n_b: int) -> None:
         lanes.n_done[b] += 1
 
 
-@numba.njit(cache=True, error_model="numpy")
+@numba.njit(cache=True, error_model="numpy", _nrt=False)
 def advance(lanes: Lanes, work: Scratch, task: Task, opts: Options, n_b: int, es: int, n_steps: int, t0: int,
             learn: bool, greedy: bool, given: Given | None) -> int:  # fmt: skip
     """``n_steps`` steps of Table 1 (lines 4-8) for the first ``n_b`` lanes of a block, in place.
@@ -113,7 +118,8 @@ def advance(lanes: Lanes, work: Scratch, task: Task, opts: Options, n_b: int, es
             es = 0
             end_episodes(lanes, opts, learn, n_b)
         if given is not None:
-            given.states[i] = lanes.state[:, 0]
+            for q in range(given.states.shape[1]):  # an element loop: a slice is a view, which needs NRT
+                given.states[i, q] = lanes.state[q, 0]
             given.actions[i] = work.action[0]
             given.rewards[i] = work.reward[0]
     return es
