@@ -57,9 +57,12 @@ def exp32(a: np.float32) -> np.float32:
 
 
 @numba.njit(cache=True, error_model="numpy", inline="always")
-def param_index(w_off: int, b_off: int, n_in: int, j: int, i: int) -> int:
-    """Index in ``theta`` of the weight from input ``i`` to unit ``j``; input ``n_in`` is the bias's constant 1."""
-    return w_off + j * n_in + i if i < n_in else b_off + j
+def param_index(w_off: int, b_off: int, n_in: int, j: int, i: int) -> np.uint64:
+    """Index in ``theta`` of the weight from input ``i`` to unit ``j``; input ``n_in`` is the bias's constant 1.
+
+    Unsigned, so that numba indexes with it as it is (a signed index is first wrapped when negative).
+    """
+    return np.uint64(w_off + j * n_in + i if i < n_in else b_off + j)
 
 
 @_jit
@@ -174,7 +177,7 @@ def back_propagate(theta: np.ndarray, layout: np.ndarray, work: Scratch, layer: 
         for b in range(n_b):  # the first term as it is (see :func:`forward`)
             acc[b] = delta[layer, 0, b] * theta[w_off + i, b]
         for j in range(1, n_out):
-            k = w_off + j * n_in + i
+            k = np.uint64(w_off + j * n_in + i)  # unsigned: see :func:`param_index`
             for b in range(n_b):
                 acc[b] += delta[layer, j, b] * theta[k, b]
         for b in range(n_b):

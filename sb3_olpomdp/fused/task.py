@@ -118,9 +118,10 @@ def move_lanes(lanes: Lanes, coef: np.ndarray, work: Scratch, n_b: int) -> None:
     ``work.reward[b] = r(i_{t+1})`` (Sec. 3.1) from the distance after it and add it to the episode's return."""
     state, target, action, tau, r = lanes.state, lanes.target, work.action, work.tau, work.reward
     ax, bx, gx, dx, ap, bp, gp, dp = coef[0], coef[1], coef[2], coef[3], coef[4], coef[5], coef[6], coef[7]
-    for b in range(n_b):  # the chosen thrusts (tau_x, tau_psi), a gather from the action set
-        tau[0, b] = coef[THRUSTS + 2 * action[b]]
-        tau[1, b] = coef[THRUSTS + 2 * action[b] + 1]
+    for b in range(n_b):  # the chosen thrusts (tau_x, tau_psi), a gather from the action set (unsigned index:
+        a = np.uint64(THRUSTS + 2 * action[b])  # numba wraps a signed one first)
+        tau[0, b] = coef[a]
+        tau[1, b] = coef[a + np.uint64(1)]
     for b in range(n_b):
         x, y, psi, vx, vpsi = state[0, b], state[1, b], state[2, b], state[3, b], state[4, b]
         x, y, psi, vx, vpsi = rk4_step(x, y, psi, vx, vpsi, tau[0, b], tau[1, b], _DT, ax, bx, gx, dx, ap, bp, gp, dp)
