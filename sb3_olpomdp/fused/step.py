@@ -20,7 +20,11 @@ scalar operations of one learner; for a block, LLVM is told to use 512-bit vecto
 do not overlap (:mod:`.simd`).  Called with the width a literal 1, numba compiles it once more for a single
 run, the loops over lanes gone.  The pieces are inlined (numba IR) into this one function: a call per piece, or
 a piece inlined into another, would count the references of every array of the block at every step, which costs
-more than the arithmetic of a single run.
+more than the arithmetic of a single run.  And :func:`advance` is compiled without numba's reference counting
+(``_nrt=False``; the functions it calls are compiled with its flags): its arrays are all the caller's and it creates
+none (no slices: element loops), so it needs no counts, while the counts numba still kept of the block's arrays
+were atomic ``lock`` instructions, about 450 ns per block-step, a third of a 32-lane step
+(``benchmarks/profile_step.py``).
 """
 
 from __future__ import annotations
