@@ -48,3 +48,52 @@ def test_a_literal_width_of_one_gets_neither_hint():
     text = _definition(_saxpy, literal[0])
     assert PREFER_WIDE not in text
     assert "noalias" not in text.split("\n")[0].split("excinfo")[-1]
+
+
+
+#: Trains a block and a single run with an empty numba cache (so that the compiled IR is at hand), then prints
+#: how many functions of the step there are and how many of them count references.
+_NRT_PROBE = """
+import sys
+sys.path.insert(0, {tests!r})
+from test_fused_simd import _function_bodies
+from sb3_olpomdp.fused import FusedOLPOMDP, drivers
+FusedOLPOMDP(n_runs=1).learn_steps(2)
+FusedOLPOMDP(n_runs=32).learn_steps(2)
+ir = drivers.run_block.inspect_llvm(drivers.run_block.signatures[0])
+steps = _function_bodies(ir, "step7advance")
+(block,) = _function_bodies(ir, "drivers9run_block")
+print(len(steps), sum("NRT_incref" in b or "NRT_decref" in b for b in steps), int("NRT_decref" in block))
+"""
+
+
+def _function_bodies(ir: str, name: str) -> list[str]:
+    """The LLVM IR bodies of every function whose ``define`` line names ``name`` (not its CPython wrapper)."""
+    bodies: list[list[str]] = []
+    current = None
+    for line in ir.splitlines():
+        if line.startswith("define"):
+            current = [] if (name in line and "cpython" not in line and "cfunc" not in line) else None
+            if current is not None:
+                bodies.append(current)
+        if current is not None:
+            current.append(line)
+    return ["\n".join(b) for b in bodies]
+
+
+def test_the_step_counts_no_references(tmp_path):
+    """The step is compiled without NRT: no atomic reference count of the block's arrays at every step (they were
+    a third of a 32-lane step), in the block and in the single-run specialisation; the driver, which allocates
+    the lanes, does count."""
+    import os
+    import subprocess
+    import sys
+    from pathlib import Path
+
+    code = _NRT_PROBE.format(tests=str(Path(__file__).parent))
+    env = dict(os.environ, NUMBA_CACHE_DIR=str(tmp_path / "cache"))
+    out = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True, check=True)
+    n_steps, counting, driver_counts = map(int, out.stdout.split())
+    assert n_steps == 2  # the block (any width) and the single run (width 1)
+    assert counting == 0
+    assert driver_counts == 1
