@@ -270,14 +270,19 @@ def test_compare_reports_several_sweeps_side_by_side(sweep: Path, tmp_path: Path
     assert str(again) in (both / "report" / "report.md").read_text()
 
 
+def _copy_with_spec(sweep: Path, copy: Path, **changes: Any) -> Path:
+    """A copy of ``sweep`` (its report left out) whose stored spec has ``changes``."""
+    shutil.copytree(sweep, copy, ignore=shutil.ignore_patterns("report"))
+    spec = yaml.safe_load((copy / "spec.yml").read_text())
+    (copy / "spec.yml").write_text(yaml.safe_dump(spec | changes))
+    return copy
+
+
 def test_compare_refuses_sweeps_with_different_thresholds(
     sweep: Path, tmp_path: Path, capsys: pytest.CaptureFixture[str]
 ) -> None:
-    other = tmp_path / "other"
-    shutil.copytree(sweep, other, ignore=shutil.ignore_patterns("report"))
-    spec = yaml.safe_load((other / "spec.yml").read_text())
-    spec["threshold"] = spec["threshold"] + 1
-    (other / "spec.yml").write_text(yaml.safe_dump(spec))
+    threshold = yaml.safe_load((sweep / "spec.yml").read_text())["threshold"]
+    other = _copy_with_spec(sweep, tmp_path / "other", threshold=threshold + 1)
     assert cli_main(["report", "--compare", str(sweep), str(other), "--out", str(tmp_path / "x")]) == 2
     err = capsys.readouterr().err.strip()
     assert len(err.splitlines()) == 1 and "threshold" in err and str(other) in err
@@ -290,11 +295,8 @@ def test_compare_refuses_sweeps_with_different_thresholds(
 def test_compare_refuses_to_mix_multirun_sweeps_with_runs_of_single_learners(
     sweep: Path, tmp_path: Path, capsys: pytest.CaptureFixture[str]
 ) -> None:
-    cells = tmp_path / "cells"
-    shutil.copytree(sweep, cells, ignore=shutil.ignore_patterns("report"))
-    spec = yaml.safe_load((cells / "spec.yml").read_text())
-    spec["multirun"] = {"runs": 2, "episodes": 100, "bin": 50}  # the same env and threshold, cells of R runs
-    (cells / "spec.yml").write_text(yaml.safe_dump(spec))
+    # the same env and threshold, but cells of R runs
+    cells = _copy_with_spec(sweep, tmp_path / "cells", multirun={"runs": 2, "episodes": 100, "bin": 50})
     assert cli_main(["report", "--compare", str(cells), str(sweep), "--out", str(tmp_path / "x")]) == 2
     err = capsys.readouterr().err.strip()
     assert len(err.splitlines()) == 1 and "multirun" in err and str(sweep) in err
