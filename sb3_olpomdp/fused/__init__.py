@@ -1,6 +1,7 @@
 """The fused multi-run OLPOMDP engine for the URIS task (numba), and the paper's Sec. 4 reproduction.
 
-Importing this package is cheap; numba compiles (or loads from its cache) on first use of the kernels.
+Importing this package compiles nothing (it imports numba to register the kernels' cache stamps, :mod:`.cache`);
+numba compiles (or loads from its cache) on first use of the kernels.
 
 * :class:`FusedOLPOMDP` -- R independent learners of Table 1 in one parallel kernel;
 * :func:`evaluate` -- roll out given weights; :func:`replay` -- the kernel driven by given draws;
