@@ -158,14 +158,17 @@ def ascend(lanes: Lanes, layout: np.ndarray, work: Scratch, opts: Options, c: tu
     w_off, b_off, n_in, n_out = layout[layer, 0], layout[layer, 1], layout[layer, 2], layout[layer, 3]
     beta, step = np.float32(opts.beta), c[5]
     sgd, adam = opts.step_rule == SGD, opts.step_rule == ADAM
-    for j in range(n_out):
-        for i in range(n_in + 1):
-            k = param_index(w_off, b_off, n_in, j, i)
-            if sgd:  # Table 1 line 8, eq. (7)
+    if sgd:  # Table 1 line 8, eq. (7)
+        for j in range(n_out):
+            for i in range(n_in + 1):
+                k = param_index(w_off, b_off, n_in, j, i)
                 for b in range(n_b):
                     zk = trace(z, k, b, beta, delta[layer, j, b] * acts[layer, i, b])
                     theta[k, b] += (sig[b] * zk) * step
-            else:  # Adam (Kingma & Ba 2015) / RMSprop on g = (r - b) z
-                for b in range(n_b):
-                    zk = trace(z, k, b, beta, delta[layer, j, b] * acts[layer, i, b])
-                    theta[k, b] += adaptive_step(m1, m2, k, b, sig[b] * zk, adam, c)
+        return
+    for j in range(n_out):  # Adam (Kingma & Ba 2015) / RMSprop on g = (r - b) z
+        for i in range(n_in + 1):
+            k = param_index(w_off, b_off, n_in, j, i)
+            for b in range(n_b):
+                zk = trace(z, k, b, beta, delta[layer, j, b] * acts[layer, i, b])
+                theta[k, b] += adaptive_step(m1, m2, k, b, sig[b] * zk, adam, c)
