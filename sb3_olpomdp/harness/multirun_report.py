@@ -218,6 +218,25 @@ def load_sweep_cells(out: Path, spec: dict[str, Any]) -> tuple[list[Cell], list[
     return cells, labels, problems
 
 
+def write_loaded_cells(report_dir: Path, cells: list[Cell], labels: list[str], problems: list[str], source: str,
+                       strict: bool = False) -> Path:  # fmt: skip
+    """:func:`write_multirun_report` of cells loaded by :func:`load_sweep_cells` into ``report_dir``; the cells that
+    could not be read are printed as left out.
+
+    :param source: what the cells were read from, for the error message
+    :param strict: a cell that is not finished is an error (else it is named and left out)
+    :raises UsageError: no cell (or, with ``strict``, not every cell) can be read
+    """
+    from sb3_olpomdp.errors import UsageError
+
+    if problems and (strict or not cells):
+        raise UsageError(f"{len(problems)} cell(s) of {source} cannot be read: {'; '.join(problems)}")
+    write_multirun_report(report_dir, cells, labels=labels)
+    for problem in problems:
+        print(f"left out: {problem}")
+    return report_dir
+
+
 def write_sweep_report(out: Path, spec: dict[str, Any], strict: bool) -> Path:
     """``report OUT`` of a ``multirun`` sweep: :func:`write_multirun_report` of its cells into ``OUT/report``.
 
@@ -226,13 +245,5 @@ def write_sweep_report(out: Path, spec: dict[str, Any], strict: bool) -> Path:
     :param strict: a cell that is not finished is an error (else it is named and left out)
     :raises UsageError: no cell (or, with ``strict``, not every cell) can be read
     """
-    from sb3_olpomdp.errors import UsageError
-
     cells, labels, problems = load_sweep_cells(out, spec)
-    if problems and (strict or not cells):
-        raise UsageError(f"{len(problems)} cell(s) of {str(out)!r} cannot be read: {'; '.join(problems)}")
-    report_dir = Path(out) / "report"
-    write_multirun_report(report_dir, cells, labels=labels)
-    for problem in problems:
-        print(f"left out: {problem}")
-    return report_dir
+    return write_loaded_cells(Path(out) / "report", cells, labels, problems, repr(str(out)), strict)

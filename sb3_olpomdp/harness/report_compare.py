@@ -116,7 +116,7 @@ def _write_multirun_compare(dirs: list[Path], specs: dict[Path, dict[str, Any]],
                             out: Path) -> Path:  # fmt: skip
     """``--compare`` of ``multirun`` sweeps: the cells of every folder in one multi-run report (``reproduce``'s
     tables, curves and figures), each cell named ``<folder>/<cell>``; cells not finished are named and left out."""
-    from sb3_olpomdp.harness.multirun_report import load_sweep_cells, write_multirun_report
+    from sb3_olpomdp.harness.multirun_report import load_sweep_cells, write_loaded_cells
 
     single = [str(d) for d, multirun in kinds.items() if not multirun]
     if single:
@@ -128,10 +128,4 @@ def _write_multirun_compare(dirs: list[Path], specs: dict[Path, dict[str, Any]],
         cells += found
         labels += [f"{tag}/{name}" for name in names]
         problems += [f"{tag}/{problem}" for problem in missing]
-    if not cells:
-        raise UsageError(f"no cell of {[str(d) for d in dirs]} can be read: {'; '.join(problems)}")
-    report_dir = out / REPORT_DIR
-    write_multirun_report(report_dir, cells, labels=labels)
-    for problem in problems:
-        print(f"left out: {problem}")
-    return report_dir
+    return write_loaded_cells(out / REPORT_DIR, cells, labels, problems, str([str(d) for d in dirs]))
