@@ -18,13 +18,11 @@ record of every step.  A block of any width B (1 included) is advanced in lock-s
 independent and free of calls and branches, so LLVM vectorises the whole step across runs, and a lane does the
 scalar operations of one learner; for a block, LLVM is told to use 512-bit vectors and that the block's arrays
 do not overlap (:mod:`.simd`).  Called with the width a literal 1, numba compiles it once more for a single
-run, the loops over lanes gone.  The pieces are inlined (numba IR) into this one function: a call per piece, or
-a piece inlined into another, would count the references of every array of the block at every step, which costs
-more than the arithmetic of a single run.  And :func:`advance` is compiled without numba's reference counting
-(``_nrt=False``; the functions it calls are compiled with its flags): its arrays are all the caller's and it creates
-none (no slices: element loops), so it needs no counts, while the counts numba still kept of the block's arrays
-were atomic ``lock`` instructions, about 450 ns per block-step, a third of a 32-lane step
-(``benchmarks/profile_step.py``).
+run, the loops over lanes gone.  The pieces are inlined (numba IR) into this one function, and it is compiled
+without numba's reference counting (``_nrt=False``; the functions it calls are compiled with its flags): its arrays
+are all the caller's and it creates none (no slices: element loops), so it needs no counts, while the counts numba
+kept of the block's arrays were atomic ``lock`` instructions, about 450 ns per block-step, a third of a 32-lane step
+(``benchmarks/profile_step.py``).  (With the counts gone, a piece as a call of its own measured no faster.)
 """
 
 from __future__ import annotations
@@ -45,11 +43,11 @@ def start_episodes(lanes: Lanes, protocol: int, given: Given | None, n_b: int) -
     """Every lane's episode start: the given one (replay) or drawn (:func:`.task.draw_start`; the first episode's
     for lanes not started)."""
     if given is not None:  # element loops: a slice is a view, which needs NRT (see :func:`advance`)
-        e = lanes.n_done[0]
-        for q in range(5):
+        e, n_state = lanes.n_done[0], lanes.state.shape[0]
+        for q in range(n_state):
             lanes.state[q, 0] = given.starts[e, q]
-        for q in range(2):
-            lanes.target[q, 0] = given.starts[e, 5 + q]
+        for q in range(lanes.target.shape[0]):
+            lanes.target[q, 0] = given.starts[e, n_state + q]
         return
     for b in range(n_b):
         draw_start(protocol, lanes.rng, b, lanes.state, lanes.target, not lanes.started[b])
@@ -76,8 +74,8 @@ def advance(lanes: Lanes, work: Scratch, task: Task, opts: Options, n_b: int, es
             learn: bool, greedy: bool, given: Given | None) -> int:  # fmt: skip
     """``n_steps`` steps of Table 1 (lines 4-8) for the first ``n_b`` lanes of a block, in place.
 
-    :param lanes: the block; ``work``: its work arrays (:func:`.state.scratch`: allocated by the caller, as
-        numba counts the references of a local tuple of arrays in every piece at every step)
+    :param lanes: the block; ``work``: its work arrays (:func:`.state.scratch`, allocated by the caller: the step
+        creates no array)
     :param task: the network and the env; ``opts``: the learning rule
     :param n_b: the block's width (a literal 1 for a single run)
     :param es: the block's step in the current episode (0: start episodes first)
