@@ -105,6 +105,17 @@ def test_exp_within_an_ulp_of_libm():
     assert np.isnan(edges[4]) and edges[5] == 1.0
 
 
+def test_tanh_within_four_ulps_of_libm():
+    """The hidden units' float64 tanh (one division: e^2x and the quotient as one fraction)."""
+    rng = np.random.default_rng(5)
+    xs = np.r_[rng.normal(size=100_000) * 4, rng.uniform(-30, 30, 100_000), np.geomspace(1e-300, 1e-3, 1000)]
+    got = _map(lanemath.tanh, xs)
+    assert _ulps(got, np.tanh(xs)) <= 4.0
+    edges = _map(lanemath.tanh, np.array([0.0, -0.0, 1e-300, -1e-300, 20.0, -25.0, 1e300, np.inf, -np.inf, np.nan]))
+    np.testing.assert_array_equal(edges[:9], [0.0, -0.0, 1e-300, -1e-300, 1.0, -1.0, 1.0, 1.0, -1.0])
+    assert np.signbit(edges[1]) and np.isnan(edges[9])
+
+
 def test_expf_within_an_ulp_of_float32_exp():
     """The soft-max's float32 exp (``kernel.exp32``) on its range, the soft-max's arguments o - max <= 0 most."""
     rng = np.random.default_rng(4)

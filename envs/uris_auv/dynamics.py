@@ -84,6 +84,8 @@ def action_thrusts(actions: str) -> tuple[tuple[float, float], ...]:
 
 
 _TWO_PI: float = 2.0 * math.pi
+#: 1 / (2 pi): the wraps multiply by it (a division costs the fused engine 16 cycles a vector, a product 1/2).
+_INV_TWO_PI: float = 1.0 / _TWO_PI
 _PI: float = math.pi
 #: Distance below which the bearing rate e_dot is computed with this floor instead of d.
 MIN_DISTANCE: float = 1e-9
@@ -202,9 +204,10 @@ def accelerations(
 def wrap_angle(a: float) -> float:
     """Wrap an angle to ``[-pi, pi)`` (branch-free; :func:`wrap_angle_array` is the array version)."""
     # w = a - 2 pi k, k = floor((a + pi) / 2 pi): exact (k = 0) when a is already in [-pi, pi), and no
-    # libm call (a float ``%`` is an fmod: 10% of a fused-engine step).  Near the edges the rounded
-    # quotient may give w = +pi or just below -pi; the two comparisons map those back inside.
-    w = a - _TWO_PI * math.floor((a + _PI) / _TWO_PI)
+    # libm call (a float ``%`` is an fmod: 10% of a fused-engine step), nor a division (a product with
+    # 1 / (2 pi)).  Near the edges the rounded quotient may give w = +pi or just below -pi; the two
+    # comparisons map those back inside.
+    w = a - _TWO_PI * math.floor((a + _PI) * _INV_TWO_PI)
     return w - _TWO_PI * (w >= _PI) + _TWO_PI * (w < -_PI)
 
 
@@ -281,7 +284,7 @@ def rk4_step(
     vx_new = vx + s * (k1vx + 2.0 * k2vx + 2.0 * k3vx + k4vx)
     vp_new = vpsi + s * (k1vp + 2.0 * k2vp + 2.0 * k3vp + k4vp)
     # wrap psi to [-pi, pi) -- same arithmetic as wrap_angle(), inlined
-    psi_new = psi_new - _TWO_PI * math.floor((psi_new + _PI) / _TWO_PI)
+    psi_new = psi_new - _TWO_PI * math.floor((psi_new + _PI) * _INV_TWO_PI)
     psi_new = psi_new - _TWO_PI * (psi_new >= _PI) + _TWO_PI * (psi_new < -_PI)
     return x_new, y_new, psi_new, vx_new, vp_new
 
@@ -302,7 +305,7 @@ def observe(
     d = math.sqrt(ddx * ddx + ddy * ddy)
     # e = wrap_angle(atan2 - psi), inlined so that numba.njit(observe) compiles on its own
     e = math.atan2(ddy, ddx) - psi
-    e = e - _TWO_PI * math.floor((e + _PI) / _TWO_PI)
+    e = e - _TWO_PI * math.floor((e + _PI) * _INV_TWO_PI)
     e = e - _TWO_PI * (e >= _PI) + _TWO_PI * (e < -_PI)
     d_dot = -vx * math.cos(e)
     e_dot = vx * math.sin(e) / max(d, MIN_DISTANCE) - vpsi

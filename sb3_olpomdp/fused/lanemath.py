@@ -178,15 +178,23 @@ def cos(x: float) -> float:
 
 
 @_jit
-def _atan_unit(a: float) -> float:
-    """fdlibm ``atan(a)`` for ``a`` in [0, 1]: its intervals [0, 7/16), [7/16, 11/16), [11/16, 1] as selects."""
-    mid = a >= 0.4375
-    high = a >= 0.6875
-    num = (a - 1.0) if high else ((2.0 * a - 1.0) if mid else a)
-    den = (a + 1.0) if high else ((2.0 + a) if mid else 1.0)
+def _atan_ratio(small: float, big: float) -> float:
+    """fdlibm ``atan(small / big)`` for 0 <= small <= big: its intervals [0, 7/16), [7/16, 11/16), [11/16, 1] of
+    ``a = small / big`` as selects, each interval's reduced argument ``t`` one division of ``small`` and ``big``.
+
+    fdlibm divides twice, ``a = small / big`` and then ``(2a - 1)/(2 + a)`` or ``(a - 1)/(a + 1)``; here the
+    reduced argument is ``(2 small - big)/(2 big + small)`` or ``(small - big)/(small + big)``, whose numerators
+    are exact (Sterbenz: ``2 small`` and ``small`` are within a factor of 2 of ``big`` on those intervals): one
+    division (a division is 16 cycles a vector here) and one rounding fewer.  The interval is chosen on
+    ``small`` against ``7/16 big`` and ``11/16 big``; near a boundary either interval's reduction is accurate.
+    """
+    mid = (small >= 0.4375 * big) & (big > 0.0)  # atan2(0, 0) is on the first interval
+    high = (small >= 0.6875 * big) & (big > 0.0)
+    num = (small - big) if high else ((2.0 * small - big) if mid else small)
+    den = (small + big) if high else ((2.0 * big + small) if mid else big)
     hi = _ATAN_ONE_HI if high else (_ATAN_HALF_HI if mid else 0.0)
     lo = _ATAN_ONE_LO if high else (_ATAN_HALF_LO if mid else 0.0)
-    t = num / den
+    t = num / (den if den > 0.0 else 1.0)
     z = t * t
     w = z * z
     s1 = z * (_AT0 + w * (_AT2 + w * (_AT4 + w * (_AT6 + w * (_AT8 + w * _AT10)))))
@@ -201,34 +209,58 @@ def atan2(y: float, x: float) -> float:
     """``atan2(y, x)`` in [-pi, pi], within 2 ulp for finite arguments, branch-free (see the module docstring)."""
     ax = abs(x)
     ay = abs(y)
-    big = max(ax, ay)
-    small = min(ax, ay)
-    a = small / (big if big > 0.0 else 1.0)
-    t = _atan_unit(a)
+    t = _atan_ratio(min(ax, ay), max(ax, ay))
     t = ((_PIO2_HI - t) + _PIO2_LO) if ay > ax else t  # the octants beyond the diagonal: pi/2 - atan(x/y)
     t = ((_PI_HI - t) + _PI_LO) if math.copysign(1.0, x) < 0.0 else t  # the left half-plane: pi - theta
     return math.copysign(t, y)
 
 
 @_jit
-def exp(x: float) -> float:
-    """``e^x`` within 1 ulp for -708 <= x <= 709.78, branch-free: fdlibm ``__ieee754_exp``.
-
-    ``x = k ln2 + r`` (|r| <= ln2/2, ln2 in two parts), e^r from fdlibm's degree-5 Remez polynomial in the
-    form ``1 - ((lo - r c / (2 - c)) - hi)``, times ``2^k`` (:func:`_pow2`, exact).
-    Below -708 it gives 0 (libm: subnormals down to -745), above 709.78 ``inf``; NaN gives NaN.
-    """
-    xc = min(max(x, -708.0), _EXP_OVERFLOW)
-    k = np.floor(xc * _INVLN2 + 0.5)
-    hi = xc - k * _LN2_HI
+def _exp_parts(x: float) -> tuple[float, float, float, float, float]:
+    """fdlibm ``__ieee754_exp``'s reduction of ``x`` (not below -708, not above 709.79): ``(k, hi, lo, r, c)`` with
+    ``x = k ln2 + r``, |r| <= ln2/2 (``r = hi - lo``, ln2 in two parts) and ``c`` the Remez remainder, so that
+    ``e^r = 1 + r + r c / (2 - c) = (2 + 2r - c) / (2 - c)``."""
+    k = np.floor(x * _INVLN2 + 0.5)
+    hi = x - k * _LN2_HI
     lo = k * _LN2_LO
     r = hi - lo
     t = r * r
     c = r - t * (_P1 + t * (_P2 + t * (_P3 + t * (_P4 + t * _P5))))
+    return k, hi, lo, r, c
+
+
+@_jit
+def exp(x: float) -> float:
+    """``e^x`` within 1 ulp for -708 <= x <= 709.78, branch-free: fdlibm ``__ieee754_exp``.
+
+    ``x = k ln2 + r`` (:func:`_exp_parts`), e^r from fdlibm's degree-5 Remez polynomial in the form
+    ``1 - ((lo - r c / (2 - c)) - hi)``, times ``2^k`` (:func:`_pow2`, exact).
+    Below -708 it gives 0 (libm: subnormals down to -745), above 709.78 ``inf``; NaN gives NaN.
+    """
+    k, hi, lo, r, c = _exp_parts(min(max(x, -708.0), _EXP_OVERFLOW))
     y = 1.0 - ((lo - (r * c) / (2.0 - c)) - hi)
     v = y * _pow2(min(k, 1023.0)) * (2.0 if k > 1023.0 else 1.0)  # k = 1024 near the top
     v = 0.0 if x < -708.0 else v
     return math.inf if x > _EXP_OVERFLOW else v
+
+
+@_jit
+def tanh(x: float) -> float:
+    """``tanh x`` within a few ulp (float64), branch-free and with one division: for the hidden units (eq. 12).
+
+    With ``e^{2|x|} = 2^k (2 + 2r - c) / (2 - c)`` (fdlibm's exp, :func:`_exp_parts`), ``tanh|x| = (e^{2|x|} - 1) /
+    (e^{2|x|} + 1)`` is one fraction, ``((2^k - 1)(2 - c) + 2^{k+1} r) / (2^k (2 + 2r - c) + (2 - c))``: one
+    division where ``exp`` and the quotient took two (a division is 16 cycles a vector here), and no cancellation
+    near 0 (``k = 0``: the numerator is ``2r``, exact), so no series is needed there.  |x| is clamped to 20, where
+    tanh rounds to 1; the sign is copied back (odd); NaN gives NaN.
+    """
+    ax = abs(x)
+    ax = 20.0 if ax > 20.0 else ax
+    k, _, _, r, c = _exp_parts(2.0 * ax)
+    p = _pow2(k)
+    d = 2.0 - c
+    v = ((p - 1.0) * d + 2.0 * p * r) / (p * (d + 2.0 * r) + d)
+    return math.copysign(v, x)
 
 
 @_jit

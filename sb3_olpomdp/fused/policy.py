@@ -9,7 +9,7 @@ and, at row ``n_in``, the constant 1 whose weight is the bias; ``delta[l]`` (wid
 layer ``l``'s outputs.  Every loop over lanes is free of calls and branches (selects only), so LLVM
 vectorises it; the float32 operations of a lane are those of ``sb3_olpomdp.score_function``, in its order.
 
-``tanh`` uses :func:`.lanemath.exp` (float64) and the soft-max :func:`.lanemath.expf` (float32); libm calls do not
+``tanh`` uses :func:`.lanemath.tanh` (float64) and the soft-max :func:`.lanemath.expf` (float32); libm calls do not
 vectorise.
 """
 
@@ -31,21 +31,13 @@ _jit = numba.njit(cache=True, error_model="numpy", inline="always")
 
 @numba.njit(cache=True, error_model="numpy", inline="always")
 def tanh32(a: np.float32) -> np.float32:
-    """float32 ``tanh`` (eq. 12) via a float64 ``exp``: within 1 ulp of ``np.tanh`` on float32.
+    """float32 ``tanh`` (eq. 12) via a float64 one: within 1 ulp of ``np.tanh`` on float32.
 
-    libm's ``tanhf`` costs ~90 ns here, four times the rest of a hidden unit; ``(e^2x - 1)/(e^2x + 1)``
-    in float64 (odd Taylor series below 1e-3, where the subtraction would cancel; +-1 beyond 10, where
-    tanh rounds to +-1 in float32) is correctly rounded to float32 but for rare double-rounding ties.
-    The three cases are selects and the ``exp`` is :func:`.lanemath.exp`, so a loop over lanes vectorises.
+    libm's ``tanhf`` costs ~90 ns here, four times the rest of a hidden unit; :func:`.lanemath.tanh` (float64,
+    within a few ulp, branch-free, one division) rounded to float32 is correctly rounded but for rare
+    double-rounding ties, and a loop over lanes vectorises it.
     """
-    x = float(a)
-    ax = abs(x)
-    x2 = x * x
-    series = x * (1.0 - x2 * (1.0 / 3.0 - x2 * (2.0 / 15.0)))
-    t = lanemath.exp(2.0 * min(max(x, -10.0), 10.0))
-    v = series if ax < 1e-3 else (t - 1.0) / (t + 1.0)
-    v = (1.0 if x > 0 else -1.0) if ax > 10.0 else v
-    return np.float32(v)
+    return np.float32(lanemath.tanh(float(a)))
 
 
 @numba.njit(cache=True, error_model="numpy", inline="always")
