@@ -40,6 +40,8 @@ from llvmlite import ir
 from numba import types
 from numba.extending import intrinsic
 
+from sb3_olpomdp.fused.simd import FUSED_MULTIPLY_ADD
+
 pi = math.pi
 
 # fdlibm k_sin.c: sin(x) ~ x + S1 x^3 + ... + S6 x^13 on [-pi/4, pi/4]
@@ -92,7 +94,8 @@ _EXP_OVERFLOW = 7.09782712893383973096e02
 #: Below this |x|, sin x rounds to x (fdlibm's threshold 2^-27).
 _TINY = 7.450580596923828e-09
 
-_jit = numba.njit(cache=True, error_model="numpy")
+#: Compiled with fused multiply-adds (:data:`.simd.FUSED_MULTIPLY_ADD`), as the step that inlines them.
+_jit = numba.njit(cache=True, error_model="numpy", fastmath=FUSED_MULTIPLY_ADD)
 
 
 @intrinsic

@@ -6,7 +6,8 @@ are long runs of independent arithmetic, for which 8 doubles or 16 floats at a t
 project's machines (about 10%, ``benchmarks/fused_throughput.py``).  :func:`prefer_wide_vectors`, called in a
 jitted function, gives that function LLVM's ``"prefer-vector-width"="512"`` attribute (what clang's
 ``-mprefer-vector-width=512`` does); on a CPU without AVX-512 it changes nothing.  A lane's arithmetic is the
-same at any vector width (without fast-math LLVM does not reassociate), so no number changes.
+same at any vector width (LLVM does not reassociate: of fast-math only ``contract`` is allowed, see below), so no
+number changes.
 
 llvmlite's ``FunctionAttributes`` only admits LLVM's enumerated attributes, so the string attribute is added to
 the underlying set (it is printed into the function's definition as it is).
@@ -18,6 +19,14 @@ step), and it keeps reloading values that a store to another array might have ch
 block is ~10% faster with it.  The step's arrays are private copies (:func:`.state.lanes_of`,
 :func:`.state.scratch`) and the task's are read only, so the promise holds; for the single-run step, which has
 no loops over lanes, both hints are left out (``noalias`` made it slower).
+
+:data:`FUSED_MULTIPLY_ADD` is numba's ``fastmath`` flag set of the step and of :mod:`.lanemath`: LLVM's
+``contract``, which lets a product and the sum it feeds become one fused multiply-add (one rounding where there
+were two), and nothing else of fast-math: no reassociation, no reciprocal, no assumption that there is no NaN or
+infinity.  Without it every ``a * b + c`` is two instructions, and the step (the polynomials of ``sin``, ``cos``,
+``atan2`` and ``exp``, the RK4 sums, the network's dot products and the trace update) is mostly such pairs: a
+32-lane block is ~17% faster with it.  It changes numbers in the last bit (the Gymnasium env's Python floats
+round twice), not at vector widths: a single run and a lane of a block fuse the same pairs.
 """
 
 from __future__ import annotations
@@ -26,6 +35,8 @@ from llvmlite import ir
 from numba import types
 from numba.extending import intrinsic
 
+#: numba's ``fastmath`` flags of the step and of :mod:`.lanemath`: fused multiply-adds, nothing else (see above).
+FUSED_MULTIPLY_ADD = {"contract"}
 #: LLVM's string attribute for the preferred vector width, in bits.
 PREFER_WIDE = '"prefer-vector-width"="512"'
 

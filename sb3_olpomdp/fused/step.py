@@ -32,7 +32,7 @@ import numpy as np
 
 from sb3_olpomdp.fused.policy import back_propagate, choose, draw, forward, most_probable, soft_max
 from sb3_olpomdp.fused.rng import uniform_f32
-from sb3_olpomdp.fused.simd import arrays_do_not_overlap, prefer_wide_vectors
+from sb3_olpomdp.fused.simd import FUSED_MULTIPLY_ADD, arrays_do_not_overlap, prefer_wide_vectors
 from sb3_olpomdp.fused.state import Given, Lanes, Scratch
 from sb3_olpomdp.fused.task import Task, draw_start, move_lanes, observe_lanes
 from sb3_olpomdp.fused.update import Options, ascend, rule_coefficients, signal
@@ -69,7 +69,7 @@ def end_episodes(lanes: Lanes, opts: Options, learn: bool, n_b: int) -> None:
         lanes.n_done[b] += 1
 
 
-@numba.njit(cache=True, error_model="numpy", _nrt=False)
+@numba.njit(cache=True, error_model="numpy", _nrt=False, fastmath=FUSED_MULTIPLY_ADD)
 def advance(lanes: Lanes, work: Scratch, task: Task, opts: Options, n_b: int, es: int, n_steps: int, t0: int,
             learn: bool, greedy: bool, given: Given | None) -> int:  # fmt: skip
     """``n_steps`` steps of Table 1 (lines 4-8) for the first ``n_b`` lanes of a block, in place.
