@@ -1,4 +1,4 @@
-"""``sin``, ``cos``, ``atan2`` and ``exp`` in plain float64 arithmetic, so that LLVM can vectorise them across runs.
+"""``sin``, ``cos``, ``atan2``, ``exp`` and ``tanh`` in plain float64 arithmetic, so that LLVM can vectorise them across runs.
 
 The fused engine compiles the URIS dynamics (``uris_auv.dynamics.rk4_step`` and ``observe``, the code the
 Gymnasium env runs) with the global name ``math`` bound to this module instead of the standard library's
@@ -12,18 +12,25 @@ They are the kernels of fdlibm (Sun Microsystems, 1993; the code behind most lib
 ``atan``): the same range reduction, the same minimax polynomials, so they are within 1 ulp of the
 correctly rounded result on the arguments the dynamics produce (|x| below a few pi; checked against
 libm by ``tests/test_lanemath.py``).  libm is itself within 1 ulp, so the two may differ in the last
-bit: the engine's vehicle states equal the Gymnasium env's to ~1e-13 rather than bit for bit.
+bit.  They are compiled with fused multiply-adds (:data:`.simd.FUSED_MULTIPLY_ADD`), as the step is: the
+engine's vehicle states equal the Gymnasium env's (Python floats, every product rounded) to ~1e-14 after a
+thousand steps rather than bit for bit.  A division is 16 cycles a vector on these cores, a multiply-add half
+a cycle, so :func:`atan2` and :func:`tanh` take one division each where fdlibm's take two.
 
 * :func:`sin`, :func:`cos` -- Cody-Waite reduction by pi/2 in three parts (fdlibm ``__ieee754_rem_pio2``'s
   medium case, exact for |x| < 2^20 pi/2), then fdlibm's ``__kernel_sin`` / ``__kernel_cos`` on
   [-pi/4, pi/4] and the quadrant's sign and swap.  Beyond 2^20 pi/2 (the dynamics never get there:
   headings are wrapped to [-pi, pi) every step) the reduction loses accuracy; infinities and NaN give NaN.
-* :func:`atan2` -- the octant reduction ``a = min(|x|, |y|) / max(|x|, |y|)`` in [0, 1], fdlibm ``atan``'s
-  reduction intervals (0, 7/16, 11/16, 1] and its degree-22 polynomial, then the octant's reflections
-  with pi/2 and pi split in two parts.  ``atan2(+-0, +0) = +-0`` and ``atan2(+-0, -0) = +-pi`` as libm;
+* :func:`atan2` -- the octant reduction to ``a = min(|x|, |y|) / max(|x|, |y|)`` in [0, 1], fdlibm ``atan``'s
+  reduction intervals (0, 7/16, 11/16, 1] (the interval's reduced argument one quotient of ``min`` and
+  ``max``, :func:`_atan_ratio`) and its degree-22 polynomial, then the octant's reflections with pi/2 and pi
+  split in two parts: within 1 ulp of libm on the tests' arguments.  ``atan2(+-0, +0) = +-0`` and ``atan2(+-0, -0) = +-pi`` as libm;
   infinite arguments give NaN (libm gives multiples of pi/4).
 * :func:`exp` -- fdlibm's ``exp`` with ``2^k`` built from its exponent bits (a bit cast, :func:`_pow2`; a table
-  lookup would be a gather, 20% of the policy's time); for the soft-max and ``tanh`` of the policy.
+  lookup would be a gather, 20% of the policy's time).
+* :func:`tanh` -- ``(e^2x - 1)/(e^2x + 1)`` from fdlibm ``exp``'s reduction and polynomial (:func:`_exp_parts`)
+  as one fraction: one division, no cancellation near 0, within 4 ulp; the hidden units' (eq. 12) ``tanh``,
+  rounded to float32.
 * :func:`expf` -- a float32 ``e^x`` (Cephes ``expf``: the same reduction in float32 and a degree-7 polynomial, no
   division), within 1 ulp of ``float32(e^x)``: the soft-max's (eq. 3) numerators, float32 like the SB3 path's.
 * ``sqrt``, ``floor`` (as a float) and ``pi`` are the standard library's and NumPy's (LLVM vectorises

@@ -22,7 +22,9 @@ run, the loops over lanes gone.  The pieces are inlined (numba IR) into this one
 without numba's reference counting (``_nrt=False``; the functions it calls are compiled with its flags): its arrays
 are all the caller's and it creates none (no slices: element loops), so it needs no counts, while the counts numba
 kept of the block's arrays were atomic ``lock`` instructions, about 450 ns per block-step, a third of a 32-lane step
-(``benchmarks/profile_step.py``).  (With the counts gone, a piece as a call of its own measured no faster.)
+(``benchmarks/profile_step.py``).  (With the counts gone, a piece as a call of its own measured no faster.)  It is
+compiled with fused multiply-adds (:data:`.simd.FUSED_MULTIPLY_ADD`: ``a * b + c`` rounded once), ~17% of a block's
+step.
 """
 
 from __future__ import annotations
