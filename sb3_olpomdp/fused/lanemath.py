@@ -1,4 +1,5 @@
-"""``sin``, ``cos``, ``atan2``, ``exp`` and ``tanh`` in plain float64 arithmetic, so that LLVM can vectorise them across runs.
+"""``sin``, ``cos``, ``atan2``, ``exp`` and ``tanh`` in plain float64 arithmetic, so that LLVM can vectorise them
+across runs.
 
 The fused engine compiles the URIS dynamics (``uris_auv.dynamics.rk4_step`` and ``observe``, the code the
 Gymnasium env runs) with the global name ``math`` bound to this module instead of the standard library's
@@ -24,8 +25,8 @@ a cycle, so :func:`atan2` and :func:`tanh` take one division each where fdlibm's
 * :func:`atan2` -- the octant reduction to ``a = min(|x|, |y|) / max(|x|, |y|)`` in [0, 1], fdlibm ``atan``'s
   reduction intervals (0, 7/16, 11/16, 1] (the interval's reduced argument one quotient of ``min`` and
   ``max``, :func:`_atan_ratio`) and its degree-22 polynomial, then the octant's reflections with pi/2 and pi
-  split in two parts: within 1 ulp of libm on the tests' arguments.  ``atan2(+-0, +0) = +-0`` and ``atan2(+-0, -0) = +-pi`` as libm;
-  infinite arguments give NaN (libm gives multiples of pi/4).
+  split in two parts: within 1 ulp of libm on the tests' arguments.  ``atan2(+-0, +0) = +-0`` and
+  ``atan2(+-0, -0) = +-pi`` as libm; infinite arguments give NaN (libm gives multiples of pi/4).
 * :func:`exp` -- fdlibm's ``exp`` with ``2^k`` built from its exponent bits (a bit cast, :func:`_pow2`; a table
   lookup would be a gather, 20% of the policy's time).
 * :func:`tanh` -- ``(e^2x - 1)/(e^2x + 1)`` from fdlibm ``exp``'s reduction and polynomial (:func:`_exp_parts`)
