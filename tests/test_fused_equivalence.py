@@ -2,7 +2,9 @@
 
 From the same initial weights and the same random draws, ``k`` steps (spanning episode resets) of
 :func:`sb3_olpomdp.fused.replay` give the SB3 ``OLPOMDP`` parameters to 1e-6, the same actions and
-rewards, and the very env states that stepping ``URISTargetFollowingEnv`` with those actions gives.
+rewards, and the env states that stepping ``URISTargetFollowingEnv`` with those actions gives, to 1e-12: the engine's
+``sin``/``cos``/``atan2`` are its own (within 1 ulp of libm) and its products and sums are fused multiply-adds, so its
+states differ from the env's by up to 1.8e-14 over these 1,200 steps (measured at ``f0aaa3a``; 0.0 before it).
 """
 
 from __future__ import annotations
