@@ -28,7 +28,9 @@ a cycle, so :func:`atan2` and :func:`tanh` take one division each where fdlibm's
   split in two parts: within 1 ulp of libm on the tests' arguments.  ``atan2(+-0, +0) = +-0`` and
   ``atan2(+-0, -0) = +-pi`` as libm; infinite arguments give NaN (libm gives multiples of pi/4).
 * :func:`exp` -- fdlibm's ``exp`` with ``2^k`` built from its exponent bits (a bit cast, :func:`_pow2`; a table
-  lookup would be a gather, 20% of the policy's time).
+  lookup would be a gather, 20% of the policy's time).  The step calls it no more (the soft-max takes
+  :func:`expf`, ``tanh`` its own fraction); it stands for ``math.exp`` and its test pins the reduction that
+  :func:`tanh` shares (:func:`_exp_parts`).
 * :func:`tanh` -- ``(e^2x - 1)/(e^2x + 1)`` from fdlibm ``exp``'s reduction and polynomial (:func:`_exp_parts`)
   as one fraction: one division, no cancellation near 0, within 4 ulp; the hidden units' (eq. 12) ``tanh``,
   rounded to float32.
