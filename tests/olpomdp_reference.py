@@ -27,6 +27,17 @@ class RecordSteps(BaseCallback):
         return True
 
 
+def _keep_dtype(policy) -> None:
+    """Make ``policy`` take Box observations in its own dtype (SB3's ``preprocess_obs`` casts them to float32)."""
+    assert not isinstance(policy.observation_space, dict), "the float64 reference takes Box observations only"
+
+    def extract_features(obs, features_extractor=None):
+        features = (features_extractor or policy.features_extractor)(obs)
+        return features if policy.obs_scale_factors is None else features * policy.obs_scale_factors
+
+    policy.extract_features = extract_features
+
+
 def _copy(obs):
     """A copy of an observation batch (an array, or a dict of arrays for Dict spaces)."""
     return {key: np.array(value) for key, value in obs.items()} if isinstance(obs, dict) else np.array(obs)
@@ -58,6 +69,8 @@ def table1(
     Returns the final parameters (list of tensors in ``policy.parameters()`` order) and the traces.
     """
     policy = copy.deepcopy(policy).to(dtype)
+    if dtype != th.float32:
+        _keep_dtype(policy)
     params = list(policy.parameters())
     opt = None
     if optimizer == "adam":

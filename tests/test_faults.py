@@ -100,11 +100,11 @@ def _snapshot(folder: Path) -> dict[Path, bytes]:
     return {p: p.read_bytes() for p in folder.rglob("*") if p.is_file()}
 
 
-def _start_interrupt_sweep(tmp_path: Path, *extra: str) -> tuple[subprocess.Popen, Path, dict]:
+def _start_interrupt_sweep(tmp_path: Path, *extra: str, env: dict | None = None) -> tuple[subprocess.Popen, Path, dict]:
     spec_path = tmp_path / "spec.yml"
     spec_path.write_text(yaml.safe_dump(INTERRUPT_SPEC))
     out = tmp_path / "out"
-    proc = _cli("compare", str(spec_path), "--out", str(out), "--jobs", "2", "--no-progress", *extra)
+    proc = _cli("compare", str(spec_path), "--out", str(out), "--jobs", "2", "--no-progress", *extra, env=env)
     _wait_for(lambda: all(_status(out / "fast" / f"seed-{s}") == "ok" for s in range(3)), 240, "the fast runs")
     _wait_for(lambda: _learning(out / "slow" / "seed-0") and _learning(out / "slow" / "seed-1"), 120, "slow runs")
     assert proc.poll() is None
@@ -116,9 +116,7 @@ def _check_interrupted(proc: subprocess.Popen, out: Path, before: dict, signame:
     assert proc.returncode == code, stderr
     assert "Traceback" not in stderr
     lines = [line for line in stderr.strip().splitlines() if line.strip()]
-    # Ray logs its own start ("INFO worker.py:... -- Started a local Ray instance."); ours is one line
-    lines = [line for line in lines if "\tINFO " not in line]
-    assert len(lines) == 1, stderr
+    assert len(lines) == 1, stderr  # ours alone: nothing of Ray's start-up talk
     assert f"interrupted by {signame}" in lines[0] and "--resume" in lines[0]
     assert "3 of 6 runs finished" in lines[0] and "slow/seed-0" in lines[0] and "1 not started" in lines[0]
     _wait_for(lambda: not _processes_using(out), 15, "every run process to end")
@@ -144,10 +142,15 @@ def test_signal_stops_the_whole_local_sweep(tmp_path: Path, signum: int, code: i
 
 
 def test_sigterm_stops_the_whole_sweep_on_a_local_ray(tmp_path: Path) -> None:
+    """On a machine's first start of Ray too (an empty ``HOME``: Ray generates ``~/.ray/auth_token`` and says
+    so on standard error), the sweep's one line is the only line; what Ray said is kept in its session logs."""
     pytest.importorskip("ray")
-    proc, out, before = _start_interrupt_sweep(tmp_path, "--backend", "ray")
+    home = tmp_path / "home"
+    home.mkdir()
+    proc, out, before = _start_interrupt_sweep(tmp_path, "--backend", "ray", env=os.environ | {"HOME": str(home)})
     proc.send_signal(signal.SIGTERM)
     _check_interrupted(proc, out, before, "SIGTERM", 143)
+    assert (home / ".ray" / "auth_token").exists(), "not a first start: the test would not test it"
 
 
 def test_killed_compare_leaves_no_run_writing_into_out(tmp_path: Path) -> None:

@@ -2,9 +2,10 @@
 
 From the same initial weights and the same random draws, ``k`` steps (spanning episode resets) of
 :func:`sb3_olpomdp.fused.replay` give the SB3 ``OLPOMDP`` parameters to 1e-6, the same actions and
-rewards, and the env states that stepping ``URISTargetFollowingEnv`` with those actions gives, to 1e-12: the engine's
-``sin``/``cos``/``atan2`` are its own (within 1 ulp of libm) and its products and sums are fused multiply-adds, so its
-states differ from the env's by up to 1.8e-14 over these 1,200 steps (measured at ``f0aaa3a``; 0.0 before it).
+rewards, and the env states that stepping ``URISTargetFollowingEnv`` with those actions gives, to 1e-12: both
+compute in IEEE-754 double precision, operation for operation, but the engine's ``sin``/``cos``/``atan2`` are its
+own (within 1 ulp of libm), and which libm a machine has decides whether a last bit differs somewhere (over these
+1,200 steps the states were equal, or within 4.4e-16, with glibc on x86-64).
 """
 
 from __future__ import annotations

@@ -35,7 +35,7 @@ def params_of(model):
     return th.cat([p.detach().reshape(-1) for p in model.policy.parameters()]).numpy()
 
 
-def run_and_compare(
+def learn_and_record(
     env_id,
     n_envs,
     policy_kwargs,
@@ -47,6 +47,7 @@ def run_and_compare(
     policy="MlpPolicy",
     **variant,
 ):
+    """OLPOMDP trained for ``steps`` steps, its initial policy, what it saw, and the reference's options."""
     env = make_vec_env(env_id, n_envs=n_envs, seed=seed)
     model = OLPOMDP(
         policy,
@@ -62,13 +63,22 @@ def run_and_compare(
     record = RecordSteps()
     model.learn(steps * n_envs, callback=record)
     assert len(record.steps) == steps
-    reference_variant = dict(variant)
+    reference_variant = dict(variant, alpha=alpha, beta=beta, trace_reset=trace_reset)
     if "step_rule" in reference_variant:
         reference_variant["optimizer"] = reference_variant.pop("step_rule")
-    expected, expected_z = table1(initial, record.steps, alpha, beta, trace_reset=trace_reset, **reference_variant)
-    got = [p.detach().double() for p in model.policy.parameters()]
-    moved = max(float((g - p0.detach().double()).abs().max()) for g, p0 in zip(got, initial.parameters()))
+    return model, initial, record, reference_variant
+
+
+def assert_moved(model, initial):
+    moved = max(float((g.detach() - p0.detach()).abs().max()) for g, p0 in zip(model.policy.parameters(), initial.parameters()))
     assert moved > 1e-3, "the parameters did not move: the comparison would be vacuous"
+
+
+def run_and_compare(env_id, n_envs, policy_kwargs, **kwargs):
+    model, initial, record, reference = learn_and_record(env_id, n_envs, policy_kwargs, **kwargs)
+    expected, expected_z = table1(initial, record.steps, **reference)
+    assert_moved(model, initial)
+    got = [p.detach().double() for p in model.policy.parameters()]
     for (name, _), g, e in zip(model.policy.named_parameters(), got, expected):
         np.testing.assert_allclose(g.numpy(), e.numpy(), atol=1e-6, rtol=0, err_msg=name)
     np.testing.assert_allclose(model.traces, expected_z, atol=1e-5, rtol=1e-6)
@@ -222,7 +232,28 @@ def test_average_reward_baseline_matches_olgarb(baseline_rate):
 
 @pytest.mark.parametrize("rule", ["adam", "rmsprop"])
 def test_adaptive_step_rules_match_torch_optim(rule):
-    run_and_compare("CartPole-v1", 2, PAPER_NET, steps=120, alpha=1e-3, step_rule=rule)
+    """Adam and RMSprop divide by the root of a second moment, so their step is scale-free: a parameter whose
+    ascent direction is small moves by about alpha whatever its size, and float32 rounding in that direction
+    moves the step by as much, relative to alpha, as it moves the direction relative to itself. How far that
+    carries over 120 steps depends on the trajectory and on the CPU's float32 kernels, not on a constant.
+
+    So the tolerance is measured on this trajectory: the reference (``torch.optim`` on autograd's gradients)
+    run in float32 and in float64 shows how far float32 rounding alone moves each parameter; OLPOMDP's float32
+    parameters must lie within a few times that of the float64 reference. A wrong rule (a missing bias
+    correction, a wrong moment decay) changes the first step by a fraction of its size (about alpha = 1e-3 for
+    Adam, alpha / sqrt(1 - rho) = 1e-2 for RMSprop), far more than the tolerance, which must stay below alpha / 4.
+    """
+    model, initial, record, reference = learn_and_record("CartPole-v1", 2, PAPER_NET, steps=120, step_rule=rule)
+    assert_moved(model, initial)
+    exact, exact_z = table1(initial, record.steps, dtype=th.float64, **reference)
+    rounded, rounded_z = table1(initial, record.steps, dtype=th.float32, **reference)
+    rounding = max(float((r.double() - e).abs().max()) for r, e in zip(rounded, exact))
+    tolerance = 4 * rounding + 1e-7  # 1e-7: about an ulp of the parameters themselves (|theta| < 1)
+    assert tolerance < 2.5e-4, f"float32 rounding moved the reference by {rounding:.2e}: the test would be vacuous"
+    for (name, p), e in zip(model.policy.named_parameters(), exact):
+        np.testing.assert_allclose(p.detach().double().numpy(), e.numpy(), atol=tolerance, rtol=0, err_msg=name)
+    trace_tolerance = 4 * float(np.abs(rounded_z - exact_z).max()) + 1e-5
+    np.testing.assert_allclose(model.traces, exact_z, atol=trace_tolerance, rtol=0)
 
 
 URIS_SCALE = [1 / 20, 1 / np.pi, 1 / 3, 1 / 3]

@@ -13,10 +13,9 @@ They are the kernels of fdlibm (Sun Microsystems, 1993; the code behind most lib
 ``atan``): the same range reduction, the same minimax polynomials, so they are within 1 ulp of the
 correctly rounded result on the arguments the dynamics produce (|x| below a few pi; checked against
 libm by ``tests/test_lanemath.py``).  libm is itself within 1 ulp, so the two may differ in the last
-bit.  They are compiled with fused multiply-adds (:data:`.simd.FUSED_MULTIPLY_ADD`), as the step is: the
-engine's vehicle states equal the Gymnasium env's (Python floats, every product rounded) to ~1e-14 after a
-thousand steps rather than bit for bit.  A division is 16 cycles a vector on these cores, a multiply-add half
-a cycle, so :func:`atan2` and :func:`tanh` take one division each where fdlibm's take two.
+bit.  They are compiled with IEEE-754 arithmetic only (:data:`.simd.IEEE_ONLY`), as the step is.  A division
+costs many times a multiplication or an addition, so :func:`atan2` and :func:`tanh` take one division each where
+fdlibm's take two.
 
 * :func:`sin`, :func:`cos` -- Cody-Waite reduction by pi/2 in three parts (fdlibm ``__ieee754_rem_pio2``'s
   medium case, exact for |x| < 2^20 pi/2), then fdlibm's ``__kernel_sin`` / ``__kernel_cos`` on
@@ -50,7 +49,7 @@ from llvmlite import ir
 from numba import types
 from numba.extending import intrinsic
 
-from sb3_olpomdp.fused.simd import FUSED_MULTIPLY_ADD
+from sb3_olpomdp.fused.simd import IEEE_ONLY
 
 pi = math.pi
 
@@ -104,8 +103,8 @@ _EXP_OVERFLOW = 7.09782712893383973096e02
 #: Below this |x|, sin x rounds to x (fdlibm's threshold 2^-27).
 _TINY = 7.450580596923828e-09
 
-#: Compiled with fused multiply-adds (:data:`.simd.FUSED_MULTIPLY_ADD`), as the step that inlines them.
-_jit = numba.njit(cache=True, error_model="numpy", fastmath=FUSED_MULTIPLY_ADD)
+#: Compiled with IEEE-754 arithmetic only (:data:`.simd.IEEE_ONLY`), as the step that inlines them.
+_jit = numba.njit(cache=True, error_model="numpy", fastmath=IEEE_ONLY)
 
 
 @intrinsic

@@ -6,8 +6,7 @@ are long runs of independent arithmetic, for which 8 doubles or 16 floats at a t
 project's machines (about 10%, ``benchmarks/fused_throughput.py``).  :func:`prefer_wide_vectors`, called in a
 jitted function, gives that function LLVM's ``"prefer-vector-width"="512"`` attribute (what clang's
 ``-mprefer-vector-width=512`` does); on a CPU without AVX-512 it changes nothing.  A lane's arithmetic is the
-same at any vector width (LLVM does not reassociate: of fast-math only ``contract`` is allowed, see below), so no
-number changes.
+same at any vector width (the step is compiled without fast-math, see below), so no number changes.
 
 llvmlite's ``FunctionAttributes`` only admits LLVM's enumerated attributes, so the string attribute is added to
 the underlying set (it is printed into the function's definition as it is).
@@ -20,13 +19,12 @@ block is ~10% faster with it.  The step's arrays are private copies (:func:`.sta
 :func:`.state.scratch`) and the task's are read only, so the promise holds; for the single-run step, which has
 no loops over lanes, both hints are left out (``noalias`` made it slower).
 
-:data:`FUSED_MULTIPLY_ADD` is numba's ``fastmath`` flag set of the step and of :mod:`.lanemath`: LLVM's
-``contract``, which lets a product and the sum it feeds become one fused multiply-add (one rounding where there
-were two), and nothing else of fast-math: no reassociation, no reciprocal, no assumption that there is no NaN or
-infinity.  Without it every ``a * b + c`` is two instructions, and the step (the polynomials of ``sin``, ``cos``,
-``atan2`` and ``exp``, the RK4 sums, the network's dot products and the trace update) is mostly such pairs: a
-32-lane block is ~17% faster with it.  It changes numbers in the last bit (the Gymnasium env's Python floats
-round twice), not at vector widths: a single run and a lane of a block fuse the same pairs.
+:data:`IEEE_ONLY` is numba's ``fastmath`` flag set of the step and of :mod:`.lanemath`: none.  Every ``+``, ``-``,
+``*``, ``/`` and ``sqrt`` is one correctly rounded IEEE-754 operation, which no CPU and no code shape can change:
+LLVM may not contract a product and the sum it feeds into a fused multiply-add (one rounding where there were
+two), because whether it does depends on the shape of the code around them (a vector body, a scalar remainder,
+the single-run step) and on the target, so a lane of a block and a single run could differ in the last bit.
+Without it they cannot, on any machine, and the engine's arithmetic is the Gymnasium env's (Python floats).
 """
 
 from __future__ import annotations
@@ -35,8 +33,8 @@ from llvmlite import ir
 from numba import types
 from numba.extending import intrinsic
 
-#: numba's ``fastmath`` flags of the step and of :mod:`.lanemath`: fused multiply-adds, nothing else (see above).
-FUSED_MULTIPLY_ADD = {"contract"}
+#: numba's ``fastmath`` flags of the step and of :mod:`.lanemath`: none, IEEE-754 arithmetic only (see above).
+IEEE_ONLY: set[str] = set()
 #: LLVM's string attribute for the preferred vector width, in bits.
 PREFER_WIDE = '"prefer-vector-width"="512"'
 

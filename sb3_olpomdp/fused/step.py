@@ -23,8 +23,8 @@ without numba's reference counting (``_nrt=False``; the functions it calls are c
 are all the caller's and it creates none (no slices: element loops), so it needs no counts, while the counts numba
 kept of the block's arrays were atomic ``lock`` instructions, about 450 ns per block-step, a third of a 32-lane step
 (``benchmarks/profile_step.py``).  (With the counts gone, a piece as a call of its own measured no faster.)  It is
-compiled with fused multiply-adds (:data:`.simd.FUSED_MULTIPLY_ADD`: ``a * b + c`` rounded once), ~17% of a block's
-step.
+compiled with IEEE-754 arithmetic only (:data:`.simd.IEEE_ONLY`), so that its lanes, its remainders and the
+single-run step compute every number alike.
 """
 
 from __future__ import annotations
@@ -34,7 +34,7 @@ import numpy as np
 
 from sb3_olpomdp.fused.policy import back_propagate, choose, draw, forward, most_probable, soft_max
 from sb3_olpomdp.fused.rng import uniform_f32
-from sb3_olpomdp.fused.simd import FUSED_MULTIPLY_ADD, arrays_do_not_overlap, prefer_wide_vectors
+from sb3_olpomdp.fused.simd import IEEE_ONLY, arrays_do_not_overlap, prefer_wide_vectors
 from sb3_olpomdp.fused.state import Given, Lanes, Scratch
 from sb3_olpomdp.fused.task import Task, draw_start, move_lanes, observe_lanes
 from sb3_olpomdp.fused.update import Options, ascend, rule_coefficients, signal
@@ -71,7 +71,7 @@ def end_episodes(lanes: Lanes, opts: Options, learn: bool, n_b: int) -> None:
         lanes.n_done[b] += 1
 
 
-@numba.njit(cache=True, error_model="numpy", _nrt=False, fastmath=FUSED_MULTIPLY_ADD)
+@numba.njit(cache=True, error_model="numpy", _nrt=False, fastmath=IEEE_ONLY)
 def advance(lanes: Lanes, work: Scratch, task: Task, opts: Options, n_b: int, es: int, n_steps: int, t0: int,
             learn: bool, greedy: bool, given: Given | None) -> int:  # fmt: skip
     """``n_steps`` steps of Table 1 (lines 4-8) for the first ``n_b`` lanes of a block, in place.

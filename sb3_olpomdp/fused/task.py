@@ -4,7 +4,7 @@ The dynamics are *not* copied: ``uris_auv.dynamics.rk4_step`` and ``observe`` --
 Gymnasium env runs -- are compiled here with ``numba.njit``, the global name ``math`` bound to
 :mod:`sb3_olpomdp.fused.lanemath` (``uris_auv.dynamics.rebound``): fdlibm's ``sin``, ``cos`` and ``atan2``
 written branch-free, within 1 ulp of libm, which LLVM can vectorise where libm calls cannot be.  So the
-engine's states equal the env's to ~1e-14 (fused multiply-adds, :mod:`.simd`), not bit for bit
+engine's states equal the env's up to those last bits of ``sin``, ``cos`` and ``atan2``
 (``tests/test_fused_equivalence.py`` pins 1e-12).
 ``reward`` is compiled as it is.
 

@@ -25,6 +25,7 @@ from pathlib import Path
 from typing import Any
 
 from sb3_olpomdp.harness.interrupts import GRACE_SECONDS, check, deferred, end_process, reinstall
+from sb3_olpomdp.harness.ray_session import ray_session
 from sb3_olpomdp.harness.runner import LAUNCHED_AT, RESULT_FILE, TASK_FILE, read_result, write_json_atomic
 
 BACKENDS = ("local", "ray")
@@ -130,14 +131,12 @@ def run_ray(
     Ray with ``jobs`` CPUs started (and shut down) here."""
     import ray
 
-    started_here = False
-    if not ray.is_initialized():
-        if address:
-            ray.init(address=address, include_dashboard=False, log_to_driver=False)
-        else:
-            ray.init(num_cpus=max(jobs, 1), include_dashboard=False, log_to_driver=False)
-            started_here = True
+    with ray_session(jobs, address):
         reinstall()  # ray.init replaced the SIGTERM handler of the sweep
+        return _run_on_ray(ray, tasks, progress)
+
+
+def _run_on_ray(ray: Any, tasks: list[dict[str, Any]], progress: bool) -> list[dict[str, Any]]:
     pending: dict[Any, dict[str, Any]] = {}
     try:
         remote = ray.remote(num_cpus=1, max_retries=0)(_ray_task)
@@ -173,9 +172,6 @@ def run_ray(
             for ref in done:
                 pending.pop(ref)
         raise
-    finally:
-        if started_here:
-            ray.shutdown()
 
 
 def dumps(result: dict[str, Any]) -> str:
