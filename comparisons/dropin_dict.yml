@@ -1,5 +1,5 @@
 # OLPOMDP as a drop-in on Dict observations: MultiInputPolicy (SB3's CombinedExtractor) on SB3's goal env
-# BitFlippingEnv(n_bits=4) (sb3_olpomdp.harness.dropin_envs), against PPO's MultiInputPolicy with SB3's
+# BitFlippingEnv(n_bits=4) (sb3_olpomdp.harness.zoo.dropin_envs), against PPO's MultiInputPolicy with SB3's
 # default hyperparameters.
 #   sb3-olpomdp compare comparisons/dropin_dict.yml --out runs/dropin_dict --jobs 2
 #   sb3-olpomdp report runs/dropin_dict

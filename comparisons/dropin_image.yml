@@ -1,5 +1,5 @@
 # OLPOMDP as a drop-in on image observations: CnnPolicy (SB3's NatureCNN) on SB3's IdentityEnv(4) drawn as
-# 36x36 images (sb3_olpomdp.harness.dropin_envs), against PPO's CnnPolicy with SB3's default hyperparameters.
+# 36x36 images (sb3_olpomdp.harness.zoo.dropin_envs), against PPO's CnnPolicy with SB3's default hyperparameters.
 #   sb3-olpomdp compare comparisons/dropin_image.yml --out runs/dropin_image --jobs 2
 #   sb3-olpomdp report runs/dropin_image
 name: dropin_image

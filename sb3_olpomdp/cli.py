@@ -1,7 +1,7 @@
 """The ``sb3-olpomdp`` command: ``train | enjoy | compare | report | reproduce``.
 
 ``train`` and ``enjoy`` are rl-zoo3's own commands with ``olpomdp`` added to its algorithms (see
-:mod:`sb3_olpomdp.harness.zoo`); the other subcommands are this project's. Every subcommand lives in its
+:mod:`sb3_olpomdp.harness.zoo.commands`); the other subcommands are this project's. Every subcommand lives in its
 own module and is imported only when used, so ``sb3-olpomdp --help`` stays fast.
 
 A :class:`~sb3_olpomdp.errors.UsageError` (bad input), or a file or folder the command cannot read or write,
@@ -18,11 +18,11 @@ from sb3_olpomdp.errors import UsageError
 
 #: subcommand -> (module, function taking the remaining argv and returning an exit code, one-line help)
 SUBCOMMANDS: dict[str, tuple[str, str, str]] = {
-    "train": ("sb3_olpomdp.harness.zoo", "train_main", "rl-zoo3's train, with olpomdp among the algorithms"),
-    "enjoy": ("sb3_olpomdp.harness.zoo", "enjoy_main", "rl-zoo3's enjoy: show or record (--gif) a trained agent"),
-    "compare": ("sb3_olpomdp.harness.compare", "compare_main", "run every (algo, seed) of a comparison spec"),
-    "report": ("sb3_olpomdp.harness.report", "report_main", "learning curves, convergence table, rliable aggregates"),
-    "reproduce": ("sb3_olpomdp.fused.reproduce", "reproduce_main", "the paper's Sec. 4 experiment on the fused engine"),
+    "train": ("sb3_olpomdp.harness.zoo.commands", "train_main", "rl-zoo3's train, with olpomdp among the algorithms"),
+    "enjoy": ("sb3_olpomdp.harness.zoo.commands", "enjoy_main", "rl-zoo3's enjoy: show or record (--gif) an agent"),
+    "compare": ("sb3_olpomdp.harness.run.compare", "compare_main", "run every (algo, seed) of a comparison spec"),
+    "report": ("sb3_olpomdp.harness.report.sweep", "report_main", "learning curves, convergence, rliable aggregates"),
+    "reproduce": ("sb3_olpomdp.harness.run.reproduce_args", "reproduce_main", "the paper's Sec. 4 on the fused engine"),
 }
 
 

@@ -20,11 +20,11 @@ from tbparse import SummaryReader
 
 from sb3_olpomdp.cli import main
 from sb3_olpomdp.fused import FusedOLPOMDP
-from sb3_olpomdp.harness.compare import make_tasks
-from sb3_olpomdp.harness.interrupts import SweepInterrupted, stop_on_signals
-from sb3_olpomdp.harness.multirun import CELL_FILE, PARTIAL_FILE, load_cell, run_cell
-from sb3_olpomdp.harness.runner import read_result, write_json_atomic
-from sb3_olpomdp.harness.spec import parse_spec
+from sb3_olpomdp.harness.run.compare import make_tasks
+from sb3_olpomdp.harness.run.interrupts import SweepInterrupted, stop_on_signals
+from sb3_olpomdp.harness.run.multirun import CELL_FILE, PARTIAL_FILE, load_cell, run_cell
+from sb3_olpomdp.harness.run.runner import read_result, write_json_atomic
+from sb3_olpomdp.harness.spec.comparison import parse_spec
 
 RUNS, EPISODES, BIN, SEED = 3, 200, 50, 2
 SPEC = {

@@ -12,11 +12,11 @@ import yaml
 
 from sb3_olpomdp.cli import main
 from sb3_olpomdp.errors import UsageError
-from sb3_olpomdp.fused.reproduce import VARIANT_DEFAULTS, _meta, build_parser
-from sb3_olpomdp.harness.compare import make_tasks
-from sb3_olpomdp.harness.multirun import cell_meta
-from sb3_olpomdp.harness.reproduce_run import _to_train, reproduce_tasks
-from sb3_olpomdp.harness.spec import load_spec, parse_spec
+from sb3_olpomdp.harness.run.compare import make_tasks
+from sb3_olpomdp.harness.run.multirun import cell_meta
+from sb3_olpomdp.harness.run.reproduce import _to_train, reproduce_tasks
+from sb3_olpomdp.harness.run.reproduce_args import VARIANT_DEFAULTS, build_parser, setting_meta
+from sb3_olpomdp.harness.spec.comparison import load_spec, parse_spec
 
 REPO = Path(__file__).resolve().parents[1]
 MULTIRUN = {
@@ -135,14 +135,14 @@ VARIANTS = [
 
 @pytest.mark.parametrize("argv", VARIANTS)
 def test_the_spec_of_the_flags_records_what_reproduce_always_recorded(tmp_path, argv):
-    """The meta of every cell of the spec that ``reproduce`` builds is ``_meta`` of its arguments (so the settings
+    """The meta of every cell of the spec that ``reproduce`` builds is ``setting_meta`` of its arguments (so settings
     saved before the spec existed are recognised, and new ones read as they always did)."""
     args = build_parser().parse_args(["--alpha", "1e-4", "1e-5", "--beta", "0.99", "--runs", "4", "--episodes",
                                       "100", "--out", str(tmp_path), *argv])  # fmt: skip
     tasks = reproduce_tasks(args, tmp_path)
     assert [t.label for t in tasks] == ["a0.0001_b0.99", "a1e-05_b0.99"]
     for task, alpha in zip(tasks, (1e-4, 1e-5), strict=True):
-        assert cell_meta(task) == _meta(args, alpha, 0.99)
+        assert cell_meta(task) == setting_meta(args, alpha, 0.99)
     assert set(VARIANT_DEFAULTS) >= set(cell_meta(tasks[0])) - {"alpha", "beta", "runs", "episodes", "protocol",
                                                                  "seed", "bin", "net_arch"}  # fmt: skip
 

@@ -20,9 +20,9 @@ import pandas as pd
 import pytest
 import yaml
 
-from sb3_olpomdp.harness.compare import make_tasks, select_tasks
-from sb3_olpomdp.harness.run_data import load_runs
-from sb3_olpomdp.harness.spec import parse_spec
+from sb3_olpomdp.harness.report.run_data import load_runs
+from sb3_olpomdp.harness.run.compare import make_tasks, select_tasks
+from sb3_olpomdp.harness.spec.comparison import parse_spec
 
 #: 3 quick runs (they finish), then 3 long ones: 2 running (jobs 2) and 1 queued when the signal comes
 INTERRUPT_SPEC = {
@@ -212,7 +212,7 @@ def _flip_a_byte(run: Path) -> None:
 
 def _fail(run: Path) -> None:
     """Redo the run as a real failed one: the runner itself, with a learning rate OLPOMDP refuses."""
-    from sb3_olpomdp.harness.runner import clear_run_dir, run_task
+    from sb3_olpomdp.harness.run.runner import clear_run_dir, run_task
 
     (task,) = [t for t in make_tasks(parse_spec(REPORT_SPEC), run.parents[1]) if Path(t.run_dir) == run.resolve()]
     clear_run_dir(run)

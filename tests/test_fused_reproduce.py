@@ -10,9 +10,9 @@ import pytest
 from tbparse import SummaryReader
 
 from sb3_olpomdp.cli import main
-from sb3_olpomdp.fused.comparison import train_fused
 from sb3_olpomdp.fused.engine import FusedOLPOMDP
-from sb3_olpomdp.fused.reproduce import _meta, build_parser, first_reach, partial_path, run_setting
+from sb3_olpomdp.harness.run.fused import train_fused
+from sb3_olpomdp.harness.run.reproduce_args import build_parser, first_reach, partial_path, run_setting, setting_meta
 
 
 def test_reproduce_writes_every_output_and_resumes(tmp_path, capsys):
@@ -137,15 +137,15 @@ VARIANT_ARGS = ["--baseline", "average", "--trace-reset", "--step-rule", "adam",
 
 
 def test_meta_gets_variant_keys_only_when_they_differ_from_the_paper():
-    assert set(_meta(build_parser().parse_args([]), 1e-5, 0.999)) == PAPER_META
+    assert set(setting_meta(build_parser().parse_args([]), 1e-5, 0.999)) == PAPER_META
     explicit = ["--baseline", "none", "--step-rule", "sgd", "--init", "ortho", "--step-rule-kwargs", "{}"]
-    assert set(_meta(build_parser().parse_args(explicit), 1e-5, 0.999)) == PAPER_META
+    assert set(setting_meta(build_parser().parse_args(explicit), 1e-5, 0.999)) == PAPER_META
     same_as_default = ["--step-rule", "adam", "--step-rule-kwargs", '{"beta2": 0.999}']
-    assert _meta(build_parser().parse_args(same_as_default), 1e-5, 0.999) == {
+    assert setting_meta(build_parser().parse_args(same_as_default), 1e-5, 0.999) == {
         "alpha": 1e-5, "beta": 0.999, "runs": 100, "episodes": 100_000, "protocol": "fixed", "seed": 0, "bin": 50,
         "net_arch": [3], "step_rule": "adam",
     }  # fmt: skip
-    meta = _meta(build_parser().parse_args([*VARIANT_ARGS, "--baseline-rate", "0.1"]), 1e-5, 0.999)
+    meta = setting_meta(build_parser().parse_args([*VARIANT_ARGS, "--baseline-rate", "0.1"]), 1e-5, 0.999)
     assert {k: v for k, v in meta.items() if k not in PAPER_META} == {
         "baseline": "average", "baseline_rate": 0.1, "trace_reset": True, "step_rule": "adam",
         "step_rule_kwargs": {"beta1": 0.8}, "init": "default", "obs_scale": [0.05, 0.25, 0.5, 0.5],

@@ -11,8 +11,8 @@ import pytest
 import yaml
 
 from sb3_olpomdp.errors import UsageError
-from sb3_olpomdp.harness.compare import compare_main
-from sb3_olpomdp.harness.report import write_report
+from sb3_olpomdp.harness.report.sweep import write_report
+from sb3_olpomdp.harness.run.compare import compare_main
 
 TINY = {
     "name": "tiny",
@@ -168,10 +168,10 @@ def test_failed_run_isolated_and_resume_redoes_only_missing_or_failed(tmp_path: 
 
 
 def test_fused_engine_run_logs_the_same_tags(tmp_path: Path) -> None:
-    from sb3_olpomdp.harness.spec import fused_available
+    from sb3_olpomdp.harness.spec.comparison import fused_available
 
     if not fused_available():
-        pytest.skip("sb3_olpomdp.fused.comparison.train_fused not available in this checkout")
+        pytest.skip("sb3_olpomdp.harness.run.fused.train_fused not available in this checkout")
     spec = {
         **TINY,
         "env": "URIS/TargetFollowing-v0",
@@ -192,7 +192,7 @@ def test_normalize_trains_on_normalized_obs_and_evaluates_with_synced_statistics
     statistics saved with the model and copied to the evaluation env, whose rewards stay raw."""
     import pickle
 
-    from sb3_olpomdp.harness.runner import RunTask, run_task
+    from sb3_olpomdp.harness.run.runner import RunTask, run_task
 
     task = RunTask(
         label="ppo", algo="ppo", seed=0, env="CartPole-v1", env_kwargs={},

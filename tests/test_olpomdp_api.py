@@ -15,7 +15,7 @@ from stable_baselines3.common.torch_layers import CombinedExtractor, NatureCNN
 from stable_baselines3.common.vec_env import VecNormalize
 
 from sb3_olpomdp import OLPOMDP, OLPOMDPPolicy
-from sb3_olpomdp.harness.dropin_envs import make_identity_image
+from sb3_olpomdp.harness.zoo.dropin_envs import make_identity_image
 from sb3_olpomdp.policies import CnnPolicy, MultiInputPolicy
 
 

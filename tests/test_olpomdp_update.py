@@ -19,7 +19,7 @@ from stable_baselines3.common.envs import BitFlippingEnv, IdentityEnv, IdentityE
 from torch import nn
 
 from sb3_olpomdp import OLPOMDP, OLPOMDPPolicy
-from sb3_olpomdp.harness.dropin_envs import make_identity_image
+from sb3_olpomdp.harness.zoo.dropin_envs import make_identity_image
 from sb3_olpomdp.score_function import AutogradScore, ClosedFormScore, make_score_function
 
 
@@ -70,7 +70,8 @@ def learn_and_record(
 
 
 def assert_moved(model, initial):
-    moved = max(float((g.detach() - p0.detach()).abs().max()) for g, p0 in zip(model.policy.parameters(), initial.parameters()))
+    pairs = zip(model.policy.parameters(), initial.parameters())
+    moved = max(float((g.detach() - p0.detach()).abs().max()) for g, p0 in pairs)
     assert moved > 1e-3, "the parameters did not move: the comparison would be vacuous"
 
 

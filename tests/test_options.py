@@ -11,9 +11,9 @@ import uris_auv  # noqa: F401  (registers the ids)
 
 from sb3_olpomdp import OLPOMDP, OLPOMDPOptions
 from sb3_olpomdp.errors import UsageError
-from sb3_olpomdp.fused.comparison import _parse
 from sb3_olpomdp.fused.engine import FusedOLPOMDP
-from sb3_olpomdp.fused.reproduce import _check, build_parser
+from sb3_olpomdp.harness.run.fused import engine_config
+from sb3_olpomdp.harness.run.reproduce_args import build_parser, check_arguments
 
 ENV = "URIS/TargetFollowingFixed-v0"
 
@@ -51,10 +51,10 @@ def test_every_entry_point_gives_the_same_message(name, value, message, flags):
     with pytest.raises(ValueError, match=re.escape(message)):
         FusedOLPOMDP(**{name: value})
     with pytest.raises(ValueError, match=re.escape(message)):
-        _parse(ENV, {}, _sb3_kwargs(name, value))
+        engine_config(ENV, {}, _sb3_kwargs(name, value))
     if flags is not None:  # the same message, the option named by its flag
         with pytest.raises(UsageError) as err:
-            _check(build_parser().parse_args(["--runs", "1", "--episodes", "50", *flags]))
+            check_arguments(build_parser().parse_args(["--runs", "1", "--episodes", "50", *flags]))
         flag = flags[-2] if name != "obs_scale" else "--obs-scale"
         assert str(err.value).startswith(flag + " "), str(err.value)
         assert message.split(" is not allowed")[-1].split(" do not fit")[-1] in str(err.value)

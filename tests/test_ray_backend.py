@@ -11,8 +11,8 @@ import yaml
 
 pytest.importorskip("ray")
 
-from sb3_olpomdp.harness.compare import compare_main  # noqa: E402
-from sb3_olpomdp.harness.report import write_report  # noqa: E402
+from sb3_olpomdp.harness.report.sweep import write_report  # noqa: E402
+from sb3_olpomdp.harness.run.compare import compare_main  # noqa: E402
 
 
 def test_tiny_compare_on_local_ray(tmp_path: Path) -> None:

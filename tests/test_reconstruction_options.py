@@ -270,15 +270,15 @@ def test_reproduce_bad_options_exit_2_with_one_line(tmp_path, args, message):
 
 
 def test_fused_comparison_takes_the_options():
-    from sb3_olpomdp.fused.comparison import _parse
+    from sb3_olpomdp.harness.run.fused import engine_config
 
-    cfg = _parse("URIS/TargetFollowingFixed-v0", {"actions": "combined", "gamma_x": 6.0},
-                 {"policy_kwargs": {"net_arch": [3], "init": "uniform", "init_scale": 1.0}})  # fmt: skip
-    assert (cfg["actions"], cfg["options"].init, cfg["options"].init_scale, cfg["coefficients"].gamma_x) == (
+    cfg = engine_config("URIS/TargetFollowingFixed-v0", {"actions": "combined", "gamma_x": 6.0},
+                        {"policy_kwargs": {"net_arch": [3], "init": "uniform", "init_scale": 1.0}})  # fmt: skip
+    assert (cfg.task.actions, cfg.options.init, cfg.options.init_scale, cfg.task.coefficients.gamma_x) == (
         "combined",
         "uniform",
         1.0,
         6.0,
     )
     with pytest.raises(ValueError, match="actions='both' is not allowed"):
-        _parse("URIS/TargetFollowingFixed-v0", {"actions": "both"}, {})
+        engine_config("URIS/TargetFollowingFixed-v0", {"actions": "both"}, {})

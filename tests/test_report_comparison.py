@@ -23,11 +23,11 @@ from test_harness_compare import TINY
 
 from sb3_olpomdp.cli import main as cli_main
 from sb3_olpomdp.errors import UsageError
-from sb3_olpomdp.harness.compare import compare_main
-from sb3_olpomdp.harness.report import report_main, write_report
-from sb3_olpomdp.harness.report_curves import curve_vs_steps
-from sb3_olpomdp.harness.report_figures import use_log_axis
-from sb3_olpomdp.harness.report_tables import human_count, human_fraction, human_return, human_seconds
+from sb3_olpomdp.harness.report.curves import curve_vs_steps
+from sb3_olpomdp.harness.report.figures import use_log_axis
+from sb3_olpomdp.harness.report.sweep import report_main, write_report
+from sb3_olpomdp.harness.report.tables import human_count, human_fraction, human_return, human_seconds
+from sb3_olpomdp.harness.run.compare import compare_main
 
 SMALL = {**TINY, "name": "small", "n_timesteps": {"olpomdp": 16384, "ppo": 1024}}
 SMALL["eval"] = {**TINY["eval"], "freq": 1024}
@@ -304,7 +304,7 @@ def test_compare_refuses_to_mix_multirun_sweeps_with_runs_of_single_learners(
 
 
 def test_compare_names_folders_by_their_shortest_distinct_suffix(tmp_path: Path) -> None:
-    from sb3_olpomdp.harness.report_compare import folder_tags
+    from sb3_olpomdp.harness.report.compare import folder_tags
 
     a, b, c = tmp_path / "x" / "runs", tmp_path / "y" / "runs", tmp_path / "y" / "other"
     assert folder_tags([a, c]) == ["runs", "other"]

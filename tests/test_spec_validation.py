@@ -10,7 +10,7 @@ import pytest
 import yaml
 
 from sb3_olpomdp.errors import UsageError
-from sb3_olpomdp.harness.spec import parse_spec
+from sb3_olpomdp.harness.spec.comparison import parse_spec
 
 GOOD = {
     "name": "t",
@@ -108,8 +108,8 @@ def test_parse_rejects(changes: dict, word: str) -> None:
 
 
 def test_shipped_specs_validate() -> None:
-    from sb3_olpomdp.harness.spec import load_spec
-    from sb3_olpomdp.harness.zoo import comparisons_dir
+    from sb3_olpomdp.harness.spec.comparison import load_spec
+    from sb3_olpomdp.harness.zoo.commands import comparisons_dir
 
     names = sorted(p.name for p in comparisons_dir().glob("*.yml"))
     assert {"quick.yml", "dps_vs_value.yml"} <= set(names)
@@ -122,7 +122,7 @@ def test_shipped_specs_validate() -> None:
 
 
 def test_fused_engine_needs_train_fused() -> None:
-    from sb3_olpomdp.harness.spec import fused_available
+    from sb3_olpomdp.harness.spec.comparison import fused_available
 
     raw = _with(algos=["olpomdp"], engine={"olpomdp": "fused"})
     if fused_available():

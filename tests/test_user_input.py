@@ -10,8 +10,8 @@ import pytest
 import yaml
 
 from sb3_olpomdp.errors import UsageError
-from sb3_olpomdp.harness.expressions import parse_expression
-from sb3_olpomdp.harness.zoo_guard import ZOO_EXPRESSION_KEYS
+from sb3_olpomdp.harness.spec.expressions import parse_expression
+from sb3_olpomdp.harness.zoo.guard import ZOO_EXPRESSION_KEYS
 
 EVIL = "__import__('os').system('echo X > {marker}')"
 TINY = {
@@ -60,8 +60,8 @@ def _one_line_usage_error(argv: list[str], *words: str) -> None:
 
 def _zoo_strings() -> list[tuple[str, str]]:
     """Every string value rl-zoo3 would eval in our zoo_configs/ and in rl-zoo3's own hyperparams/."""
-    from sb3_olpomdp.harness.hyperparams import rl_zoo3_hyperparams_dir
-    from sb3_olpomdp.harness.zoo import zoo_configs_dir
+    from sb3_olpomdp.harness.zoo.commands import zoo_configs_dir
+    from sb3_olpomdp.harness.zoo.hyperparams import rl_zoo3_hyperparams_dir
 
     found = []
     for folder in (zoo_configs_dir(), rl_zoo3_hyperparams_dir()):
@@ -193,7 +193,7 @@ def test_fused_hyperparameter_names_checked_before_any_run(tmp_path: Path) -> No
     spec = {**TINY, "env": "URIS/TargetFollowing-v0", "algos": {"olpomdp": {"ent_coef": 0.1}},
             "engine": {"olpomdp": "fused"}}  # fmt: skip
     with pytest.raises(UsageError, match="ent_coef"):
-        from sb3_olpomdp.harness.spec import parse_spec
+        from sb3_olpomdp.harness.spec.comparison import parse_spec
 
         parse_spec(spec)
 

@@ -10,8 +10,8 @@ from pathlib import Path
 import pytest
 from tensorboard.backend.event_processing.event_accumulator import EventAccumulator
 
-from sb3_olpomdp.harness.backends import run_in_subprocess
-from sb3_olpomdp.harness.runner import RunTask
+from sb3_olpomdp.harness.run.backends import run_in_subprocess
+from sb3_olpomdp.harness.run.runner import RunTask
 
 
 def _scalars(run_dir: Path, tag: str) -> dict[int, float]:
@@ -49,7 +49,7 @@ def test_sb3_clock_starts_when_learning_starts(tmp_path: Path) -> None:
 def test_fused_clock_excludes_compilation(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
     """With an empty numba cache the kernels are compiled (seconds) before the clock starts: 1000 steps of
     learning and an evaluation take milliseconds of it, the compilation counts as start-up."""
-    from sb3_olpomdp.harness.spec import fused_available
+    from sb3_olpomdp.harness.spec.comparison import fused_available
 
     if not fused_available():
         pytest.skip("no fused engine in this checkout")

@@ -5,7 +5,7 @@ import sys
 
 import optuna
 
-from sb3_olpomdp.harness.hyperparams_opt import convert_olpomdp_params, sample_olpomdp_params
+from sb3_olpomdp.harness.zoo.hyperparams_opt import convert_olpomdp_params, sample_olpomdp_params
 
 
 def test_sampler_gives_valid_olpomdp_arguments():

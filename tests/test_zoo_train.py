@@ -10,7 +10,7 @@ import pytest
 import yaml
 
 from sb3_olpomdp.errors import UsageError
-from sb3_olpomdp.harness.zoo import default_conf_file, register_olpomdp, train_main, zoo_configs_dir
+from sb3_olpomdp.harness.zoo.commands import default_conf_file, register_olpomdp, train_main, zoo_configs_dir
 
 
 def test_olpomdp_added_and_zoo_algos_kept() -> None:
@@ -54,7 +54,7 @@ def test_train_writes_model_and_tensorboard(algo: str, tmp_path: Path) -> None:
         # enjoy --gif renders the trained agent (rgb_array) into an animated GIF
         from PIL import Image
 
-        from sb3_olpomdp.harness.zoo import enjoy_main
+        from sb3_olpomdp.harness.zoo.commands import enjoy_main
 
         gif = tmp_path / "agent.gif"
         argv = ["--algo", algo, "--env", "URIS/TargetFollowingFixed-v0", "-f", str(tmp_path / "logs"), "-n", "20"]

@@ -71,7 +71,7 @@ Pendulum-v1:
   policy_kwargs: "dict(net_arch=[64])"
 
 # Drop-in checks on image and Dict observations (comparisons/dropin_image_dict.yml; the envs are SB3's own test
-# envs, registered by sb3_olpomdp.harness.dropin_envs). Both are short-horizon tasks, so beta is small.
+# envs, registered by sb3_olpomdp.harness.zoo.dropin_envs). Both are short-horizon tasks, so beta is small.
 # DropIn/IdentityImage-v0 (SB3's IdentityEnv(4) drawn as 36x36 images, NatureCNN): beta 0.4 as SB3's identity
 # tests' gamma, OLGARB, Adam; seed 0 scored 100 of 100 (stochastic) after 2,000 steps.
 DropIn/IdentityImage-v0:

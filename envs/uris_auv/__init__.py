@@ -41,6 +41,10 @@ _ENV_KWARGS: dict[str, dict[str, object]] = {
     "URIS/TargetFollowingContinuous-v0": {"protocol": "random", "continuous": True},
 }
 ENV_IDS: tuple[str, ...] = tuple(_ENV_KWARGS)
+#: start protocol -> the id of the discrete-action env that uses it
+PROTOCOL_ENV_IDS: dict[str, str] = {
+    str(kwargs["protocol"]): env_id for env_id, kwargs in _ENV_KWARGS.items() if not kwargs.get("continuous")
+}
 
 
 def _register_envs() -> None:
@@ -62,6 +66,7 @@ _register_envs()
 
 __all__ = [
     "ENV_IDS",
+    "PROTOCOL_ENV_IDS",
     "PursuitController",
     "URISCoefficients",
     "URISTargetFollowingEnv",

@@ -35,6 +35,7 @@ from uris_auv.target_following import make_coefficients
 
 from sb3_olpomdp.fused import arguments
 from sb3_olpomdp.fused.arguments import env_parameters, run_seeds
+from sb3_olpomdp.fused.config import EngineConfig
 from sb3_olpomdp.fused.network import (
     N_ACTIONS,
     N_INPUTS,
@@ -223,6 +224,12 @@ class FusedOLPOMDP:
         if fields["net_arch"] is None:
             fields["net_arch"] = (3,)
         return cls(**fields, **engine_kwargs)
+
+    @classmethod
+    def from_config(cls, config: EngineConfig, n_runs: int = 1, seed: int = 0, **engine_kwargs: Any) -> FusedOLPOMDP:
+        """``n_runs`` learners of ``config`` (its learning rule on its task) seeded by ``seed``; ``engine_kwargs``
+        are the others (``block``, ``initial_theta``)."""
+        return cls.from_options(config.options, n_runs=n_runs, seed=seed, **config.task.as_kwargs(), **engine_kwargs)
 
     #: The arrays that, with ``num_timesteps``, make up a learner's whole state (see :meth:`state_dict`);
     #: the variants add theirs (:attr:`state_names`).

@@ -50,7 +50,7 @@ from uris_auv import dynamics
 from uris_auv.dynamics import URISCoefficients
 
 from sb3_olpomdp.fused.engine import FusedOLPOMDP, evaluate, init_weights, net_layout
-from sb3_olpomdp.harness.atomic import write_npz_atomic
+from sb3_olpomdp.harness.run.atomic import write_npz_atomic
 
 HERE = Path(__file__).resolve().parent
 CELLS = HERE / "cells"

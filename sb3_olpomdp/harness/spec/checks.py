@@ -7,20 +7,20 @@ import inspect
 from typing import Any
 
 from sb3_olpomdp.errors import UsageError
-from sb3_olpomdp.harness.hyperparams import RUN_KEYS
+from sb3_olpomdp.harness.zoo.hyperparams import RUN_KEYS
 
 
 def check_hyperparameter_names(label: str, algo: str, engine: str, env_id: str, policy: str, kwargs: dict) -> None:
     """:class:`UsageError` before any run starts if the algorithm (or the fused engine) does not take a key."""
     if engine == "fused":
-        from sb3_olpomdp.fused.comparison import _parse
+        from sb3_olpomdp.harness.run.fused import engine_config
 
         try:
-            _parse(env_id, {}, {"policy": policy, **kwargs})
+            engine_config(env_id, {}, {"policy": policy, **kwargs})
         except ValueError as err:
             raise UsageError(f"algos.{label}: {err}") from None
         return
-    from sb3_olpomdp.harness.zoo import algo_class
+    from sb3_olpomdp.harness.zoo.commands import algo_class
 
     params = inspect.signature(algo_class(algo).__init__).parameters
     if any(p.kind is inspect.Parameter.VAR_KEYWORD for p in params.values()):
@@ -37,7 +37,7 @@ def check_hyperparameter_names(label: str, algo: str, engine: str, env_id: str, 
 def fused_available() -> bool:
     """Whether the fused engine's comparison entry point ``train_fused`` is importable."""
     try:
-        from sb3_olpomdp.fused.comparison import train_fused  # noqa: F401
+        from sb3_olpomdp.harness.run.fused import train_fused  # noqa: F401
     except ImportError:
         return False
     return True

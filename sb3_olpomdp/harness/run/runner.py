@@ -14,7 +14,7 @@ Evaluation scalars (TensorBoard, ``step`` = env steps so far; also logged at ste
 :meth:`RunTask.settings_hash`: ``compare --resume`` keeps a finished run only if it matches) and
 ``last_eval_step``; a run ended by SIGTERM/SIGINT records ``status: interrupted``.
 
-Run as ``python -m sb3_olpomdp.harness.runner TASK.json`` (what both backends do: one process per run), or
+Run as ``python -m sb3_olpomdp.harness.run.runner TASK.json`` (what both backends do: one process per run), or
 call :func:`run_task` in-process.
 """
 
@@ -33,8 +33,8 @@ from dataclasses import asdict, dataclass, field
 from pathlib import Path
 from typing import Any
 
-from sb3_olpomdp.harness.atomic import write_json_atomic, write_text_atomic
-from sb3_olpomdp.harness.interrupts import SweepInterrupted, stop_on_signals
+from sb3_olpomdp.harness.run.atomic import write_json_atomic, write_text_atomic
+from sb3_olpomdp.harness.run.interrupts import SweepInterrupted, stop_on_signals
 
 __all__ = ["RunTask", "read_result", "run_task", "write_json_atomic", "write_text_atomic"]
 
@@ -152,9 +152,9 @@ def _train_sb3(task: RunTask, t_start: float) -> dict[str, Any]:
     from stable_baselines3.common.monitor import Monitor
     from stable_baselines3.common.vec_env import DummyVecEnv, VecNormalize
 
-    from sb3_olpomdp.harness.dropin_envs import register_dropin_envs
-    from sb3_olpomdp.harness.hyperparams import normalize_kwargs, to_model_kwargs
-    from sb3_olpomdp.harness.zoo import algo_class
+    from sb3_olpomdp.harness.zoo.commands import algo_class
+    from sb3_olpomdp.harness.zoo.dropin_envs import register_dropin_envs
+    from sb3_olpomdp.harness.zoo.hyperparams import normalize_kwargs, to_model_kwargs
 
     register_dropin_envs()
     th.set_num_threads(1)
@@ -183,13 +183,13 @@ def _train_sb3(task: RunTask, t_start: float) -> dict[str, Any]:
 
 
 def _train_fused(task: RunTask, t_start: float) -> dict[str, Any]:
-    from sb3_olpomdp.fused.comparison import train_fused
+    from sb3_olpomdp.harness.run.fused import train_fused
 
     if task.extra.get("multirun"):  # a multi-run cell: R runs in one engine (harness.multirun)
-        from sb3_olpomdp.harness.multirun import train_cell
+        from sb3_olpomdp.harness.run.multirun import train_cell
 
         return train_cell(task, t_start)
-    from sb3_olpomdp.harness.hyperparams import normalize_kwargs, to_model_kwargs
+    from sb3_olpomdp.harness.zoo.hyperparams import normalize_kwargs, to_model_kwargs
 
     policy, n_envs, kwargs = to_model_kwargs(task.hyperparams)  # policy_kwargs strings -> dicts
     if normalize_kwargs(task.hyperparams) is not None:
@@ -288,7 +288,7 @@ def _stop_when_orphaned(interval: float = 0.5) -> None:
 
 
 def main(argv: list[str] | None = None) -> int:
-    """``python -m sb3_olpomdp.harness.runner TASK.json``: exit 0 if the run succeeded, 1 if it failed,
+    """``python -m sb3_olpomdp.harness.run.runner TASK.json``: exit 0 if the run succeeded, 1 if it failed,
     128 + the signal number if SIGINT/SIGTERM interrupted it."""
     args = sys.argv[1:] if argv is None else argv
     with open(args[0]) as f:

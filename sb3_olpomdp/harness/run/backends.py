@@ -1,10 +1,10 @@
 """Where the runs of a sweep execute: ``local`` (a pool of ``--jobs`` worker threads, each starting one
-fresh ``python -m sb3_olpomdp.harness.runner`` process per run) or ``ray`` (one Ray task per run, on
+fresh ``python -m sb3_olpomdp.harness.run.runner`` process per run) or ``ray`` (one Ray task per run, on
 ``ray.init(address=...)`` or on a local Ray started here). Either way a run that crashes or is killed
 is recorded as failed and the others go on.
 
 Every run process starts in its own session (so a terminal's Ctrl-C reaches ``compare`` alone, which then
-stops the sweep: see :mod:`sb3_olpomdp.harness.interrupts`). On :class:`SweepInterrupted` the local backend
+stops the sweep: see :mod:`sb3_olpomdp.harness.run.interrupts`). On :class:`SweepInterrupted` the local backend
 starts no further run and ends the running ones; the Ray backend cancels its tasks, whose
 :func:`run_in_subprocess` then ends its run process. An interrupted run leaves ``status: interrupted`` (or no
 ``result.json``), never a ``failed`` record of its own interruption.
@@ -24,9 +24,9 @@ from concurrent.futures import ThreadPoolExecutor, as_completed
 from pathlib import Path
 from typing import Any
 
-from sb3_olpomdp.harness.interrupts import GRACE_SECONDS, check, deferred, end_process, reinstall
-from sb3_olpomdp.harness.ray_session import ray_session
-from sb3_olpomdp.harness.runner import LAUNCHED_AT, RESULT_FILE, TASK_FILE, read_result, write_json_atomic
+from sb3_olpomdp.harness.run.interrupts import GRACE_SECONDS, check, deferred, end_process, reinstall
+from sb3_olpomdp.harness.run.ray_session import ray_session
+from sb3_olpomdp.harness.run.runner import LAUNCHED_AT, RESULT_FILE, TASK_FILE, read_result, write_json_atomic
 
 BACKENDS = ("local", "ray")
 LOG_FILE = "run.log"
@@ -71,7 +71,7 @@ def run_in_subprocess(task: dict[str, Any], stop: threading.Event | None = None)
     env[LAUNCHED_AT] = repr(t0)
     with open(run_dir / LOG_FILE, "w") as log:
         proc = subprocess.Popen(
-            [sys.executable, "-m", "sb3_olpomdp.harness.runner", str(run_dir / TASK_FILE)],
+            [sys.executable, "-m", "sb3_olpomdp.harness.run.runner", str(run_dir / TASK_FILE)],
             stdout=log,
             stderr=subprocess.STDOUT,
             env=env,

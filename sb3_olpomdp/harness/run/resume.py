@@ -13,7 +13,7 @@ from dataclasses import asdict
 from pathlib import Path
 from typing import Any
 
-from sb3_olpomdp.harness.runner import TASK_FILE, RunTask, read_result
+from sb3_olpomdp.harness.run.runner import TASK_FILE, RunTask, read_result
 
 #: spec keys that do not shape any run but that the stored spec must keep (they change what the report says)
 REPORT_KEYS = ("name", "threshold")

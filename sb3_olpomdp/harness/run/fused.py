@@ -6,22 +6,23 @@ tags back, so wall-clock comparisons include the compiled engine.
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import time
 from pathlib import Path
 from typing import Any
 
 import numpy as np
+from uris_auv import PROTOCOL_ENV_IDS
+from uris_auv.dynamics import EPISODE_STEPS
+from uris_auv.target_following import make_coefficients
 
+from sb3_olpomdp.fused import EngineConfig, FusedOLPOMDP, URISTask, evaluate
 from sb3_olpomdp.fused.network import N_INPUTS
 from sb3_olpomdp.options import OLPOMDPOptions
 
-#: Gymnasium id -> start protocol of the engine (``uris_auv`` registrations, discrete actions only).
-ENV_PROTOCOLS: dict[str, str] = {
-    "URIS/TargetFollowing-v0": "random",
-    "URIS/TargetFollowingFixed-v0": "fixed",
-    "URIS/TargetFollowingChase-v0": "chase",
-}
+#: Gymnasium id -> start protocol of the engine (``uris_auv``'s discrete-action registrations).
+ENV_PROTOCOLS: dict[str, str] = {env_id: protocol for protocol, env_id in PROTOCOL_ENV_IDS.items()}
 _HYPERPARAMS = {
     "learning_rate",
     "beta",
@@ -39,13 +40,11 @@ _HYPERPARAMS = {
 _POLICY_KWARGS = {"net_arch", "ortho_init", "activation_fn", "obs_scale", "init", "init_scale"}
 
 
-def _parse(env_id: str, env_kwargs: dict, hyperparams: dict) -> dict[str, Any]:
-    """The engine's arguments for ``env_id`` + ``env_kwargs`` and OLPOMDP's ``hyperparams``: ``options`` (an
-    :class:`~sb3_olpomdp.options.OLPOMDPOptions`, net_arch default ``[64, 64]`` as ``OLPOMDPPolicy``'s), and the
-    env's ``protocol``, ``episode_steps``, ``actions`` and ``coefficients``."""
-    from uris_auv.dynamics import EPISODE_STEPS, action_thrusts
-    from uris_auv.target_following import make_coefficients
-
+def engine_config(env_id: str, env_kwargs: dict, hyperparams: dict) -> EngineConfig:
+    """The engine's configuration for ``env_id`` + ``env_kwargs`` and OLPOMDP's ``hyperparams`` (``ValueError``
+    naming what the engine cannot run): the learning rule (net_arch default ``[64, 64]``, as ``OLPOMDPPolicy``'s)
+    and the task (the id's protocol unless ``env_kwargs`` set one, ``max_episode_steps``, ``actions``,
+    ``coefficients`` and coefficient overrides)."""
     if env_id not in ENV_PROTOCOLS:
         raise ValueError(f"engine 'fused' runs only the URIS discrete envs {list(ENV_PROTOCOLS)}, got env {env_id!r}")
     kwargs = dict(env_kwargs or {})
@@ -54,8 +53,13 @@ def _parse(env_id: str, env_kwargs: dict, hyperparams: dict) -> dict[str, Any]:
         raise ValueError("engine 'fused' supports Discrete(4) actions only, got env_kwargs continuous=True")
     episode_steps = int(kwargs.pop("max_episode_steps", EPISODE_STEPS))
     actions = kwargs.pop("actions", "single")
-    action_thrusts(actions)  # ValueError naming a bad action set
     coefficients = make_coefficients(kwargs.pop("coefficients", None), **kwargs)  # the rest: coefficient overrides
+    task = URISTask(protocol=protocol, episode_steps=episode_steps, actions=actions, coefficients=coefficients)
+    return EngineConfig(options=_options(hyperparams), task=task)
+
+
+def _options(hyperparams: dict) -> OLPOMDPOptions:
+    """OLPOMDP's learning rule from the hyperparameters the engine takes (``ValueError`` naming any other)."""
     hp = dict(hyperparams or {})
     unknown = sorted(set(hp) - _HYPERPARAMS)
     if unknown:
@@ -79,8 +83,7 @@ def _parse(env_id: str, env_kwargs: dict, hyperparams: dict) -> dict[str, Any]:
     if options.net_arch is None:
         options = options.replace(net_arch=(64, 64))  # OLPOMDPPolicy's default
     options.obs_scale_for(N_INPUTS)  # ValueError naming a bad obs_scale
-    return {"options": options, "protocol": protocol, "episode_steps": episode_steps, "coefficients": coefficients,
-            "actions": actions}  # fmt: skip
+    return options
 
 
 def train_fused(
@@ -125,26 +128,26 @@ def train_fused(
     from torch.utils.tensorboard import SummaryWriter
 
     t_call = time.perf_counter()
-    cfg = _parse(env_id, env_kwargs, hyperparams)
-    eval_cfg = _parse(env_id, {**(env_kwargs or {}), **(eval_env_kwargs or {})}, hyperparams)
+    config = engine_config(env_id, env_kwargs, hyperparams)
+    eval_task = engine_config(env_id, {**(env_kwargs or {}), **(eval_env_kwargs or {})}, hyperparams).task
     if int(n_timesteps) < 1 or int(eval_freq) < 1 or int(n_eval_episodes) < 1:
         raise ValueError(
             f"n_timesteps={n_timesteps}, eval_freq={eval_freq}, n_eval_episodes={n_eval_episodes} must all be >= 1"
         )
-    engine = make_engine(cfg, 1, seed)
-    _warm_up(engine, cfg, eval_cfg, deterministic)
+    engine = FusedOLPOMDP.from_config(config, 1, seed)
+    _warm_up(config, eval_task, deterministic)
     start = time.perf_counter()  # the clock starts when learning starts: compilation and warm-up are outside it
     out = Path(log_dir)
     out.mkdir(parents=True, exist_ok=True)
     with SummaryWriter(str(out)) as writer:
-        final_mean = _learn_logging(engine, writer, eval_cfg, seed, n_timesteps, eval_freq, n_eval_episodes,
+        final_mean = _learn_logging(engine, writer, eval_task, seed, n_timesteps, eval_freq, n_eval_episodes,
                                     deterministic, start)  # fmt: skip
     elapsed = time.perf_counter() - start
     np.save(out / "fused_theta.npy", engine.theta[0])
     options = {f: getattr(engine.options, f) for f in OLPOMDPOptions.__dataclass_fields__}
-    record = {k: v for k, v in cfg.items() if k not in ("coefficients", "options")} | options
-    record |= {"coefficients": cfg["coefficients"].as_tuple(), "step_rule_kwargs": engine.step_rule_kwargs}
-    record["eval_protocol"] = eval_cfg["protocol"]
+    record = config.task.as_kwargs() | options
+    record |= {"coefficients": config.task.coefficients.as_tuple(), "step_rule_kwargs": engine.step_rule_kwargs}
+    record["eval_protocol"] = eval_task.protocol
     (out / "fused_run.json").write_text(
         json.dumps(
             dict(env_id=env_id, seed=int(seed), n_timesteps=int(n_timesteps), **record,
@@ -157,11 +160,9 @@ def train_fused(
             "last_eval_step": last_eval_step}  # fmt: skip
 
 
-def _learn_logging(engine: Any, writer: Any, eval_cfg: dict[str, Any], seed: int, n_timesteps: int, eval_freq: int,
-                   n_eval_episodes: int, deterministic: bool, start: float) -> float:  # fmt: skip
+def _learn_logging(engine: FusedOLPOMDP, writer: Any, eval_task: URISTask, seed: int, n_timesteps: int,
+                   eval_freq: int, n_eval_episodes: int, deterministic: bool, start: float) -> float:  # fmt: skip
     """Train ``engine`` for ``n_timesteps``, evaluating and logging every ``eval_freq``; the last mean return."""
-    from sb3_olpomdp.fused.engine import evaluate
-
     final_mean, n_evals, steps = float("nan"), 0, 0
     while steps < n_timesteps:
         n = min(int(eval_freq) - steps % int(eval_freq), int(n_timesteps) - steps)
@@ -170,12 +171,9 @@ def _learn_logging(engine: Any, writer: Any, eval_cfg: dict[str, Any], seed: int
         if n_done[0]:
             writer.add_scalar("rollout/ep_rew_mean", float(returns[0, : n_done[0]].mean()), steps)
         if steps % int(eval_freq) == 0:
-            ev = evaluate(
-                engine.theta[0], n_eval_episodes, engine.net_arch, eval_cfg["protocol"],
-                seed=int(seed) * 1_000_003 + n_evals, deterministic=deterministic,
-                coefficients=eval_cfg["coefficients"], episode_steps=eval_cfg["episode_steps"],
-                obs_scale=engine.options.obs_scale, actions=eval_cfg["actions"],
-            )[0]  # fmt: skip
+            ev = evaluate(engine.theta[0], n_eval_episodes, engine.net_arch, seed=int(seed) * 1_000_003 + n_evals,
+                          deterministic=deterministic, obs_scale=engine.options.obs_scale,
+                          **eval_task.as_kwargs())[0]  # fmt: skip
             n_evals += 1
             final_mean = float(ev.mean())
             writer.add_scalar("eval/mean_reward", final_mean, steps)
@@ -184,26 +182,11 @@ def _learn_logging(engine: Any, writer: Any, eval_cfg: dict[str, Any], seed: int
     return final_mean
 
 
-def _warm_up(engine: Any, cfg: dict[str, Any], eval_cfg: dict[str, Any], deterministic: bool) -> None:
-    """Compile (or load from numba's cache) the kernels this run calls, on a throwaway copy of ``engine``, so
-    that no run's clock includes compilation: one training step and one 1-step evaluation episode."""
-    from sb3_olpomdp.fused.engine import evaluate
-
-    twin = make_engine(cfg, engine.n_runs, 0)
+def _warm_up(config: EngineConfig, eval_task: URISTask, deterministic: bool) -> None:
+    """Compile (or load from numba's cache) the kernels a run of ``config`` calls, on a throwaway engine, so that
+    no run's clock includes compilation: one training step and one 1-step evaluation episode."""
+    twin = FusedOLPOMDP.from_config(config, 1, 0)
     twin.learn_steps(1)
-    evaluate(twin.theta[0], 1, twin.net_arch, eval_cfg["protocol"], seed=0, deterministic=deterministic,
-             coefficients=eval_cfg["coefficients"], episode_steps=1, obs_scale=twin.options.obs_scale,
-             actions=eval_cfg["actions"])  # fmt: skip
-
-
-def make_engine(cfg: dict[str, Any], n_runs: int, seed: int) -> Any:
-    """The :class:`~sb3_olpomdp.fused.FusedOLPOMDP` of a parsed config (:func:`_parse`): its options and env.
-
-    :param cfg: the parsed config
-    :param n_runs: independent runs
-    :param seed: the master seed
-    """
-    from sb3_olpomdp.fused.engine import FusedOLPOMDP
-
-    env = {key: cfg[key] for key in ("protocol", "coefficients", "episode_steps", "actions")}
-    return FusedOLPOMDP.from_options(cfg["options"], n_runs=n_runs, seed=seed, **env)
+    one_step = dataclasses.replace(eval_task, episode_steps=1)
+    evaluate(twin.theta[0], 1, twin.net_arch, seed=0, deterministic=deterministic, obs_scale=twin.options.obs_scale,
+             **one_step.as_kwargs())  # fmt: skip

@@ -7,7 +7,7 @@ averaged in bins of 50 episodes; mean and spread over runs.  Written under ``--o
 * ``settings/a<alpha>_b<beta>.npz`` -- per-run binned returns (R, E/50), final weights, the arguments;
   a setting already there (same episodes, protocol, seed, bin, net, at least as many runs) is skipped;
 * ``runs/a<alpha>_b<beta>/seed-<seed>/`` -- the setting as a task of ``compare``'s runner (the arguments are
-  a ``multirun`` spec, the grid alpha x beta: :func:`sb3_olpomdp.harness.reproduce_run.reproduce_spec`; or
+  a ``multirun`` spec, the grid alpha x beta: :func:`sb3_olpomdp.harness.run.reproduce.reproduce_spec`; or
   ``--spec FILE``): ``task.json``, ``result.json``, ``run.log``, ``cell.npz`` and, while it is trained, the
   checkpoint ``cell.partial.npz`` (every minute and when interrupted), so an interrupted reproduction resumes
   where it stopped, with the same numbers as an uninterrupted one; ``--jobs`` / ``--backend ray`` run several
@@ -133,7 +133,7 @@ _FLAGS = {
 }  # fmt: skip
 
 
-def _check(args: argparse.Namespace) -> None:
+def check_arguments(args: argparse.Namespace) -> None:
     """``UsageError`` (one line, exit 2) naming the flag of the first bad argument."""
     if args.runs < 1:
         raise UsageError(f"--runs {args.runs} is not allowed: it must be >= 1")
@@ -238,7 +238,7 @@ def variant_meta(meta_or_args: dict | argparse.Namespace) -> dict:
     return {k: found[k] for k, default in VARIANT_DEFAULTS.items() if k in found and found[k] != default}
 
 
-def _meta(args: argparse.Namespace, alpha: float, beta: float) -> dict:
+def setting_meta(args: argparse.Namespace, alpha: float, beta: float) -> dict:
     """The setting's identity; the variant keys only when they differ from the default (old settings stay valid)."""
     return {
         "alpha": alpha,
@@ -254,8 +254,8 @@ def _meta(args: argparse.Namespace, alpha: float, beta: float) -> dict:
 
 def partial_path(out: Path, alpha: float, beta: float, seed: int = 0) -> Path:
     """Checkpoint of a setting still being trained (in its run folder; removed when the setting is saved)."""
-    from sb3_olpomdp.harness.multirun import PARTIAL_FILE
-    from sb3_olpomdp.harness.runner import run_dir_for
+    from sb3_olpomdp.harness.run.multirun import PARTIAL_FILE
+    from sb3_olpomdp.harness.run.runner import run_dir_for
 
     return run_dir_for(out / RUNS_DIR, setting_name(alpha, beta), seed) / PARTIAL_FILE
 
@@ -270,7 +270,7 @@ def run_setting(
     max_chunks: int | None = None,
 ) -> tuple[np.ndarray, np.ndarray, float] | None:
     """Train ``args.runs`` learners of one setting in-process (the spec's cell, see
-    :func:`sb3_olpomdp.harness.multirun.run_cell`); return binned returns, weights, seconds (None after
+    :func:`sb3_olpomdp.harness.run.multirun.run_cell`); return binned returns, weights, seconds (None after
     ``max_chunks`` engine calls, for tests).
 
     :param args: the parsed arguments
@@ -281,8 +281,8 @@ def run_setting(
     :param checkpoint_seconds: at most this often
     :param max_chunks: stop after that many engine calls
     """
-    from sb3_olpomdp.harness.multirun import run_cell
-    from sb3_olpomdp.harness.reproduce_run import reproduce_tasks
+    from sb3_olpomdp.harness.run.multirun import run_cell
+    from sb3_olpomdp.harness.run.reproduce import reproduce_tasks
 
     one = argparse.Namespace(**{**vars(args), "alpha": [alpha], "beta": [beta], "spec": None})
     (task,) = reproduce_tasks(one, Path(args.out))
@@ -292,15 +292,15 @@ def run_setting(
 
 def reproduce_main(argv: list[str]) -> int:
     """Entry point of ``sb3-olpomdp reproduce`` (see the module docstring): the settings as the cells of a
-    spec, run by ``compare``'s runner (:func:`sb3_olpomdp.harness.reproduce_run.run_reproduce`)."""
-    from sb3_olpomdp.harness.reproduce_run import run_reproduce
+    spec, run by ``compare``'s runner (:func:`sb3_olpomdp.harness.run.reproduce.run_reproduce`)."""
+    from sb3_olpomdp.harness.run.reproduce import run_reproduce
 
     return run_reproduce(build_parser().parse_args(argv), argv)
 
 
 def first_reach(episodes: np.ndarray, curve: np.ndarray, threshold: float) -> float:
     """Episode (bin end) at which ``curve`` first reaches ``threshold``; NaN if never (see
-    :func:`sb3_olpomdp.harness.multirun_report.first_reach`)."""
-    from sb3_olpomdp.harness.multirun_report import first_reach as reach
+    :func:`sb3_olpomdp.harness.report.multirun.first_reach`)."""
+    from sb3_olpomdp.harness.report.multirun import first_reach as reach
 
     return reach(episodes, curve, threshold)

@@ -3,7 +3,7 @@
 (``OUT/runs/<setting>/seed-<k>/``: ``task.json``, ``result.json``, ``cell.npz``, the checkpoint
 ``cell.partial.npz`` while a cell is trained, TensorBoard curves, ``run.log``); every finished cell is published as
 ``OUT/settings/<setting>.npz`` and the report of every setting in ``OUT`` is written by
-:func:`~sb3_olpomdp.harness.multirun_report.write_multirun_report`.
+:func:`~sb3_olpomdp.harness.report.multirun.write_multirun_report`.
 """
 
 from __future__ import annotations
@@ -18,26 +18,26 @@ from typing import Any
 import numpy as np
 
 from sb3_olpomdp.errors import UsageError
-from sb3_olpomdp.fused.reproduce import (
+from sb3_olpomdp.harness.report.multirun import write_multirun_report
+from sb3_olpomdp.harness.run.compare import check_writable, launch, make_tasks, select_tasks
+from sb3_olpomdp.harness.run.interrupts import SweepInterrupted, stop_on_signals
+from sb3_olpomdp.harness.run.multirun import CELL_FILE, cell_meta, load_cell, save_cell
+from sb3_olpomdp.harness.run.reproduce_args import (
     PROTOCOL_ENVS,
     RUNS_DIR,
-    _check,
+    check_arguments,
     curve_options,
     engine_variant,
     variant_meta,
 )
-from sb3_olpomdp.harness.compare import check_writable, launch, make_tasks, select_tasks
-from sb3_olpomdp.harness.interrupts import SweepInterrupted, stop_on_signals
-from sb3_olpomdp.harness.multirun import CELL_FILE, cell_meta, load_cell, save_cell
-from sb3_olpomdp.harness.multirun_report import write_multirun_report
-from sb3_olpomdp.harness.runner import RunTask, read_result
-from sb3_olpomdp.harness.spec import load_spec, parse_spec
+from sb3_olpomdp.harness.run.runner import RunTask, read_result
+from sb3_olpomdp.harness.spec.comparison import load_spec, parse_spec
 
 
 def reproduce_spec(args: argparse.Namespace) -> dict[str, Any]:
     """The spec (as read from YAML) of what the arguments ask for: the grid alpha x beta of ``multirun`` cells.
 
-    :param args: the parsed and checked (:func:`_check`) arguments
+    :param args: the parsed and checked (:func:`check_arguments`) arguments
     """
     variant = engine_variant(args)
     policy_kwargs: dict[str, Any] = {"net_arch": [int(n) for n in args.net_arch], "init": args.init}
@@ -169,7 +169,7 @@ EXPERIMENT_ARGS = ("alpha", "beta", "runs", "episodes", "protocol", "eval_protoc
 
 def _check_spec_alone(args: argparse.Namespace) -> None:
     """:class:`UsageError` if ``--spec`` comes with an argument that says what to run (the spec says it)."""
-    from sb3_olpomdp.fused.reproduce import build_parser
+    from sb3_olpomdp.harness.run.reproduce_args import build_parser
 
     parser = build_parser()
     given = [name for name in EXPERIMENT_ARGS if getattr(args, name) != parser.get_default(name)]
@@ -182,7 +182,7 @@ def run_reproduce(args: argparse.Namespace, argv: list[str]) -> int:
     """Entry point of ``sb3-olpomdp reproduce`` (see the module docstring): the settings as the cells of a
     spec, run by ``compare``'s runner; then the report of every setting in ``--out``."""
     if args.spec is None:
-        _check(args)
+        check_arguments(args)
     else:
         _check_spec_alone(args)
     _check_run_options(args)

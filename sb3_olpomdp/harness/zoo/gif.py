@@ -8,7 +8,7 @@ from collections.abc import Sequence
 from pathlib import Path
 
 from sb3_olpomdp.errors import UsageError, UsageParser
-from sb3_olpomdp.harness.expressions import parse_expression
+from sb3_olpomdp.harness.spec.expressions import parse_expression
 
 
 def _parser() -> argparse.ArgumentParser:

@@ -15,7 +15,7 @@ Example::
     hyperparams: zoo_configs            # optional folder of rl-zoo3 yml files (default: the shipped ones)
     engine: {olpomdp: fused}            # optional: algo -> sb3 | fused
 
-Optional sections (see :mod:`~sb3_olpomdp.harness.grid` and :mod:`~sb3_olpomdp.harness.multirun_spec`):
+Optional sections (see :mod:`~sb3_olpomdp.harness.spec.grid` and :mod:`~sb3_olpomdp.harness.spec.multirun`):
 ``grid`` (hyperparameters or env kwargs over lists of values: every cell of their product is its own entry,
 labelled e.g. ``a1e-05_b0.999``), ``cells`` (overrides of single cells) and ``multirun`` (a cell is R runs
 of OLPOMDP in one fused engine, the paper's experiment; see :file:`comparisons/paper.yml`).
@@ -36,10 +36,10 @@ from typing import Any
 import yaml
 
 from sb3_olpomdp.errors import UsageError
-from sb3_olpomdp.harness.grid import Cell, apply_cell, parse_grid
-from sb3_olpomdp.harness.hyperparams import load_section, normalize_kwargs, to_model_kwargs
-from sb3_olpomdp.harness.multirun_spec import MultirunSpec, parse_multirun
-from sb3_olpomdp.harness.spec_checks import check_env_kwargs, check_hyperparameter_names, fused_available
+from sb3_olpomdp.harness.spec.checks import check_env_kwargs, check_hyperparameter_names, fused_available
+from sb3_olpomdp.harness.spec.grid import Cell, apply_cell, parse_grid
+from sb3_olpomdp.harness.spec.multirun import MultirunSpec, parse_multirun
+from sb3_olpomdp.harness.zoo.hyperparams import load_section, normalize_kwargs, to_model_kwargs
 
 __all__ = ["AlgoSpec", "ComparisonSpec", "EvalSpec", "check_hyperparameter_names", "fused_available", "load_spec",
            "parse_spec"]  # fmt: skip
@@ -151,7 +151,7 @@ def _check_finite(where: str, value: Any) -> None:
 
 
 def default_hyperparams_dir() -> Path:
-    from sb3_olpomdp.harness.zoo import zoo_configs_dir
+    from sb3_olpomdp.harness.zoo.commands import zoo_configs_dir
 
     return zoo_configs_dir()
 
@@ -236,7 +236,7 @@ def _engine_of(label: str, algo: str, engine_raw: dict[str, Any], multirun: Mult
             raise UsageError(f"engine 'fused' runs only olpomdp, not {algo!r} (entry {label!r})")
         if not fused_available():
             raise UsageError(
-                "engine 'fused' needs sb3_olpomdp.fused.comparison.train_fused, which this install does not "
+                "engine 'fused' needs sb3_olpomdp.harness.run.fused.train_fused, which this install does not "
                 "provide yet; use engine 'sb3'"
             )
     return engine
@@ -278,7 +278,7 @@ def _cell_spec(ctx: _Context, entry: str, algo: str, overrides: dict, cell: Cell
     where = f"{entry} (grid cell {cell.name})" if cell.name else label
     check_hyperparameter_names(where, algo, engine, ctx.env_id, policy, kwargs)
     if ctx.multirun is not None:
-        from sb3_olpomdp.harness.multirun import check_cell
+        from sb3_olpomdp.harness.run.multirun import check_cell
 
         try:
             check_cell(ctx.env_id, {**ctx.env_kwargs, **cell_env}, hp)
@@ -300,8 +300,8 @@ def parse_spec(raw: Any, base_dir: Path | None = None) -> ComparisonSpec:
     :param base_dir: resolves a relative ``hyperparams`` folder
     :raises UsageError: one line naming the key and what is allowed
     """
-    from sb3_olpomdp.harness.dropin_envs import register_dropin_envs
-    from sb3_olpomdp.harness.zoo import known_algos
+    from sb3_olpomdp.harness.zoo.commands import known_algos
+    from sb3_olpomdp.harness.zoo.dropin_envs import register_dropin_envs
 
     register_dropin_envs()
     if not isinstance(raw, dict):

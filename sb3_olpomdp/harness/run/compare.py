@@ -1,11 +1,11 @@
 """``sb3-olpomdp compare SPEC.yml [--out DIR] [--jobs N] [--backend local|ray] [--ray-address ADDR] [--resume]``.
 
 Every (algo, seed) of the spec is one run in its own process, logging to ``OUT/<algo>/seed-<k>/``
-(see :mod:`sb3_olpomdp.harness.runner`). The resolved spec is stored as ``OUT/spec.yml`` for ``report``.
+(see :mod:`sb3_olpomdp.harness.run.runner`). The resolved spec is stored as ``OUT/spec.yml`` for ``report``.
 A failed run is recorded in its ``result.json`` and the others go on; ``--resume`` reruns only the
 runs whose ``result.json`` is missing or not ``ok``, and only if the spec is the stored one plus added algos
-or seeds (:mod:`sb3_olpomdp.harness.resume`). SIGINT/SIGTERM stop the whole sweep
-(:mod:`sb3_olpomdp.harness.interrupts`): finished runs stay, the command says what was interrupted and exits
+or seeds (:mod:`sb3_olpomdp.harness.run.resume`). SIGINT/SIGTERM stop the whole sweep
+(:mod:`sb3_olpomdp.harness.run.interrupts`): finished runs stay, the command says what was interrupted and exits
 with 130/143.
 """
 
@@ -21,11 +21,11 @@ from typing import Any
 import yaml
 
 from sb3_olpomdp.errors import UsageError, UsageParser
-from sb3_olpomdp.harness.backends import BACKENDS, run_local, run_ray
-from sb3_olpomdp.harness.interrupts import SweepInterrupted, stop_on_signals
-from sb3_olpomdp.harness.resume import resume_conflicts, run_conflicts
-from sb3_olpomdp.harness.runner import RunTask, clear_run_dir, read_result, run_dir_for, write_text_atomic
-from sb3_olpomdp.harness.spec import ComparisonSpec, load_spec
+from sb3_olpomdp.harness.run.backends import BACKENDS, run_local, run_ray
+from sb3_olpomdp.harness.run.interrupts import SweepInterrupted, stop_on_signals
+from sb3_olpomdp.harness.run.resume import resume_conflicts, run_conflicts
+from sb3_olpomdp.harness.run.runner import RunTask, clear_run_dir, read_result, run_dir_for, write_text_atomic
+from sb3_olpomdp.harness.spec.comparison import ComparisonSpec, load_spec
 
 SPEC_COPY = "spec.yml"
 
@@ -46,7 +46,7 @@ def build_parser() -> argparse.ArgumentParser:
 
 def resolve_spec_path(name: str) -> Path:
     """``name`` if it is a file, else a shipped spec: ``quick`` or ``quick.yml`` -> ``comparisons/quick.yml``."""
-    from sb3_olpomdp.harness.zoo import comparisons_dir
+    from sb3_olpomdp.harness.zoo.commands import comparisons_dir
 
     path = Path(name)
     if path.is_file() or path.parent != Path("."):

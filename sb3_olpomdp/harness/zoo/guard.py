@@ -6,7 +6,7 @@ rl-zoo3 ``eval``\\ s ``--hyperparams``/``--env-kwargs`` values (``StoreDict``) a
 hyperparameter files. :func:`guarded_zoo` (a context manager) replaces, for its duration:
 
 * ``StoreDict.__call__`` by one that parses each ``key:value`` with
-  :func:`~sb3_olpomdp.harness.expressions.parse_expression` (the error names the key);
+  :func:`~sb3_olpomdp.harness.spec.expressions.parse_expression` (the error names the key);
 * ``ExperimentManager._preprocess_hyperparams`` by one that parses those strings first (so rl-zoo3 finds
   values, not source, and evaluates nothing), and turns a ``ValueError``/``TypeError`` of building the
   model (``learning_rate:-1``, a keyword the algorithm does not take) into a ``UsageError``;
@@ -23,7 +23,7 @@ from collections.abc import Iterator
 from typing import Any
 
 from sb3_olpomdp.errors import UsageError
-from sb3_olpomdp.harness.expressions import parse_expression
+from sb3_olpomdp.harness.spec.expressions import parse_expression
 
 #: keys of an rl-zoo3 hyperparameter section that rl-zoo3 evaluates when they are strings
 ZOO_EXPRESSION_KEYS = ("policy_kwargs", "replay_buffer_class", "replay_buffer_kwargs", "normalize", "monitor_kwargs")

@@ -10,7 +10,7 @@ from typing import Any
 import yaml
 
 from sb3_olpomdp.errors import UsageError
-from sb3_olpomdp.harness.expressions import parse_expression
+from sb3_olpomdp.harness.spec.expressions import parse_expression
 
 #: rl-zoo3 keys that are not constructor arguments and that ``compare`` handles itself
 RUN_KEYS = ("n_timesteps", "n_envs", "policy")
@@ -99,7 +99,7 @@ def to_model_kwargs(hyperparams: dict[str, Any]) -> tuple[str, int, dict[str, An
     """Split an rl-zoo3 section into ``(policy, n_envs, constructor kwargs)``.
 
     ``policy_kwargs``/``replay_buffer_class``/``replay_buffer_kwargs``/``train_freq`` strings are parsed (as data,
-    never executed: :func:`~sb3_olpomdp.harness.expressions.parse_expression`), ``lin_<x>``
+    never executed: :func:`~sb3_olpomdp.harness.spec.expressions.parse_expression`), ``lin_<x>``
     learning rates and clip ranges become linear schedules; ``normalize`` is validated and removed (see
     :func:`normalize_kwargs`, which the runner applies to the env).
     """

@@ -22,27 +22,27 @@ from pathlib import Path
 import yaml
 
 from sb3_olpomdp.errors import UsageError
-from sb3_olpomdp.harness.zoo_guard import guarded_zoo
+from sb3_olpomdp.harness.zoo.guard import guarded_zoo
 
 #: name under which OLPOMDP is known to rl-zoo3
 ALGO_NAME = "olpomdp"
 
 
+def _shipped(name: str) -> Path:
+    """A data folder of the project: the package ``sb3_olpomdp.<name>`` in a wheel, else the checkout's."""
+    package = Path(__file__).resolve().parents[2]  # sb3_olpomdp/
+    packaged = package / name
+    return packaged if packaged.is_dir() else package.parent / name
+
+
 def zoo_configs_dir() -> Path:
     """Folder of this project's rl-zoo3 hyperparameter files (``zoo_configs/``), checkout or wheel."""
-    # Installed from a wheel: the yml files ship as the package ``sb3_olpomdp.zoo_configs``.
-    packaged = Path(__file__).resolve().parent.parent / "zoo_configs"
-    if packaged.is_dir():
-        return packaged
-    return Path(__file__).resolve().parents[2] / "zoo_configs"
+    return _shipped("zoo_configs")
 
 
 def comparisons_dir() -> Path:
     """Folder of the shipped comparison specs (``comparisons/``), checkout or wheel."""
-    packaged = Path(__file__).resolve().parent.parent / "comparisons"
-    if packaged.is_dir():
-        return packaged
-    return Path(__file__).resolve().parents[2] / "comparisons"
+    return _shipped("comparisons")
 
 
 def register_olpomdp() -> dict[str, type]:
@@ -55,8 +55,8 @@ def register_olpomdp() -> dict[str, type]:
     import uris_auv  # noqa: F401  (registers URIS/* ids)
 
     from sb3_olpomdp import OLPOMDP
-    from sb3_olpomdp.harness import hyperparams_opt
-    from sb3_olpomdp.harness.dropin_envs import register_dropin_envs
+    from sb3_olpomdp.harness.zoo import hyperparams_opt
+    from sb3_olpomdp.harness.zoo.dropin_envs import register_dropin_envs
 
     rl_zoo3.utils.ALGOS[ALGO_NAME] = OLPOMDP
     register_dropin_envs()  # DropIn/* ids: the image and Dict envs of the drop-in comparison
@@ -235,7 +235,7 @@ def enjoy_main(argv: Sequence[str]) -> int:
     else:
         _check_algo_env(algos, argv)
     if gif is not None:
-        from sb3_olpomdp.harness.gif import record_gif
+        from sb3_olpomdp.harness.zoo.gif import record_gif
 
         with _argparse_errors_as_usage_errors(), guarded_zoo():
             path = record_gif(argv, gif)

@@ -1,7 +1,7 @@
 """The report's learning-curve figures, readable at any budget.
 
 One figure against env steps, one against wall-clock seconds: per algo the mean evaluation return over seeds
-with its 95% bootstrap CI (the numbers of :mod:`sb3_olpomdp.harness.report_curves`, which the TensorBoard
+with its 95% bootstrap CI (the numbers of :mod:`sb3_olpomdp.harness.report.curves`, which the TensorBoard
 scalars carry too), the threshold as a dashed line, and each algo's median time to threshold (over the seeds
 that got there) marked on it with a dotted vertical line. When the algos' budgets on that axis differ by more
 than :data:`LOG_RATIO` the x axis is logarithmic, so a 30k-step run and a 5M-step run both fill the plot.
@@ -15,7 +15,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from sb3_olpomdp.harness.report_tables import human_count, human_seconds
+from sb3_olpomdp.harness.report.tables import human_count, human_seconds
 
 #: the x axis turns logarithmic when the largest budget exceeds the smallest by more than this factor
 LOG_RATIO = 10.0
@@ -88,8 +88,8 @@ def plot_curves(
 ) -> list[Path]:
     """Write ``learning_curves_steps.png`` and ``learning_curves_seconds.png``.
 
-    :param steps_curve: :func:`~sb3_olpomdp.harness.report_curves.curve_vs_steps` of the report's table.
-    :param seconds_curve: :func:`~sb3_olpomdp.harness.report_curves.curve_vs_seconds` of it.
+    :param steps_curve: :func:`~sb3_olpomdp.harness.report.curves.curve_vs_steps` of the report's table.
+    :param seconds_curve: :func:`~sb3_olpomdp.harness.report.curves.curve_vs_seconds` of it.
     :param conv: the convergence table (``steps_median``, ``seconds_median`` per algo).
     :param threshold: the spec's threshold.
     :param title: the figure title (the comparison's name).

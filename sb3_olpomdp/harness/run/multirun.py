@@ -25,9 +25,11 @@ from typing import Any
 
 import numpy as np
 
-from sb3_olpomdp.harness.atomic import write_npz_atomic
-from sb3_olpomdp.harness.interrupts import SweepInterrupted, check, deferred
-from sb3_olpomdp.harness.runner import CHECKPOINT_FILE, RunTask
+from sb3_olpomdp.fused import EngineConfig, FusedOLPOMDP, evaluate
+from sb3_olpomdp.harness.run.atomic import write_npz_atomic
+from sb3_olpomdp.harness.run.fused import engine_config
+from sb3_olpomdp.harness.run.interrupts import SweepInterrupted, check, deferred
+from sb3_olpomdp.harness.run.runner import CHECKPOINT_FILE, RunTask
 
 CELL_FILE = "cell.npz"
 PARTIAL_FILE = CHECKPOINT_FILE
@@ -35,20 +37,19 @@ PARTIAL_FILE = CHECKPOINT_FILE
 _ENV_OPTIONS = ("protocol", "continuous", "max_episode_steps", "actions", "coefficients")
 
 
-def engine_config(task: RunTask) -> dict[str, Any]:
-    """The fused engine's options for the task (validated by the fused comparison's parser).
+def cell_config(task: RunTask) -> EngineConfig:
+    """The fused engine's configuration of a multi-run task (validated by :func:`.fused.engine_config`).
 
     :param task: a multi-run task (``extra["multirun"]``)
     """
     return _config(task.env, task.env_kwargs, task.hyperparams)
 
 
-def _config(env_id: str, env_kwargs: dict[str, Any], hyperparams: dict[str, Any]) -> dict[str, Any]:
-    from sb3_olpomdp.fused.comparison import _parse
-    from sb3_olpomdp.harness.hyperparams import to_model_kwargs
+def _config(env_id: str, env_kwargs: dict[str, Any], hyperparams: dict[str, Any]) -> EngineConfig:
+    from sb3_olpomdp.harness.zoo.hyperparams import to_model_kwargs
 
     policy, _, kwargs = to_model_kwargs(hyperparams)
-    return _parse(env_id, env_kwargs, {"policy": policy, **kwargs})
+    return engine_config(env_id, env_kwargs, {"policy": policy, **kwargs})
 
 
 def check_cell(env_id: str, env_kwargs: dict[str, Any], hyperparams: dict[str, Any]) -> None:
@@ -59,9 +60,7 @@ def check_cell(env_id: str, env_kwargs: dict[str, Any], hyperparams: dict[str, A
     :param env_kwargs: the cell's env kwargs
     :param hyperparams: the cell's hyperparameters
     """
-    from sb3_olpomdp.fused.comparison import make_engine as engine_of
-
-    engine_of(_config(env_id, env_kwargs, hyperparams), 1, 0)
+    FusedOLPOMDP.from_config(_config(env_id, env_kwargs, hyperparams), 1, 0)
 
 
 def _coefficients(env_kwargs: dict[str, Any]) -> dict[str, Any] | None:
@@ -71,52 +70,38 @@ def _coefficients(env_kwargs: dict[str, Any]) -> dict[str, Any] | None:
     return coefs or None
 
 
-def cell_meta(task: RunTask, cfg: dict[str, Any] | None = None) -> dict[str, Any]:
+def cell_meta(task: RunTask, config: EngineConfig | None = None) -> dict[str, Any]:
     """The setting's identity, as ``settings/<setting>.npz`` records it: alpha, beta, runs, episodes, protocol,
     seed, bin, net_arch and the options that differ from the paper's algorithm (``reproduce.variant_meta``).
 
     :param task: a multi-run task
-    :param cfg: its :func:`engine_config` (computed if not given)
+    :param config: its :func:`cell_config` (computed if not given)
     """
-    from sb3_olpomdp.fused.reproduce import options_variant, variant_meta
+    from sb3_olpomdp.harness.run.reproduce_args import options_variant, variant_meta
 
-    cfg = engine_config(task) if cfg is None else cfg
-    options, settings = cfg["options"], task.extra["multirun"]
-    found = options_variant(options, cfg["actions"], _coefficients(task.env_kwargs))
+    config = cell_config(task) if config is None else config
+    options, settings = config.options, task.extra["multirun"]
+    found = options_variant(options, config.task.actions, _coefficients(task.env_kwargs))
     found |= {"eval_protocol": settings["eval_protocol"], "eval_every": settings["eval_every"]}
     return {
         "alpha": options.learning_rate, "beta": options.beta, "runs": int(settings["runs"]),
-        "episodes": int(settings["episodes"]), "protocol": cfg["protocol"], "seed": int(task.seed),
+        "episodes": int(settings["episodes"]), "protocol": config.task.protocol, "seed": int(task.seed),
         "bin": int(settings["bin"]), "net_arch": [int(n) for n in options.net_arch],
     } | variant_meta(found)  # fmt: skip
 
 
-def make_engine(task: RunTask, cfg: dict[str, Any]) -> Any:
-    """The cell's :class:`~sb3_olpomdp.fused.FusedOLPOMDP` (R runs, seeded by the task's seed).
-
-    :param task: a multi-run task
-    :param cfg: its :func:`engine_config`
-    """
-    from sb3_olpomdp.fused.comparison import make_engine as engine_of
-
-    return engine_of(cfg, int(task.extra["multirun"]["runs"]), task.seed)
-
-
-def evaluation_point(engine: Any, cfg: dict[str, Any], settings: dict[str, Any], seed: int, k: int) -> np.ndarray:
+def evaluation_point(engine: FusedOLPOMDP, settings: dict[str, Any], seed: int, k: int) -> np.ndarray:
     """(R,) mean return of ``bin`` fresh ``eval_protocol`` episodes of each run's current (stochastic) policy,
     the ``k``-th evaluation (its own seed ``1000 + k`` for seed 0, so every point has new starts).
 
     :param engine: the cell's engine
-    :param cfg: its :func:`engine_config`
     :param settings: the task's ``extra["multirun"]``
     :param seed: the task's seed
     :param k: the index of the point
     """
-    from sb3_olpomdp.fused import evaluate
-
     returns = evaluate(
         engine.theta, settings["bin"], engine.net_arch, settings["eval_protocol"], seed=seed * 1_000_003 + 1_000 + k,
-        coefficients=engine.coefficients, episode_steps=engine.episode_steps, obs_scale=cfg["options"].obs_scale,
+        coefficients=engine.coefficients, episode_steps=engine.episode_steps, obs_scale=engine.options.obs_scale,
         actions=engine.actions,
     )  # fmt: skip
     return returns.mean(axis=1)
@@ -151,8 +136,9 @@ def run_cell(
     :param max_chunks: stop after that many engine calls and return None (for tests: a killed cell)
     :param progress: called with the episodes of every engine call
     """
-    cfg = engine_config(task)
-    settings, meta, engine = task.extra["multirun"], cell_meta(task, cfg), make_engine(task, cfg)
+    config = cell_config(task)
+    settings, meta = task.extra["multirun"], cell_meta(task, config)
+    engine = FusedOLPOMDP.from_config(config, int(settings["runs"]), task.seed)
     runs, episodes, bin_, every = (int(settings[k]) if settings[k] else 0 for k in ("runs", "episodes", "bin",
                                                                                      "eval_every"))  # fmt: skip
     period = task.runtime.get("checkpoint_seconds", 60.0) if checkpoint_seconds is None else checkpoint_seconds
@@ -176,7 +162,7 @@ def run_cell(
             if not every:
                 binned[:, done // bin_ : (done + n) // bin_] = returns.reshape(runs, -1, bin_).mean(axis=2)
             else:  # one point: bin episodes of the current policy on the evaluation protocol, no learning
-                binned[:, done // chunk] = evaluation_point(engine, cfg, settings, task.seed, done // chunk)
+                binned[:, done // chunk] = evaluation_point(engine, settings, task.seed, done // chunk)
             done, chunks = done + n, chunks + 1
             if progress is not None:
                 progress(n)
@@ -225,7 +211,7 @@ def train_cell(task: RunTask, t_start: float) -> dict[str, Any]:
     :param task: a multi-run task
     :param t_start: ``perf_counter()`` when the runner started the task
     """
-    from sb3_olpomdp.harness.multirun_report import curves_table, write_curve_scalars
+    from sb3_olpomdp.harness.report.multirun import curves_table, write_curve_scalars
 
     threads = task.runtime.get("threads")
     if threads is not None:

@@ -1,5 +1,5 @@
 """``sb3-olpomdp report OUT``: TensorBoard event files of a ``compare`` sweep -> ``OUT/report/``
-(``report --compare DIR1 DIR2 ... --out OUT``: of several sweeps, see :mod:`~sb3_olpomdp.harness.report_compare`).
+(``report --compare DIR1 DIR2 ... --out OUT``: of several sweeps, see :mod:`~sb3_olpomdp.harness.report.compare`).
 
 Written files:
 
@@ -7,8 +7,8 @@ Written files:
   evaluation, read back from the event files with tbparse;
 * ``curve_steps.csv`` / ``curve_seconds.csv`` and ``learning_curves_steps.png`` / ``learning_curves_seconds.png``
   — the evaluation mean over seeds with its 95% bootstrap CI vs env steps and vs wall-clock seconds
-  (:mod:`~sb3_olpomdp.harness.report_curves`), drawn with the threshold and each algo's median time to it, on a
-  log x axis when budgets differ by more than 10x (:mod:`~sb3_olpomdp.harness.report_figures`);
+  (:mod:`~sb3_olpomdp.harness.report.curves`), drawn with the threshold and each algo's median time to it, on a
+  log x axis when budgets differ by more than 10x (:mod:`~sb3_olpomdp.harness.report.figures`);
 * ``convergence.csv`` / ``convergence.md`` (+ ``convergence_per_seed.csv``) — per algo, env steps and
   seconds until the evaluation mean FIRST reaches the spec's threshold (``mean_reward >= threshold``):
   median, IQR (25th-75th percentiles, numpy's linear interpolation) and a 95% percentile-bootstrap CI of
@@ -17,10 +17,10 @@ Written files:
 * ``rliable.csv`` / ``probability_of_improvement.csv`` — rliable's IQM of the final evaluation return
   (last evaluation of each run) with stratified-bootstrap 95% CIs, and P(X > Y) for every pair;
 * ``summary.md`` — the short table (what the console prints): algos ranked by median wall-clock time to
-  threshold, in human numbers (:mod:`~sb3_olpomdp.harness.report_tables`);
+  threshold, in human numbers (:mod:`~sb3_olpomdp.harness.report.tables`);
 * ``report.md`` — all tables in one page;
 * ``tb/`` — the comparison as TensorBoard data (mean curves, threshold, custom-scalars layout, HParams), so that
-  ``tensorboard --logdir OUT`` shows it beside the runs (:mod:`~sb3_olpomdp.harness.report_tensorboard`).
+  ``tensorboard --logdir OUT`` shows it beside the runs (:mod:`~sb3_olpomdp.harness.report.tensorboard`).
 """
 
 from __future__ import annotations
@@ -35,12 +35,12 @@ import pandas as pd
 import yaml
 
 from sb3_olpomdp.errors import UsageError, UsageParser
-from sb3_olpomdp.harness import report_tables as tables
-from sb3_olpomdp.harness.atomic import write_text_atomic
-from sb3_olpomdp.harness.report_curves import BOOT_SEED, N_BOOT, curve_vs_seconds, curve_vs_steps
-from sb3_olpomdp.harness.report_figures import plot_curves
-from sb3_olpomdp.harness.report_tensorboard import write_tensorboard
-from sb3_olpomdp.harness.run_data import RunProblem, load_runs, startup_note, with_all_seeds
+from sb3_olpomdp.harness.report import tables
+from sb3_olpomdp.harness.report.curves import BOOT_SEED, N_BOOT, curve_vs_seconds, curve_vs_steps
+from sb3_olpomdp.harness.report.figures import plot_curves
+from sb3_olpomdp.harness.report.run_data import RunProblem, load_runs, startup_note, with_all_seeds
+from sb3_olpomdp.harness.report.tensorboard import write_tensorboard
+from sb3_olpomdp.harness.run.atomic import write_text_atomic
 
 REPORT_DIR = "report"
 RANK_NOTE = (
@@ -137,9 +137,9 @@ def convergence_table(per_seed: pd.DataFrame) -> pd.DataFrame:
 # ---------------------------------------------------------------------------------------------- rliable
 def rliable_tables(per_seed: pd.DataFrame) -> tuple[pd.DataFrame, pd.DataFrame]:
     """IQM of final returns (stratified bootstrap CIs) and pairwise probability of improvement."""
-    from sb3_olpomdp.harness import _rliable_compat
+    from sb3_olpomdp.harness.report import rliable_compat
 
-    _rliable_compat.patch()
+    rliable_compat.patch()
     from rliable import library as rly
     from rliable import metrics
 
@@ -232,7 +232,7 @@ def _write_report(out: Path, strict: bool) -> tuple[Path, list[RunProblem]]:
         raise UsageError(f"{str(out)!r} is not a folder (pass the --out folder of 'sb3-olpomdp compare')")
     spec = load_spec_copy(out)
     if spec.get("multirun"):  # cells of R runs each: reproduce's tables, curves and figures
-        from sb3_olpomdp.harness.multirun_report import write_sweep_report
+        from sb3_olpomdp.harness.report.multirun import write_sweep_report
 
         return write_sweep_report(out, spec, strict), []
     table, problems = load_runs(out, spec)
@@ -380,7 +380,7 @@ def report_main(argv: Sequence[str]) -> int:
     if args.compare:
         if args.out is not None or args.compare_out is None:
             raise UsageError("--compare DIR1 DIR2 ... takes --out OUT (where the report goes) and no positional OUT")
-        from sb3_olpomdp.harness.report_compare import write_compare_report
+        from sb3_olpomdp.harness.report.compare import write_compare_report
 
         report_dir = write_compare_report([Path(d) for d in args.compare], Path(args.compare_out))
     elif args.out is None or args.compare_out is not None:

@@ -18,7 +18,7 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
-from sb3_olpomdp.harness.runner import read_result
+from sb3_olpomdp.harness.run.runner import read_result
 
 EVAL_TAGS = {
     "eval/mean_reward": "mean_reward",

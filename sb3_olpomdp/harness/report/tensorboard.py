@@ -29,7 +29,7 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
-from sb3_olpomdp.harness.report_curves import time_grid
+from sb3_olpomdp.harness.report.curves import time_grid
 
 TB_DIR = "tb"
 STEPS_FAMILY = "vs_env_steps"
@@ -202,8 +202,8 @@ def write_tensorboard(
     """Write ``report_dir/tb/`` afresh (a previous one is removed) and return its path.
 
     :param report_dir: the report folder.
-    :param steps_curve: :func:`~sb3_olpomdp.harness.report_curves.curve_vs_steps` of the report's table.
-    :param seconds_curve: :func:`~sb3_olpomdp.harness.report_curves.curve_vs_seconds` of it.
+    :param steps_curve: :func:`~sb3_olpomdp.harness.report.curves.curve_vs_steps` of the report's table.
+    :param seconds_curve: :func:`~sb3_olpomdp.harness.report.curves.curve_vs_seconds` of it.
     :param per_seed: the report's per-run table (algo, seed, converged, steps/seconds_to_threshold, final_step,
         final_mean_reward).
     :param spec: the stored spec (its ``algos`` give the hyperparameters, its ``name`` the layout's title).

@@ -21,8 +21,8 @@ from typing import Any
 import pandas as pd
 
 from sb3_olpomdp.errors import UsageError
-from sb3_olpomdp.harness.report import REPORT_DIR, load_spec_copy, render_report, spec_line
-from sb3_olpomdp.harness.run_data import load_runs
+from sb3_olpomdp.harness.report.run_data import load_runs
+from sb3_olpomdp.harness.report.sweep import REPORT_DIR, load_spec_copy, render_report, spec_line
 
 
 def evaluation_env(spec: dict[str, Any]) -> dict[str, Any]:
@@ -116,7 +116,7 @@ def _write_multirun_compare(dirs: list[Path], specs: dict[Path, dict[str, Any]],
                             out: Path) -> Path:  # fmt: skip
     """``--compare`` of ``multirun`` sweeps: the cells of every folder in one multi-run report (``reproduce``'s
     tables, curves and figures), each cell named ``<folder>/<cell>``; cells not finished are named and left out."""
-    from sb3_olpomdp.harness.multirun_report import load_sweep_cells, write_loaded_cells
+    from sb3_olpomdp.harness.report.multirun import load_sweep_cells, write_loaded_cells
 
     single = [str(d) for d, multirun in kinds.items() if not multirun]
     if single:

@@ -152,7 +152,7 @@ def parse_grid(grid: Any, cells: Any, multirun: bool) -> tuple[Cell, ...]:
 
 def _policy_kwargs(label: str, hyperparams: dict[str, Any]) -> dict[str, Any]:
     """The entry's ``policy_kwargs`` as a dict of plain values (rl-zoo3 writes it as a string)."""
-    from sb3_olpomdp.harness.expressions import parse_expression
+    from sb3_olpomdp.harness.spec.expressions import parse_expression
 
     value = hyperparams.get("policy_kwargs") or {}
     if isinstance(value, str):

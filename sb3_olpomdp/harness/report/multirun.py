@@ -7,9 +7,9 @@ From saved cells ``(meta, binned, theta)`` it writes into one folder:
   cells (a grid over another option or an env kwarg, several seeds): :func:`named_by_alpha_beta`;
 * ``summary.csv`` / ``summary.md`` -- converged return (mean of the last 1000 episodes: mean, std over
   runs, best and worst run), episodes until the mean curve first reaches -150 and -120 (Markdown by
-  :func:`~sb3_olpomdp.harness.report_tables.markdown`, the one Markdown writer); the ``cell`` column as above;
+  :func:`~sb3_olpomdp.harness.report.tables.markdown`, the one Markdown writer); the ``cell`` column as above;
 * ``tb/<cell>/`` -- TensorBoard scalars ``reproduce/mean_return``, ``reproduce/std_return`` at step = episode
-  (by :func:`~sb3_olpomdp.harness.report_tensorboard.tensorboard_writer`, rewritten, never duplicated);
+  (by :func:`~sb3_olpomdp.harness.report.tensorboard.tensorboard_writer`, rewritten, never duplicated);
 * ``fig_alpha_<alpha>.png`` (Figs. 6-8: a curve per beta, or per cell where alpha and beta do not name them)
   and ``fig9_trajectory.png`` / ``.json`` (the best cell's best run on ``uris_auv``'s chase protocol).
 """
@@ -24,9 +24,9 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
-from sb3_olpomdp.harness.atomic import write_text_atomic
-from sb3_olpomdp.harness.report_tables import markdown
-from sb3_olpomdp.harness.report_tensorboard import tensorboard_writer
+from sb3_olpomdp.harness.report.tables import markdown
+from sb3_olpomdp.harness.report.tensorboard import tensorboard_writer
+from sb3_olpomdp.harness.run.atomic import write_text_atomic
 
 THRESHOLDS = (-150.0, -120.0)
 CONVERGED_EPISODES = 1000
@@ -151,7 +151,7 @@ def write_curve_scalars(log_dir: Path, curves: pd.DataFrame) -> None:
 
 def _trajectory(out: Path, cells: Sequence[Cell], summary: pd.DataFrame) -> None:
     """Fig. 9: the best cell's best run driving ``uris_auv`` on the chase protocol."""
-    from sb3_olpomdp.fused.figures import plot_trajectory
+    from sb3_olpomdp.harness.report.paper_figures import plot_trajectory
 
     best = int(np.argmax([float(_converged(m, b).mean()) for m, b, _ in cells]))
     meta, binned, theta = cells[best]
@@ -189,7 +189,7 @@ def write_multirun_report(
     for label, cell in zip(labels, cells, strict=True):
         write_curve_scalars(out / "tb" / label, curves_table([cell]))
     if figures:
-        from sb3_olpomdp.fused.figures import plot_learning_curves
+        from sb3_olpomdp.harness.report.paper_figures import plot_learning_curves
 
         plot_learning_curves(curves, out)
         _trajectory(out, cells, summary)
@@ -202,8 +202,8 @@ def load_sweep_cells(out: Path, spec: dict[str, Any]) -> tuple[list[Cell], list[
     :param out: the ``--out`` folder of ``compare``
     :param spec: its stored spec
     """
-    from sb3_olpomdp.harness.multirun import CELL_FILE, load_cell
-    from sb3_olpomdp.harness.run_data import expected_runs
+    from sb3_olpomdp.harness.report.run_data import expected_runs
+    from sb3_olpomdp.harness.run.multirun import CELL_FILE, load_cell
 
     runs = expected_runs(spec)
     several = len({seed for _, seed in runs}) > 1
