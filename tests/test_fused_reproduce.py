@@ -11,8 +11,9 @@ from tbparse import SummaryReader
 
 from sb3_olpomdp.cli import main
 from sb3_olpomdp.fused.engine import FusedOLPOMDP
+from sb3_olpomdp.harness.report.multirun import first_reach
 from sb3_olpomdp.harness.run.fused import train_fused
-from sb3_olpomdp.harness.run.reproduce_args import build_parser, first_reach, partial_path, run_setting, setting_meta
+from sb3_olpomdp.harness.run.reproduce_args import build_parser, partial_path, run_setting, setting_meta
 
 
 def test_reproduce_writes_every_output_and_resumes(tmp_path, capsys):

@@ -9,8 +9,11 @@ carried past its end, so late points average the seeds still running.
 
 from __future__ import annotations
 
+from collections.abc import Callable
+
 import numpy as np
 import pandas as pd
+from scipy import stats
 
 N_BOOT = 2000
 BOOT_SEED = 0
@@ -19,10 +22,21 @@ N_TIME_POINTS = 120
 CURVE_COLUMNS = ["algo", "x", "mean", "ci_low", "ci_high", "n_runs", "elapsed_seconds"]
 
 
-def bootstrap_ci(values: np.ndarray, n_boot: int = N_BOOT, seed: int = BOOT_SEED) -> tuple[float, float]:
-    """95% percentile-bootstrap CI of the mean of ``values`` (seeded, so reports are reproducible).
+def first_reach_index(curve: np.ndarray, threshold: float) -> int | None:
+    """Index of the first point of ``curve`` at or above ``threshold`` (None if none): convergence, as the
+    report and the paper's Figs. 6-8 measure it."""
+    hit = np.flatnonzero(np.asarray(curve) >= threshold)
+    return int(hit[0]) if hit.size else None
+
+
+def bootstrap_ci(
+    values: np.ndarray, statistic: Callable[..., np.ndarray] = np.mean, n_boot: int = N_BOOT, seed: int = BOOT_SEED
+) -> tuple[float, float]:
+    """95% percentile-bootstrap CI of ``statistic`` of ``values`` (SciPy's ``bootstrap``, seeded, so reports are
+    reproducible).
 
     :param values: one value per seed (NaNs are dropped).
+    :param statistic: a NumPy reduction taking ``axis`` (``np.mean``, ``np.median``).
     :param n_boot: bootstrap resamples.
     :param seed: seed of the resampling generator.
     :return: ``(low, high)``; ``(v, v)`` for a single value, NaNs for none.
@@ -33,10 +47,9 @@ def bootstrap_ci(values: np.ndarray, n_boot: int = N_BOOT, seed: int = BOOT_SEED
         return np.nan, np.nan
     if len(values) == 1:
         return float(values[0]), float(values[0])
-    rng = np.random.default_rng(seed)
-    means = rng.choice(values, size=(n_boot, len(values)), replace=True).mean(axis=1)
-    low, high = np.percentile(means, [2.5, 97.5])
-    return float(low), float(high)
+    result = stats.bootstrap((values,), statistic, n_resamples=n_boot, method="percentile", vectorized=True,
+                             rng=np.random.default_rng(seed))  # fmt: skip
+    return float(result.confidence_interval.low), float(result.confidence_interval.high)
 
 
 def _aggregate(samples: pd.DataFrame, x: str) -> pd.DataFrame:

@@ -24,6 +24,7 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
+from sb3_olpomdp.harness.report.curves import first_reach_index
 from sb3_olpomdp.harness.report.tables import markdown
 from sb3_olpomdp.harness.report.tensorboard import tensorboard_writer
 from sb3_olpomdp.harness.run.atomic import write_text_atomic
@@ -65,8 +66,8 @@ def first_reach(episodes: np.ndarray, curve: np.ndarray, threshold: float) -> fl
     :param curve: the y of the points
     :param threshold: the return to reach
     """
-    hit = np.flatnonzero(curve >= threshold)
-    return float(episodes[hit[0]]) if hit.size else float("nan")
+    first = first_reach_index(curve, threshold)
+    return float("nan") if first is None else float(episodes[first])
 
 
 def curves_table(cells: Sequence[Cell], labels: Sequence[str] | None = None) -> pd.DataFrame:

@@ -10,7 +10,6 @@ and is listed by ``report`` (``--strict``: an error).
 
 from __future__ import annotations
 
-import struct
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -41,30 +40,24 @@ class RunProblem:
 
 
 def event_file_problem(path: Path) -> str | None:
-    """Why the TFRecord file ``path`` is not whole (empty, truncated, a bad CRC), or ``None`` if it is."""
-    from tensorboard.compat.tensorflow_stub.pywrap_tensorflow import masked_crc32c
+    """Why the TFRecord file ``path`` is not whole (empty, truncated, a bad CRC), or ``None`` if it is: every
+    record read with TensorBoard's own record reader, which checks both CRCs of each."""
+    from tensorboard.compat.tensorflow_stub import errors
+    from tensorboard.compat.tensorflow_stub.pywrap_tensorflow import PyRecordReader_New
 
-    data = Path(path).read_bytes()
-    if not data:
-        return f"event file {Path(path).name} is empty"
-    name, size, pos = Path(path).name, len(data), 0
-    truncated = f"event file {name} is truncated (a record at byte {{}} of {size} is cut off)"
-    corrupt = f"event file {name} is corrupt (bad CRC in the record at byte {{}})"
-    while pos < size:  # TFRecord: uint64 length, uint32 masked CRC of it, payload, uint32 masked CRC of it
-        if size - pos < 12:
-            return truncated.format(pos)
-        (length,) = struct.unpack_from("<Q", data, pos)
-        (length_crc,) = struct.unpack_from("<I", data, pos + 8)
-        if masked_crc32c(data[pos : pos + 8]) != length_crc:
-            return corrupt.format(pos)
-        end = pos + 12 + length + 4
-        if end > size:
-            return truncated.format(pos)
-        (payload_crc,) = struct.unpack_from("<I", data, end - 4)
-        if masked_crc32c(data[pos + 12 : end - 4]) != payload_crc:
-            return corrupt.format(pos)
-        pos = end
-    return None
+    name = Path(path).name
+    if Path(path).stat().st_size == 0:
+        return f"event file {name} is empty"
+    reader, whole = PyRecordReader_New(str(path)), 0
+    while True:
+        try:
+            reader.GetNext()
+        except errors.OutOfRangeError:
+            return None
+        except errors.DataLossError as err:
+            kind = "truncated" if "truncated record" in str(err) else "corrupt (bad CRC)"
+            return f"event file {name} is {kind} after {whole} whole records"
+        whole += 1
 
 
 def _read_curve(run_dir: Path) -> pd.DataFrame:

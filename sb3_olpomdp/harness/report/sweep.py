@@ -36,7 +36,14 @@ import yaml
 
 from sb3_olpomdp.errors import UsageError, UsageParser
 from sb3_olpomdp.harness.report import tables
-from sb3_olpomdp.harness.report.curves import BOOT_SEED, N_BOOT, curve_vs_seconds, curve_vs_steps
+from sb3_olpomdp.harness.report.curves import (
+    BOOT_SEED,
+    N_BOOT,
+    bootstrap_ci,
+    curve_vs_seconds,
+    curve_vs_steps,
+    first_reach_index,
+)
 from sb3_olpomdp.harness.report.figures import plot_curves
 from sb3_olpomdp.harness.report.run_data import RunProblem, load_runs, startup_note, with_all_seeds
 from sb3_olpomdp.harness.report.tensorboard import write_tensorboard
@@ -86,8 +93,8 @@ def first_crossings(table: pd.DataFrame, threshold: float) -> pd.DataFrame:
     rows = []
     for (algo, seed), run in table.groupby(["algo", "seed"], sort=True):
         run = run.sort_values("step")
-        hit = run[run["mean_reward"] >= threshold]
-        first = hit.iloc[0] if len(hit) else None
+        index = first_reach_index(run["mean_reward"].to_numpy(), threshold)
+        first = None if index is None else run.iloc[index]
         rows.append(
             {
                 "algo": algo,
@@ -100,13 +107,6 @@ def first_crossings(table: pd.DataFrame, threshold: float) -> pd.DataFrame:
             }
         )
     return pd.DataFrame(rows)
-
-
-def _median_ci(values: np.ndarray, rng: np.random.Generator) -> tuple[float, float]:
-    if len(values) == 0:
-        return np.nan, np.nan
-    boots = np.median(rng.choice(values, size=(N_BOOT, len(values)), replace=True), axis=1)
-    return float(np.percentile(boots, 2.5)), float(np.percentile(boots, 97.5))
 
 
 def convergence_table(per_seed: pd.DataFrame) -> pd.DataFrame:
@@ -122,12 +122,11 @@ def convergence_table(per_seed: pd.DataFrame) -> pd.DataFrame:
         }
         for col, name in (("steps_to_threshold", "steps"), ("seconds_to_threshold", "seconds")):
             vals = g.loc[g["converged"], col].to_numpy(dtype=float)
-            rng = np.random.default_rng(BOOT_SEED)
             if len(vals):
                 q25, med, q75 = np.percentile(vals, [25, 50, 75])
             else:
                 q25 = med = q75 = np.nan
-            lo, hi = _median_ci(vals, rng)
+            lo, hi = bootstrap_ci(vals, np.median)
             row.update({f"{name}_median": med, f"{name}_q25": q25, f"{name}_q75": q75})
             row.update({f"{name}_median_ci_low": lo, f"{name}_median_ci_high": hi})
         rows.append(row)

@@ -149,18 +149,11 @@ def _experiment_pb(rows: list[dict[str, bool | float | str]], start: float) -> A
     return hp.hparams_config_pb(hparams, metrics, time_created_secs=start)
 
 
-def _session_end_pb(end: float) -> Any:
-    from tensorboard.compat.proto import summary_pb2
-    from tensorboard.plugins.hparams import api_pb2, metadata, plugin_data_pb2
+def _session_end_pb() -> Any:
+    """The HParams summary that ends a session as a success (PyTorch's ``hparams`` summaries)."""
+    from torch.utils.tensorboard.summary import hparams
 
-    info = plugin_data_pb2.SessionEndInfo(status=api_pb2.STATUS_SUCCESS, end_time_secs=end)
-    summary = summary_pb2.Summary()
-    summary.value.add(
-        tag=metadata.SESSION_END_INFO_TAG,
-        metadata=metadata.create_summary_metadata(plugin_data_pb2.HParamsPluginData(session_end_info=info)),
-        tensor=metadata.NULL_TENSOR,
-    )
-    return summary
+    return hparams({"algo": ""}, {})[2]
 
 
 def _write_hparams(tb: Path, per_seed: pd.DataFrame, entries: dict[str, dict[str, Any]], base: float) -> None:
@@ -179,7 +172,7 @@ def _write_hparams(tb: Path, per_seed: pd.DataFrame, entries: dict[str, dict[str
             metrics.update(steps_to_threshold=r.steps_to_threshold, seconds_to_threshold=r.seconds_to_threshold)
         for tag, value in metrics.items():
             writer.add_scalar(tag, float(value), int(r.final_step), walltime=base)
-        writer.file_writer.add_summary(_session_end_pb(base))
+        writer.file_writer.add_summary(_session_end_pb(), walltime=base)
         writer.close()
 
 

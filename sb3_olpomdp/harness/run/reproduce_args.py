@@ -296,11 +296,3 @@ def reproduce_main(argv: list[str]) -> int:
     from sb3_olpomdp.harness.run.reproduce import run_reproduce
 
     return run_reproduce(build_parser().parse_args(argv), argv)
-
-
-def first_reach(episodes: np.ndarray, curve: np.ndarray, threshold: float) -> float:
-    """Episode (bin end) at which ``curve`` first reaches ``threshold``; NaN if never (see
-    :func:`sb3_olpomdp.harness.report.multirun.first_reach`)."""
-    from sb3_olpomdp.harness.report.multirun import first_reach as reach
-
-    return reach(episodes, curve, threshold)

@@ -59,13 +59,6 @@ def load_section(folder: Path, algo: str, env_id: str, fallback: bool = True) ->
     raise UsageError(f"no hyperparameters for algo {algo!r} on env {env_id!r} in {' or '.join(tried)}")
 
 
-def _linear(initial: float):  # noqa: ANN202 - an SB3 schedule
-    def schedule(progress_remaining: float) -> float:
-        return progress_remaining * initial
-
-    return schedule
-
-
 def normalize_kwargs(hyperparams: dict[str, Any]) -> dict[str, Any] | None:
     """rl-zoo3's ``normalize`` key as ``VecNormalize`` keyword arguments (``None``: no normalisation).
 
@@ -118,5 +111,7 @@ def to_model_kwargs(hyperparams: dict[str, Any]) -> tuple[str, int, dict[str, An
     for key in ("learning_rate", "clip_range", "clip_range_vf"):
         value = hp.get(key)
         if isinstance(value, str) and value.startswith("lin_"):
-            hp[key] = _linear(float(value.split("_", 1)[1]))
+            from rl_zoo3.utils import linear_schedule  # rl-zoo3's own reading of "lin_<value>"
+
+            hp[key] = linear_schedule(float(value.split("_", 1)[1]))
     return policy, n_envs, hp
