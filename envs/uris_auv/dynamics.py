@@ -84,7 +84,7 @@ def action_thrusts(actions: str) -> tuple[tuple[float, float], ...]:
 
 
 _TWO_PI: float = 2.0 * math.pi
-#: 1 / (2 pi): the wraps multiply by it (a division costs the fused engine 16 cycles a vector, a product 1/2).
+#: 1 / (2 pi): the wraps multiply by it (in the fused engine's vector loops a division costs many products).
 _INV_TWO_PI: float = 1.0 / _TWO_PI
 _PI: float = math.pi
 #: Distance below which the bearing rate e_dot is computed with this floor instead of d.

@@ -3,8 +3,8 @@
 numba keys a cached function on its own source file alone (modification time and size). The engine's step
 (:func:`sb3_olpomdp.fused.step.advance`) inlines functions of seven other modules and the env's dynamics
 (numba IR, see :mod:`.step`), so after an edit of, say, :mod:`.policy` alone -- a ``git pull`` into the
-README's editable install is enough -- numba loaded the step compiled before it, with the old arithmetic,
-and said nothing. :class:`SourceTreeLocator` is numba's own locator for a function (the cache stays where
+README's editable install is enough -- numba alone would load the step compiled before it, with the old
+arithmetic, and say nothing. :class:`SourceTreeLocator` is numba's own locator for a function (the cache stays where
 numba puts it: ``NUMBA_CACHE_DIR`` or ``__pycache__``) with one change: the source stamp of a function of a
 registered tree is the stamp of every file of the tree, so a change to any of them makes every cached kernel
 of the tree stale once (the next call recompiles and caches it again).

@@ -27,9 +27,9 @@ fdlibm's take two.
   split in two parts: within 1 ulp of libm on the tests' arguments.  ``atan2(+-0, +0) = +-0`` and
   ``atan2(+-0, -0) = +-pi`` as libm; infinite arguments give NaN (libm gives multiples of pi/4).
 * :func:`exp` -- fdlibm's ``exp`` with ``2^k`` built from its exponent bits (a bit cast, :func:`_pow2`; a table
-  lookup would be a gather, 20% of the policy's time).  The step calls it no more (the soft-max takes
-  :func:`expf`, ``tanh`` its own fraction); it stands for ``math.exp`` and its test pins the reduction that
-  :func:`tanh` shares (:func:`_exp_parts`).
+  lookup would be a gather, slow across lanes).  The step does not call it (the soft-max takes :func:`expf`,
+  ``tanh`` its own fraction); it stands for ``math.exp`` and its test pins the reduction that :func:`tanh`
+  shares (:func:`_exp_parts`).
 * :func:`tanh` -- ``(e^2x - 1)/(e^2x + 1)`` from fdlibm ``exp``'s reduction and polynomial (:func:`_exp_parts`)
   as one fraction: one division, no cancellation near 0, within 4 ulp; the hidden units' (eq. 12) ``tanh``,
   rounded to float32.
@@ -197,7 +197,7 @@ def _atan_ratio(small: float, big: float) -> float:
     fdlibm divides twice, ``a = small / big`` and then ``(2a - 1)/(2 + a)`` or ``(a - 1)/(a + 1)``; here the
     reduced argument is ``(2 small - big)/(2 big + small)`` or ``(small - big)/(small + big)``, whose numerators
     are exact (Sterbenz: ``2 small`` and ``small`` are within a factor of 2 of ``big`` on those intervals): one
-    division (a division is 16 cycles a vector here) and one rounding fewer.  The interval is chosen on
+    division (many times the cost of a multiplication) and one rounding fewer.  The interval is chosen on
     ``small`` against ``7/16 big`` and ``11/16 big``; near a boundary either interval's reduction is accurate.
     """
     mid = (small >= 0.4375 * big) & (big > 0.0)  # atan2(0, 0) is on the first interval
@@ -262,7 +262,7 @@ def tanh(x: float) -> float:
 
     With ``e^{2|x|} = 2^k (2 + 2r - c) / (2 - c)`` (fdlibm's exp, :func:`_exp_parts`), ``tanh|x| = (e^{2|x|} - 1) /
     (e^{2|x|} + 1)`` is one fraction, ``((2^k - 1)(2 - c) + 2^{k+1} r) / (2^k (2 + 2r - c) + (2 - c))``: one
-    division where ``exp`` and the quotient took two (a division is 16 cycles a vector here), and no cancellation
+    division where ``exp`` and the quotient take two (a division costs many multiplications), and no cancellation
     near 0 (``k = 0``: the numerator is ``2r``, exact), so no series is needed there.  |x| is clamped to 20, where
     tanh rounds to 1; the sign is copied back (odd); NaN gives NaN.
     """
