@@ -15,9 +15,14 @@ def test_env_package_imports_no_sb3_or_torch():
     assert not {m for m in modules if m.split(".")[0] in ("stable_baselines3", "torch", "sb3_olpomdp")}
 
 
+def test_aliased_tasks_import_no_sb3_torch_or_uris():
+    modules = imported_after("import aliased_tasks.optimum, gymnasium; gymnasium.make('Aliased/Gridworld-v0')")
+    assert not {m for m in modules if m.split(".")[0] in ("stable_baselines3", "torch", "sb3_olpomdp", "uris_auv")}
+
+
 def test_algorithm_imports_no_uris_and_no_harness():
     modules = imported_after("import sb3_olpomdp; from sb3_olpomdp import OLPOMDP")
-    assert "uris_auv" not in modules
+    assert "uris_auv" not in modules and "aliased_tasks" not in modules
     assert not {m for m in modules if m.startswith(("sb3_olpomdp.harness", "sb3_olpomdp.fused", "rl_zoo3", "ray"))}
 
 

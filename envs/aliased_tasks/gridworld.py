@@ -132,7 +132,7 @@ class AliasedGridworldEnv(gym.Env[np.ndarray, int]):
        from the other gives at best -26/5 (p = 2/3 or 1/3), the skull from both ends -34/5.
 
     The uniformly random policy scores -13.28 (`aliased_tasks.memoryless_return`). With the 100-step limit the
-    best return differs from -3.8 by less than 1e-12.
+    best return differs from -3.8 by less than 1e-14.
 
     ## Arguments
 

@@ -35,7 +35,7 @@ def short_corridor_return(p: float) -> float:
 def short_corridor_optimum() -> tuple[float, float]:
     """``(p*, J*)``: the best memoryless policy of the short corridor goes right with probability
     p* = 2 - sqrt(2) (the root of dJ/dp = 0, i.e. p^2 - 4p + 2 = 0, in (0, 1)); its expected return is
-    J* = -(6 + 4 sqrt(2)) ~ -11.657 (infinite horizon; the 500-step limit changes it by less than 1e-10)."""
+    J* = -(6 + 4 sqrt(2)) ~ -11.657 (infinite horizon; the 500-step limit changes it by less than 1e-20)."""
     return 2.0 - math.sqrt(2.0), -(6.0 + 4.0 * math.sqrt(2.0))
 
 
@@ -54,7 +54,7 @@ def gridworld_return(p: float) -> float:
 def gridworld_optimum() -> tuple[float, float]:
     """``(p*, J*)``: the best memoryless policy of the aliased gridworld goes east with probability p* = 1/2 in
     the grey cells (and east in cell 0, south in cell 2, west in cell 4); J* = -19/5 = -3.8 (infinite
-    horizon; the 100-step limit changes it by less than 1e-12)."""
+    horizon; the 100-step limit changes it by less than 1e-14)."""
     return 0.5, -19.0 / 5.0
 
 

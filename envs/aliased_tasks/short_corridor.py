@@ -93,14 +93,14 @@ class ShortCorridorEnv(gym.Env[np.ndarray, int]):
 
     ## Optimum
 
-    The memoryless policy that goes right with probability p reaches the goal after, on average
-    (infinite horizon),
+    The memoryless policy that goes right with probability p has the expected return (minus the expected
+    number of steps to the goal; infinite horizon)
 
-        J(p) = (2p - 4) / (p (1 - p))
+        J(p) = (2p - 4) / (p (1 - p)),
 
-    i.e. J(p) is the expected return, maximised by p* = 2 - sqrt(2) ~ 0.5858 with
+    maximised by p* = 2 - sqrt(2) ~ 0.5858 (the root of p^2 - 4p + 2 in (0, 1)) with
     J(p*) = -(6 + 4 sqrt(2)) ~ -11.657 (`aliased_tasks.optimum.short_corridor_optimum()`). The uniformly random
-    policy (p = 1/2) scores -12. With the 500-step limit the best return differs from J(p*) by less than 1e-10
+    policy (p = 1/2) scores -12. With the 500-step limit the best return differs from J(p*) by less than 1e-20
     (`tests/test_aliased_tasks.py` bounds it).
 
     ## Arguments
