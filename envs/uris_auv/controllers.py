@@ -29,6 +29,9 @@ SURGE_FORWARD, SURGE_BACKWARD, YAW_POSITIVE, YAW_NEGATIVE = range(len(DISCRETE_T
 class PursuitController:
     """Turn-then-surge pursuit with braking, from the observation ``(d, e, d_dot, e_dot)`` only.
 
+    It needs the rates: with the env's degraded sensing it runs on noisy or held observations as they come,
+    but it refuses an env with hidden rates (``observe_rates=False``, observation ``(d, e)``).
+
     Args:
         continuous: return ``(tau_x, tau_psi)`` in ``[-1, 1]^2`` (for the continuous env) instead
             of a discrete action index.
@@ -120,9 +123,7 @@ class PursuitController:
         deterministic: bool = True,
     ) -> tuple[np.ndarray, None]:
         """Actions for one observation ``(4,)`` or a batch ``(n, 4)``, like SB3's ``predict``."""
-        obs = np.asarray(observation, dtype=np.float64)
-        if obs.shape[-1] != 4 or obs.ndim not in (1, 2):
-            raise ValueError(f"observation must have shape (4,) or (n, 4), got {obs.shape}")
+        obs = _check_observation(observation)
         batch = np.atleast_2d(obs)
         if self.continuous:
             actions = np.array([self.act_continuous(*row) for row in batch], dtype=np.float32)
@@ -133,12 +134,26 @@ class PursuitController:
 
     def __call__(self, observation: np.ndarray) -> Any:
         """The action for a single observation (an ``int`` for the discrete controller)."""
-        d, e, d_dot, e_dot = (float(v) for v in np.asarray(observation, dtype=np.float64).reshape(4))
+        d, e, d_dot, e_dot = (float(v) for v in _check_observation(np.reshape(observation, -1)))
         if self.continuous:
             return np.array(self.act_continuous(d, e, d_dot, e_dot), dtype=np.float32)
         if self.actions == "combined":
             return self.act_combined(d, e, d_dot, e_dot)
         return self.act_discrete(d, e, d_dot, e_dot)
+
+
+def _check_observation(observation: np.ndarray) -> np.ndarray:
+    """The observation as float64, or ``ValueError`` unless it is ``(4,)`` or ``(n, 4)`` (saying so for an env
+    whose rates are hidden)."""
+    obs = np.asarray(observation, dtype=np.float64)
+    if obs.ndim in (1, 2) and obs.shape[-1] == 2:
+        raise ValueError(
+            f"PursuitController needs the rates d_dot and e_dot, i.e. observations (d, e, d_dot, e_dot) of shape "
+            f"(4,) or (n, 4); got shape {obs.shape}: an env with observe_rates=False hides them"
+        )
+    if obs.shape[-1:] != (4,) or obs.ndim not in (1, 2):
+        raise ValueError(f"observation must have shape (4,) or (n, 4), got {obs.shape}")
+    return obs
 
 
 def evaluate(

@@ -21,6 +21,7 @@ from .dynamics import (
     rk4_step,
 )
 from .protocols import check_protocol, sample_start
+from .sensing import Sensing
 
 #: The keys of ``info`` (reset and step), in this order: the state, the target, the distance.
 INFO_KEYS: tuple[str, ...] = ("x", "y", "psi", "v_x", "v_psi", "target_x", "target_y", "distance")
@@ -57,11 +58,12 @@ def make_coefficients(
     return base.replace(**overrides) if overrides else base
 
 
-def make_spaces(continuous: bool) -> tuple[spaces.Box, spaces.Discrete | spaces.Box]:
+def make_spaces(continuous: bool, observe_rates: bool = True) -> tuple[spaces.Box, spaces.Discrete | spaces.Box]:
     """``(observation_space, action_space)`` of one vehicle (shared by the scalar and the vector env).
 
-    Observation ``Box(4,)`` float32 ``(d, e, d_dot, e_dot)`` (Sec. 3.3); action ``Discrete(4)`` (Sec. 3.1),
-    or ``Box(-1, 1, (2,))`` thrust ``(tau_x, tau_psi)`` if ``continuous``.
+    Observation ``Box(4,)`` float32 ``(d, e, d_dot, e_dot)`` (Sec. 3.3), or ``Box(2,)`` ``(d, e)`` without
+    ``observe_rates``; action ``Discrete(4)`` (Sec. 3.1), or ``Box(-1, 1, (2,))`` thrust ``(tau_x, tau_psi)`` if
+    ``continuous``.
     """
     if continuous:
         action_space: spaces.Discrete | spaces.Box = spaces.Box(-1.0, 1.0, shape=(2,), dtype=np.float32)
@@ -70,7 +72,8 @@ def make_spaces(continuous: bool) -> tuple[spaces.Box, spaces.Discrete | spaces.
     # e is wrapped to [-pi, pi); float32(pi) bounds stay inclusive-safe after rounding.
     low = np.array([0.0, -math.pi, -np.inf, -np.inf], dtype=np.float32)
     high = np.array([np.inf, math.pi, np.inf, np.inf], dtype=np.float32)
-    return spaces.Box(low, high, dtype=np.float32), action_space
+    n = 4 if observe_rates else 2
+    return spaces.Box(low[:n], high[:n], dtype=np.float32), action_space
 
 
 def check_action_set(actions: Any, continuous: bool) -> tuple[tuple[float, float], ...]:
@@ -144,6 +147,23 @@ class URISTargetFollowingEnv(gym.Env[np.ndarray, Any]):
 
     The derivatives are analytic (exact for the stationary target), not finite differences.
 
+    ### Degraded sensing
+
+    Beyond the paper, for the partial-observability comparison (`uris_auv.sensing`; all off by default, and
+    then the observation is the paper's, bit for bit):
+
+    - `observe_rates=False`: the rates are hidden; the observation is `Box(2,)` `(d, e)`.
+    - `distance_noise=sigma_d`, `angle_noise=sigma_e`: a sighting reads `max(d + sigma_d z_d, 0)` and
+      `wrap(e + sigma_e z_e)` in [-pi, pi), `z_d, z_e` standard normal; the rates (if shown) stay exact.
+    - `dropout=q`: in each step, with probability q, the target is not seen and the observation is the
+      previous one again, rates included (the last sighting). The first observation of an episode is a
+      sighting.
+
+    The draws come from the env's `np_random` (seeded by `reset(seed=...)`), after the start's, in a fixed
+    order: per step one uniform for the drop-out (if q > 0), then `z_d` (if sigma_d > 0) and `z_e` (if
+    sigma_e > 0), drawn in a drop-out step too; per reset `z_d` and `z_e`. The same seed gives the same
+    episode. The reward and `info` use the true state.
+
     ## Rewards
 
     r(i_{t+1}) = 0 if the distance after the step is < 1 (inside the target circle), else -1
@@ -178,6 +198,7 @@ class URISTargetFollowingEnv(gym.Env[np.ndarray, Any]):
     >>> env = gym.make("URIS/TargetFollowing-v0", render_mode="rgb_array")
     >>> env = gym.make("URIS/TargetFollowing-v0", protocol="fixed")   # same as TargetFollowingFixed-v0
     >>> env = gym.make("URIS/TargetFollowing-v0", gamma_x=2.5)        # override one coefficient
+    >>> env = gym.make("URIS/TargetFollowing-v0", observe_rates=False, angle_noise=0.1, dropout=0.2)
 
     ```
 
@@ -188,6 +209,10 @@ class URISTargetFollowingEnv(gym.Env[np.ndarray, Any]):
     | `actions`              | str                       | `"single"` | the 4 actions' thrusts (see Action Space)     |
     | `coefficients`         | URISCoefficients or dict  | `None`     | model coefficients (defaults: see below)      |
     | `max_episode_steps`    | int                       | `500`      | truncation horizon (50 s at 0.1 s)            |
+    | `observe_rates`        | bool                      | `True`     | `False`: observation `(d, e)` only            |
+    | `distance_noise`       | float >= 0                | `0.0`      | std of the Gaussian noise on d                |
+    | `angle_noise`          | float >= 0                | `0.0`      | std (rad) of the Gaussian noise on e          |
+    | `dropout`              | float in [0, 1)           | `0.0`      | per-step probability the target is not seen   |
     | `render_mode`          | str or None               | `None`     | `"rgb_array"` or `"human"`                    |
     | `**coefficient_overrides` | float                  |            | e.g. `gamma_x=2.5`; names of URISCoefficients |
 
@@ -224,6 +249,10 @@ class URISTargetFollowingEnv(gym.Env[np.ndarray, Any]):
         max_episode_steps: int = EPISODE_STEPS,
         render_mode: str | None = None,
         actions: str = "single",
+        observe_rates: bool = True,
+        distance_noise: float = 0.0,
+        angle_noise: float = 0.0,
+        dropout: float = 0.0,
         **coefficient_overrides: float,
     ) -> None:
         self.protocol = check_protocol(protocol)
@@ -238,8 +267,12 @@ class URISTargetFollowingEnv(gym.Env[np.ndarray, Any]):
                 f"Unknown render_mode {render_mode!r}; allowed are {self.metadata['render_modes']} or None"
             )
         self.render_mode = render_mode
+        #: the sensor (``uris_auv.sensing``): exact by default
+        self.sensing = Sensing(observe_rates, distance_noise, angle_noise, dropout)
+        self._degraded = self.sensing.degraded
+        self._last_obs: np.ndarray | None = None  # the last observation, held in a drop-out step
 
-        self.observation_space, self.action_space = make_spaces(self.continuous)
+        self.observation_space, self.action_space = make_spaces(self.continuous, self.sensing.observe_rates)
 
         self.state: np.ndarray = np.zeros(5, dtype=np.float64)
         self.target: np.ndarray = np.zeros(2, dtype=np.float64)
@@ -264,10 +297,13 @@ class URISTargetFollowingEnv(gym.Env[np.ndarray, Any]):
             raise ValueError(f"action must be in 0..{len(self.thrusts) - 1}, got {action!r}")
         return self.thrusts[index]
 
-    def _observation(self, state: Sequence[float]) -> tuple[np.ndarray, float]:
+    def _observation(self, state: Sequence[float], reset: bool = False) -> tuple[np.ndarray, float]:
         x, y, psi, vx, vpsi = state
         tx, ty = self.target.tolist()
         d, e, d_dot, e_dot = observe(x, y, psi, vx, vpsi, tx, ty)
+        if self._degraded:  # the sensor's reading of the exact inputs (a reset's is always a sighting)
+            self._last_obs = self.sensing.sense((d, e, d_dot, e_dot), None if reset else self._last_obs, self.np_random)
+            return self._last_obs.copy(), d
         obs = np.array((d, e, d_dot, e_dot), dtype=np.float32)
         return obs, d
 
@@ -300,7 +336,7 @@ class URISTargetFollowingEnv(gym.Env[np.ndarray, Any]):
         self.steps = 0
         self._has_state = True
 
-        obs, d = self._observation(self.state.tolist())
+        obs, d = self._observation(self.state.tolist(), reset=True)
         self._trail.clear()
         self._trail.append((float(state[0]), float(state[1])))
         if self.render_mode == "human":

@@ -28,6 +28,7 @@ from .dynamics import (
     rk4_step_array,
 )
 from .protocols import check_protocol, sample_start
+from .sensing import Sensing
 from .target_following import (
     INFO_KEYS,
     TRAIL_LENGTH,
@@ -103,6 +104,12 @@ class URISTargetFollowingVectorEnv(VectorEnv):
     the target, the heading error `e = wrap(atan2(dy, dx) - psi)` in [-pi, pi) and their analytic time
     derivatives `d_dot = -v_x cos e`, `e_dot = v_x sin e / d - v_psi`.
 
+    Degraded sensing (`observe_rates`, `distance_noise`, `angle_noise`, `dropout`; `uris_auv.sensing`) is
+    the scalar env's, per vehicle, drawn from the vehicle's own generator in the same order: vehicle `i`
+    sees what `URISTargetFollowingEnv` with the same kwargs and seed `s + i` sees. Without the rates the
+    observation space is `Box((num_envs, 2), float32)`. In a `reset_mask` reset the other vehicles keep
+    their last observation.
+
     ## Rewards
 
     Per vehicle `r(i_{t+1}) = 0` if the distance after the step is < 1 (the target circle), else -1
@@ -169,6 +176,10 @@ class URISTargetFollowingVectorEnv(VectorEnv):
     | `render_mode`             | str or None              | `None`      | `"rgb_array"`: `render()` gives N frames  |
     | `autoreset_mode`          | AutoresetMode or str     | `SAME_STEP` | see Autoreset                             |
     | `kernels`                 | str                      | `"auto"`    | `"array"`, `"scalar"` (see Description)   |
+    | `observe_rates`           | bool                     | `True`      | `False`: observation `(d, e)` only        |
+    | `distance_noise`          | float >= 0               | `0.0`       | std of the Gaussian noise on d            |
+    | `angle_noise`             | float >= 0               | `0.0`       | std (rad) of the Gaussian noise on e      |
+    | `dropout`                 | float in [0, 1)          | `0.0`       | per-step probability of no sighting       |
     | `**coefficient_overrides` | float                    |             | e.g. `gamma_x=2.5`                        |
 
     Reset options (`reset(options=...)`): `reset_mask` (bool array `(num_envs,)`: reset only these
@@ -197,6 +208,10 @@ class URISTargetFollowingVectorEnv(VectorEnv):
         autoreset_mode: AutoresetMode | str = AutoresetMode.SAME_STEP,
         kernels: str = "auto",
         actions: str = "single",
+        observe_rates: bool = True,
+        distance_noise: float = 0.0,
+        angle_noise: float = 0.0,
+        dropout: float = 0.0,
         **coefficient_overrides: float,
     ) -> None:
         if isinstance(num_envs, bool) or not isinstance(num_envs, (int, np.integer)) or num_envs < 1:
@@ -232,7 +247,12 @@ class URISTargetFollowingVectorEnv(VectorEnv):
         self.kernels = kernels
         self._array_kernels = kernels == "array"
 
-        self.single_observation_space, self.single_action_space = make_spaces(self.continuous)
+        #: the sensor of every vehicle (``uris_auv.sensing``): exact by default
+        self.sensing = Sensing(observe_rates, distance_noise, angle_noise, dropout)
+        self._degraded = self.sensing.degraded
+        self.single_observation_space, self.single_action_space = make_spaces(
+            self.continuous, self.sensing.observe_rates
+        )
         self.observation_space = batch_space(self.single_observation_space, self.num_envs)
         self.action_space = batch_space(self.single_action_space, self.num_envs)
 
@@ -254,6 +274,7 @@ class URISTargetFollowingVectorEnv(VectorEnv):
         self._rngs: list[np.random.Generator | None] = [None] * n
         self._seeds: list[int | None] = [None] * n
         self._all = _read_only(np.ones(n, dtype=bool))
+        self._last_obs = np.zeros((n, self.sensing.obs_dim), dtype=np.float32)  # held in a drop-out step
         self._renderer = None
         self._trails: list[deque[tuple[float, float]]] = [deque(maxlen=TRAIL_LENGTH) for _ in range(n)]
 
@@ -390,20 +411,48 @@ class URISTargetFollowingVectorEnv(VectorEnv):
         self._state = tuple(np.array(moved).T.copy())
         return moved
 
-    def _inputs(self, states: list[tuple[float, ...]] | None = None) -> tuple[np.ndarray, np.ndarray]:
-        """The four network inputs of Sec. 3.3 for every vehicle (float32, ``(num_envs, 4)``), and ``d``."""
+    def _inputs(
+        self,
+        states: list[tuple[float, ...]] | None = None,
+        sensed: np.ndarray | None = None,
+        resets: np.ndarray | None = None,
+    ) -> tuple[np.ndarray, np.ndarray]:
+        """The four network inputs of Sec. 3.3 for every vehicle (float32, ``(num_envs, 4)``), and ``d``.
+
+        With degraded sensing, the sensor's observations instead (``(num_envs, obs_dim)``): the vehicles in
+        ``sensed`` (all if None) are sensed anew, those of them in ``resets`` as at a reset (a sighting); the
+        others keep their last observation.
+        """
         if self._array_kernels:
             d, e, d_dot, e_dot = observe_array(*self._state, *self._target)
-            return _observation(d, e, d_dot, e_dot), d
-        if states is None:
-            states = list(zip(*(column.tolist() for column in self._state)))
-        targets = zip(self._target[0].tolist(), self._target[1].tolist())
-        inputs = np.array([observe(*state, tx, ty) for state, (tx, ty) in zip(states, targets)])
-        return inputs.astype(np.float32), inputs[:, 0].copy()
+            if not self._degraded:
+                return _observation(d, e, d_dot, e_dot), d
+            inputs = np.array((d, e, d_dot, e_dot)).T
+        else:
+            if states is None:
+                states = list(zip(*(column.tolist() for column in self._state)))
+            targets = zip(self._target[0].tolist(), self._target[1].tolist())
+            inputs = np.array([observe(*state, tx, ty) for state, (tx, ty) in zip(states, targets)])
+            d = inputs[:, 0].copy()
+            if not self._degraded:
+                return inputs.astype(np.float32), d
+        return self._sense(inputs, sensed, resets), d
 
-    def _observe(self) -> tuple[np.ndarray, dict[str, np.ndarray]]:
-        """Observations (Sec. 3.3) and info of the current state of all vehicles."""
-        obs, d = self._inputs()
+    def _sense(self, inputs: np.ndarray, sensed: np.ndarray | None, resets: np.ndarray | None) -> np.ndarray:
+        """The degraded observations (see :meth:`_inputs`), vehicle by vehicle from its own generator, in the
+        order of the scalar env (``uris_auv.sensing.Sensing.sense``)."""
+        obs = self._last_obs.copy()
+        rows = inputs.tolist()
+        for i in range(self.num_envs) if sensed is None else np.flatnonzero(sensed).tolist():
+            last = None if resets is not None and resets[i] else self._last_obs[i]
+            obs[i] = self.sensing.sense(tuple(rows[i]), last, self._rngs[i])
+        self._last_obs = obs
+        return obs.copy()
+
+    def _observe(self, restarted: np.ndarray) -> tuple[np.ndarray, dict[str, np.ndarray]]:
+        """Observations (Sec. 3.3) and info of the current state of all vehicles, the ``restarted`` ones (a mask)
+        just reset."""
+        obs, d = self._inputs(sensed=restarted, resets=restarted)
         return obs, self._info(d)
 
     def _info(self, distance: np.ndarray) -> dict[str, np.ndarray]:
@@ -469,7 +518,7 @@ class URISTargetFollowingVectorEnv(VectorEnv):
         targets = self._per_env(options, "target", 2)
         self._restart(mask, seeds, poses, targets)
         self._reset_once = True
-        obs, info = self._observe()
+        obs, info = self._observe(mask)
         return obs, (info if mask.all() else self._masked(info, mask))
 
     def step(self, actions: Any) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, dict[str, Any]]:
@@ -490,7 +539,7 @@ class URISTargetFollowingVectorEnv(VectorEnv):
             self._state = tuple(np.where(restarting, s0, s1) for s0, s1 in zip(starts, self._state))
             self._steps[restarting] = 0
             moved = None
-        obs, d = self._inputs(moved)  # Sec. 3.3: the four network inputs after the step
+        obs, d = self._inputs(moved, resets=restarting if restart else None)  # Sec. 3.3: the inputs after the step
         rewards = reward(d)  # Sec. 3.1: r(i_{t+1}) = 0 inside the unit target circle, else -1
         terminations = np.zeros(self.num_envs, dtype=bool)  # the task never terminates
         truncations = self._steps >= self.max_episode_steps  # the paper's 50-s reset period
@@ -505,7 +554,7 @@ class URISTargetFollowingVectorEnv(VectorEnv):
                     final_obs[i] = obs[i].copy()
                 final_info = self._masked(info, ended)
                 self._restart(ended)
-                obs, info = self._observe()
+                obs, info = self._observe(ended)
                 info.update(final_obs=final_obs, _final_obs=ended, final_info=final_info, _final_info=ended.copy())
         elif restarting is not None:
             if restart:

@@ -286,6 +286,12 @@ def _cell_spec(ctx: _Context, entry: str, algo: str, overrides: dict, cell: Cell
             raise UsageError(f"algos.{where}: {err}") from None
     if engine == "fused" and normalize_kwargs(hp) is not None:
         raise UsageError(f"engine 'fused' cannot run 'normalize' (entry {label!r}); use engine 'sb3'")
+    if engine == "fused":
+        from uris_auv.sensing import degraded_sensing
+
+        if degraded := degraded_sensing({**ctx.env_kwargs, **cell_env}):
+            raise UsageError(f"engine 'fused' does not simulate degraded sensing, got env_kwargs {degraded} "
+                             f"(entry {label!r}); use engine 'sb3'")  # fmt: skip
     if algo == "olpomdp" and n_timesteps % n_envs:
         raise UsageError(f"n_timesteps for {label!r} ({n_timesteps}) must be a multiple of n_envs ({n_envs})")
     runs = runs or (ctx.multirun.runs if ctx.multirun is not None else 1)
