@@ -23,7 +23,7 @@ from gymnasium.vector import AutoresetMode, SyncVectorEnv
 from uris_auv import ENV_IDS, PursuitController, URISTargetFollowingEnv, URISTargetFollowingVectorEnv, evaluate
 from uris_auv.dynamics import observe, wrap_angle
 from uris_auv.protocols import sample_start
-from uris_auv.sensing import SENSING_DEFAULTS, Sensing, degraded_sensing
+from uris_auv.sensing import SENSING_DEFAULTS, Sensing, sensing_kwargs
 
 from sb3_olpomdp.errors import UsageError
 
@@ -250,11 +250,12 @@ def test_pursuit_controller_needs_the_rates_and_copes_with_noise() -> None:
 def test_fused_engine_refuses_degraded_sensing() -> None:
     from sb3_olpomdp.fused.comparison import _parse
 
-    with pytest.raises(ValueError, match=r"engine 'fused' does not simulate degraded sensing.*'dropout': 0.1"):
-        _parse("URIS/TargetFollowing-v0", {"dropout": 0.1}, {})
-    cfg = _parse("URIS/TargetFollowing-v0", {"gamma_x": 2.5, **SENSING_DEFAULTS}, {})  # the defaults are the paper's
-    assert cfg["coefficients"].gamma_x == 2.5
-    assert degraded_sensing({"dropout": 0.0, "observe_rates": False, "gamma_x": 1.0}) == {"observe_rates": False}
+    for kwargs in ({"dropout": 0.1}, {"observe_rates": True}):  # even at its default: the engine has no sensor
+        with pytest.raises(ValueError, match=f"engine 'fused' takes no sensing env_kwargs .*{re.escape(str(kwargs))}"):
+            _parse("URIS/TargetFollowing-v0", {"gamma_x": 2.5, **kwargs}, {})
+    assert _parse("URIS/TargetFollowing-v0", {"gamma_x": 2.5}, {})["coefficients"].gamma_x == 2.5
+    assert sensing_kwargs({"dropout": 0.0, "observe_rates": False, "gamma_x": 1.0}) == {"observe_rates": False,
+                                                                                         "dropout": 0.0}
 
 
 def _spec(**changes) -> dict:
@@ -268,12 +269,16 @@ def test_fused_specs_refuse_degraded_sensing(tmp_path: Path) -> None:
 
     if not fused_available():
         pytest.skip("this install has no fused engine")
-    assert parse_spec(_spec(env_kwargs={"dropout": 0.0})).algos[0].engine == "fused"
-    with pytest.raises(UsageError, match="engine 'fused' does not simulate degraded sensing.*angle_noise"):
+    assert parse_spec(_spec(env_kwargs={"gamma_x": 2.5})).algos[0].engine == "fused"
+    with pytest.raises(UsageError, match="engine 'fused' takes no sensing env_kwargs.*angle_noise"):
         parse_spec(_spec(env_kwargs={"angle_noise": 0.1}))
     grid = {"grid": {"env_kwargs.observe_rates": [True, False]}}
-    with pytest.raises(UsageError, match="degraded sensing.*observe_rates"):
+    with pytest.raises(UsageError, match="engine 'fused' takes no sensing env_kwargs.*observe_rates"):
         parse_spec(_spec(**grid))
+    multirun = {"name": "m", "env": "URIS/TargetFollowingFixed-v0", "algos": ["olpomdp"], "seeds": [2],
+                "multirun": {"runs": 2, "episodes": 100, "bin": 50}, "env_kwargs": {"dropout": 0.0}}  # fmt: skip
+    with pytest.raises(UsageError, match="engine 'fused' takes no sensing env_kwargs.*dropout"):
+        parse_spec(multirun)
     assert parse_spec(_spec(engine={"olpomdp": "sb3"}, env_kwargs={"angle_noise": 0.1})).algos[0].engine == "sb3"
     path = tmp_path / "spec.yml"
     path.write_text(yaml.safe_dump(_spec(env_kwargs={"observe_rates": False})))
@@ -284,4 +289,4 @@ def test_fused_specs_refuse_degraded_sensing(tmp_path: Path) -> None:
         timeout=120,
     )
     assert proc.returncode == 2 and len(proc.stderr.strip().splitlines()) == 1, proc.stderr
-    assert "does not simulate degraded sensing" in proc.stderr and "Traceback" not in proc.stderr
+    assert "takes no sensing env_kwargs" in proc.stderr and "Traceback" not in proc.stderr

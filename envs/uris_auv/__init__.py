@@ -16,6 +16,13 @@ which simulates N vehicles with one vectorised RK4 step::
 
 (``vectorization_mode="sync"`` still gives a ``SyncVectorEnv`` of scalar envs.)
 
+Every id (scalar and vector) also takes the degraded-sensing kwargs of :mod:`uris_auv.sensing` (beyond the
+paper, for the partial-observability comparison; off by default): ``observe_rates=False`` (observation
+``(d, e)`` only), ``distance_noise`` and ``angle_noise`` (Gaussian standard deviations) and ``dropout`` (the
+per-step probability that the target is not seen and the last observation is held)::
+
+    env = gym.make("URIS/TargetFollowing-v0", observe_rates=False, angle_noise=0.1, dropout=0.2)
+
 The package depends only on gymnasium and numpy (pygame lazily, for rendering).
 """
 
@@ -25,6 +32,7 @@ from gymnasium.envs.registration import register, registry
 
 from .controllers import PursuitController, evaluate
 from .dynamics import URISCoefficients
+from .sensing import Sensing
 from .target_following import URISTargetFollowingEnv
 from .vector import URISTargetFollowingVectorEnv
 
@@ -63,6 +71,7 @@ _register_envs()
 __all__ = [
     "ENV_IDS",
     "PursuitController",
+    "Sensing",
     "URISCoefficients",
     "URISTargetFollowingEnv",
     "URISTargetFollowingVectorEnv",

@@ -105,7 +105,7 @@ class Sensing:
 SENSING_DEFAULTS: dict[str, Any] = {f.name: f.default for f in fields(Sensing)}
 
 
-def degraded_sensing(env_kwargs: Mapping[str, Any]) -> dict[str, Any]:
-    """The sensing kwargs in ``env_kwargs`` that are not at their defaults (for an engine that simulates only the
-    paper's exact observation, and must refuse the others)."""
-    return {k: env_kwargs[k] for k in SENSING_DEFAULTS if k in env_kwargs and env_kwargs[k] != SENSING_DEFAULTS[k]}
+def sensing_kwargs(env_kwargs: Mapping[str, Any]) -> dict[str, Any]:
+    """The sensing kwargs (:data:`SENSING_DEFAULTS`' names) that ``env_kwargs`` sets, at their defaults or not: what
+    an engine that simulates only the paper's exact observation must refuse."""
+    return {k: env_kwargs[k] for k in SENSING_DEFAULTS if k in env_kwargs}

@@ -44,15 +44,15 @@ def _parse(env_id: str, env_kwargs: dict, hyperparams: dict) -> dict[str, Any]:
     :class:`~sb3_olpomdp.options.OLPOMDPOptions`, net_arch default ``[64, 64]`` as ``OLPOMDPPolicy``'s), and the
     env's ``protocol``, ``episode_steps``, ``actions`` and ``coefficients``."""
     from uris_auv.dynamics import EPISODE_STEPS, action_thrusts
-    from uris_auv.sensing import SENSING_DEFAULTS, degraded_sensing
+    from uris_auv.sensing import SENSING_DEFAULTS, sensing_kwargs
     from uris_auv.target_following import make_coefficients
 
     if env_id not in ENV_PROTOCOLS:
         raise ValueError(f"engine 'fused' runs only the URIS discrete envs {list(ENV_PROTOCOLS)}, got env {env_id!r}")
     kwargs = dict(env_kwargs or {})
-    if degraded := degraded_sensing(kwargs):  # the engine simulates the paper's exact observation only
-        raise ValueError(f"engine 'fused' does not simulate degraded sensing, got env_kwargs {degraded}; use 'sb3'")
-    kwargs = {k: v for k, v in kwargs.items() if k not in SENSING_DEFAULTS}
+    if sensing := sensing_kwargs(kwargs):  # the engine simulates the paper's exact observation only
+        raise ValueError(f"engine 'fused' takes no sensing env_kwargs {list(SENSING_DEFAULTS)}, got {sensing}; "
+                         "use engine 'sb3'")  # fmt: skip
     protocol = kwargs.pop("protocol", ENV_PROTOCOLS[env_id])
     if kwargs.pop("continuous", False):
         raise ValueError("engine 'fused' supports Discrete(4) actions only, got env_kwargs continuous=True")

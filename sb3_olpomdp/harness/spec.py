@@ -287,11 +287,13 @@ def _cell_spec(ctx: _Context, entry: str, algo: str, overrides: dict, cell: Cell
     if engine == "fused" and normalize_kwargs(hp) is not None:
         raise UsageError(f"engine 'fused' cannot run 'normalize' (entry {label!r}); use engine 'sb3'")
     if engine == "fused":
-        from uris_auv.sensing import degraded_sensing
+        from uris_auv.sensing import SENSING_DEFAULTS, sensing_kwargs
 
-        if degraded := degraded_sensing({**ctx.env_kwargs, **cell_env}):
-            raise UsageError(f"engine 'fused' does not simulate degraded sensing, got env_kwargs {degraded} "
-                             f"(entry {label!r}); use engine 'sb3'")  # fmt: skip
+        if sensing := sensing_kwargs({**ctx.env_kwargs, **cell_env}):
+            raise UsageError(
+                f"engine 'fused' takes no sensing env_kwargs {list(SENSING_DEFAULTS)} (it simulates the paper's "
+                f"exact observation), got {sensing} (entry {label!r}); use engine 'sb3'"
+            )
     if algo == "olpomdp" and n_timesteps % n_envs:
         raise UsageError(f"n_timesteps for {label!r} ({n_timesteps}) must be a multiple of n_envs ({n_envs})")
     runs = runs or (ctx.multirun.runs if ctx.multirun is not None else 1)
