@@ -118,7 +118,7 @@ def memoryless_return(task: str, policy: np.ndarray, horizon: int | None = None)
         :data:`GRIDWORLD_OBSERVATION_OF_CELL` for the gridworld's)
     :param horizon: the time limit (episodes truncated after ``horizon`` steps): a finite-horizon dynamic
         programme ``V_k = r + P V_{k-1}``, ``V_0 = 0``; ``None`` for the infinite horizon (a linear solve of the
-        absorbing chain, ``-inf`` if some start state never terminates)
+        absorbing chain; ``-inf`` if an episode can go on forever)
     """
     P, r, start, terminal = markov_chain(task, policy)
     if horizon is not None:
