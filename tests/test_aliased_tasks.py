@@ -128,8 +128,9 @@ def test_corridor_optimum_and_closed_form_against_linear_solves() -> None:
         assert exact <= j_star + 1e-12  # no p beats p*
     # p* is where the closed form's derivative vanishes: a central difference changes sign across it
     h = 1e-6
-    slope = [(short_corridor_return(q + h) - short_corridor_return(q - h)) / (2 * h)
-             for q in (p_star - 1e-4, p_star + 1e-4)]
+    slope = [
+        (short_corridor_return(q + h) - short_corridor_return(q - h)) / (2 * h) for q in (p_star - 1e-4, p_star + 1e-4)
+    ]
     assert slope[0] > 0 > slope[1]
     assert short_corridor_return(0.0) == short_corridor_return(1.0) == -math.inf
 
@@ -263,6 +264,7 @@ def test_gridworld_no_memoryless_policy_beats_the_optimum() -> None:
     p = sp.symbols("p", positive=True)
     supremum = {}
     for a0, a2, a4 in itertools.product((E, S), (E, S, W), (W, S)):
+
         def table(q, a0=a0, a2=a2, a4=a4):
             return [[int(a == a0) for a in range(4)], [0, q, 0, 1 - q], [int(a == a2) for a in range(4)],
                     [int(a == a4) for a in range(4)]]  # fmt: skip

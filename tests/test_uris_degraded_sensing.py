@@ -254,8 +254,10 @@ def test_fused_engine_refuses_degraded_sensing() -> None:
         with pytest.raises(ValueError, match=f"engine 'fused' takes no sensing env_kwargs .*{re.escape(str(kwargs))}"):
             _parse("URIS/TargetFollowing-v0", {"gamma_x": 2.5, **kwargs}, {})
     assert _parse("URIS/TargetFollowing-v0", {"gamma_x": 2.5}, {})["coefficients"].gamma_x == 2.5
-    assert sensing_kwargs({"dropout": 0.0, "observe_rates": False, "gamma_x": 1.0}) == {"observe_rates": False,
-                                                                                         "dropout": 0.0}
+    assert sensing_kwargs({"dropout": 0.0, "observe_rates": False, "gamma_x": 1.0}) == {
+        "observe_rates": False,
+        "dropout": 0.0,
+    }
 
 
 def _spec(**changes) -> dict:
