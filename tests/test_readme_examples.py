@@ -1,4 +1,5 @@
-"""Every ```python and ```bash example of README.md runs, as written except for its budgets.
+"""Every ```python and ```bash example of README.md and of the docs (``docs/**/*.md``) runs, as written except for
+its budgets.
 
 Each block runs in a fresh folder (Python blocks with ``python``, shell blocks with ``bash -e``), after these
 changes and no others:
@@ -9,7 +10,10 @@ changes and no others:
 * a comparison spec a command names (``comparisons/X.yml``) is the repository's spec shrunk to one seed,
   2,048 env steps per algo and an evaluation every 1,024 steps, written at the same relative path in that
   folder, so ``compare`` and ``report`` run as written;
-* commands in :data:`SKIP` are left out, each for the reason given there.
+* commands in :data:`SKIP` are left out, each for the reason given there;
+* in the docs, a block right after ``<!-- docs-test: skip REASON -->`` is left out for that reason (a benchmark,
+  a full-size experiment), and one after ``<!-- docs-test: same-as-readme -->`` runs as the README's block it
+  must equal (checked here), not twice.
 
 The harness block took 89-141 s on our 2 shared cores, and 570 s at a load average of about 10: hence a
 20-minute timeout per block.
@@ -22,13 +26,18 @@ import re
 import subprocess
 import sys
 from pathlib import Path
+from typing import NamedTuple
 
 import pytest
 import yaml
 
 ROOT = Path(__file__).resolve().parents[1]
 README = ROOT / "README.md"
+#: the pages whose examples run: the README, then every page of the docs
+PAGES = [README, *sorted((ROOT / "docs").rglob("*.md"))]
 BLOCK = re.compile(r"^```(python|bash)\n(.*?)^```", re.S | re.M)
+#: ``<!-- docs-test: skip REASON -->`` or ``<!-- docs-test: same-as-readme -->`` on the line before a block
+MARKER = re.compile(r"<!--\s*docs-test:\s*(skip|same-as-readme)\s*(.*?)\s*-->\s*$")
 
 #: (pattern, replacement): the budget of an example -> a small one
 SHRINK: list[tuple[str, str]] = [
@@ -44,14 +53,42 @@ SHRINK: list[tuple[str, str]] = [
 SKIP = {
     "python -m pip install": "installing is CI's own first step; the test runs in that installed checkout",
     "python -m pytest": "the test suite itself",
+    "tensorboard --logdir": "a server that runs until stopped; tests/test_report_comparison.py reads the report's "
+    "TensorBoard data through a real TensorBoard server",
 }
 SPEC_BUDGET = {"seeds": 1, "n_timesteps": 2048, "eval": {"freq": 1024, "n_episodes": 1, "deterministic": False}}
 
 
-def examples() -> list[tuple[str, str, int]]:
-    """(language, code, line number) of every ```python / ```bash block of the README."""
-    text = README.read_text()
-    return [(m.group(1), m.group(2), text.count("\n", 0, m.start()) + 1) for m in BLOCK.finditer(text)]
+class Example(NamedTuple):
+    """A ```python or ```bash block of a page, and the marker on the line before it (if any)."""
+
+    lang: str
+    code: str
+    page: Path
+    line: int
+    marker: str = ""
+    reason: str = ""
+
+    @property
+    def where(self) -> str:
+        return f"{self.page.relative_to(ROOT).as_posix()}:{self.line}"
+
+
+def examples(page: Path = README) -> list[Example]:
+    """Every ```python / ```bash block of ``page``, with its ``docs-test`` marker."""
+    text = page.read_text()
+    found = []
+    for m in BLOCK.finditer(text):
+        line = text.count("\n", 0, m.start()) + 1
+        before = text[: m.start()].rstrip("\n").rsplit("\n", 1)[-1]
+        mark = MARKER.search(before)
+        marker, reason = (mark.group(1), mark.group(2)) if mark else ("", "")
+        found.append(Example(m.group(1), m.group(2), page, line, marker, reason))
+    return found
+
+
+def all_examples() -> list[Example]:
+    return [example for page in PAGES for example in examples(page)]
 
 
 def _strip_comment(line: str) -> str:
@@ -91,28 +128,47 @@ def write_small_specs(script: str, cwd: Path) -> None:
 
 
 def test_readme_has_python_and_shell_examples_and_every_shrink_rule_matches() -> None:
-    blocks = examples()
-    assert {lang for lang, _, _ in blocks} == {"python", "bash"}
+    assert {example.lang for example in examples(README)} == {"python", "bash"}
     used: set[int] = set()
-    for lang, code, _ in blocks:
-        shrink("\n".join(shell_commands(code)) if lang == "bash" else code, used)
+    for example in all_examples():
+        if example.marker:
+            continue
+        shrink("\n".join(shell_commands(example.code)) if example.lang == "bash" else example.code, used)
     assert used == set(range(len(SHRINK))), [SHRINK[i] for i in set(range(len(SHRINK))) - used]
 
 
-@pytest.mark.parametrize("lang, code, line", examples(), ids=[f"README.md:{line}" for _, _, line in examples()])
-def test_readme_example_runs(lang: str, code: str, line: int, tmp_path: Path) -> None:
+def test_docs_markers_are_known_and_skips_say_why() -> None:
+    readme_blocks = {example.code for example in examples(README)}
+    for page in PAGES[1:]:
+        text = page.read_text()
+        for line in text.splitlines():
+            if "docs-test" in line:
+                assert MARKER.search(line), f"{page}: unknown docs-test marker {line!r}"
+        for example in examples(page):
+            if example.marker == "skip":
+                assert example.reason, f"{example.where}: a skipped block must say why"
+            if example.marker == "same-as-readme":
+                assert example.code in readme_blocks, f"{example.where} is marked same-as-readme; no README block is it"
+
+
+@pytest.mark.parametrize("example", all_examples(), ids=[example.where for example in all_examples()])
+def test_example_runs(example: Example, tmp_path: Path) -> None:
+    if example.marker == "skip":
+        pytest.skip(f"{example.where}: {example.reason}")
+    if example.marker == "same-as-readme":
+        pytest.skip(f"{example.where} is a block of the README, which runs it")
     path = os.pathsep.join([str(ROOT), str(ROOT / "envs"), os.environ.get("PYTHONPATH", "")])
     env = {**os.environ, "PYTHONPATH": path, "MPLBACKEND": "Agg"}
-    if lang == "python":
+    if example.lang == "python":
         script = tmp_path / "example.py"
-        script.write_text(shrink(code))
+        script.write_text(shrink(example.code))
         cmd = [sys.executable, str(script)]
     else:
-        commands = shell_commands(code)
+        commands = shell_commands(example.code)
         if not commands:
-            pytest.skip(f"every command of the block at README.md:{line} is in SKIP")
+            pytest.skip(f"every command of the block at {example.where} is in SKIP")
         text = shrink("\n".join(commands))
         write_small_specs(text, tmp_path)
         cmd = ["bash", "-e", "-o", "pipefail", "-c", text]
     proc = subprocess.run(cmd, cwd=tmp_path, env=env, capture_output=True, text=True, timeout=1200)
-    assert proc.returncode == 0, f"README.md:{line} failed:\n{proc.stdout[-3000:]}\n{proc.stderr[-3000:]}"
+    assert proc.returncode == 0, f"{example.where} failed:\n{proc.stdout[-3000:]}\n{proc.stderr[-3000:]}"
