@@ -142,7 +142,7 @@ def test_docs_markers_are_known_and_skips_say_why() -> None:
     for page in PAGES[1:]:
         text = page.read_text()
         for line in text.splitlines():
-            if "docs-test" in line:
+            if line.lstrip().startswith("<!--") and "docs-test" in line:
                 assert MARKER.search(line), f"{page}: unknown docs-test marker {line!r}"
         for example in examples(page):
             if example.marker == "skip":
