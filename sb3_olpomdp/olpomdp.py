@@ -4,11 +4,12 @@ from __future__ import annotations
 
 import io
 import math
+import os
 import pathlib
 import sys
 import time
 import warnings
-from collections.abc import Callable
+from collections.abc import Callable, Mapping
 from typing import Any, ClassVar, TypeVar
 
 import numpy as np
@@ -17,10 +18,13 @@ from gymnasium import spaces
 from stable_baselines3.common.base_class import BaseAlgorithm, maybe_make_env
 from stable_baselines3.common.callbacks import BaseCallback
 from stable_baselines3.common.policies import BasePolicy
+from stable_baselines3.common.save_util import recursive_getattr, save_to_zip_file
 from stable_baselines3.common.type_aliases import GymEnv, MaybeCallback, Schedule
 from stable_baselines3.common.utils import get_device, safe_mean
 
-from sb3_olpomdp.options import ALGORITHM_OPTIONS, BASELINES, OLPOMDPOptions
+from sb3_olpomdp import model_file
+from sb3_olpomdp.optimizer_step import OptimizerStep, check_optimizer
+from sb3_olpomdp.options import ALGORITHM_OPTIONS, BASELINES, OLPOMDPOptions, check_net_arch
 from sb3_olpomdp.policies import ALLOWED_ACTION_SPACES, CnnPolicy, MlpPolicy, MultiInputPolicy, OLPOMDPPolicy
 from sb3_olpomdp.score_function import make_score_function
 from sb3_olpomdp.step_rules import StepRule, make_step_rule
@@ -40,11 +44,73 @@ class NonFiniteError(FloatingPointError):
 class ForeignPolicyError(ValueError):
     """A policy class that is not an :class:`OLPOMDPPolicy` (e.g. loading a zip saved by PPO)."""
 
-    def __init__(self, policy: type):
-        self.policy_name = f"{policy.__module__}.{policy.__qualname__}"
+    def __init__(self, policy: type | str):
+        self.policy_name = policy if isinstance(policy, str) else f"{policy.__module__}.{policy.__qualname__}"
         super().__init__(
             f"policy={self.policy_name} is not allowed: OLPOMDP takes 'MlpPolicy', 'CnnPolicy', 'MultiInputPolicy' "
             "or a subclass of sb3_olpomdp.OLPOMDPPolicy"
+        )
+
+
+def check_options(
+    policy_kwargs: Mapping[str, Any] | None,
+    *,
+    step_rule: str | None,
+    step_rule_kwargs: Any,
+    closed_form: Any,
+    warn: bool = False,
+    **algorithm: Any,
+) -> OLPOMDPOptions:
+    """
+    Every option of ``OLPOMDP(...)`` checked, as ``__init__`` and ``load`` check them; ``ValueError`` naming what
+    is wrong.
+
+    :param policy_kwargs: The policy's keyword arguments (``net_arch``, ``optimizer_class``, ...)
+    :param step_rule: The built-in step rule, or None (``"sgd"``, or the torch optimizer if one is named)
+    :param step_rule_kwargs: Its keyword arguments
+    :param closed_form: The score switch (a bool)
+    :param warn: Give the warnings of the options (a ``vf`` part of ``net_arch``): once, where they are first read
+    :param algorithm: ``learning_rate``, ``beta``, ``baseline``, ``baseline_rate``, ``trace_reset``
+    :return: The options (with ``step_rule="sgd"`` when a torch optimizer takes the steps)
+    """
+    if not isinstance(closed_form, (bool, np.bool_)):
+        raise ValueError(f"closed_form={closed_form!r} is not allowed: use True or False")
+    if policy_kwargs is not None and not isinstance(policy_kwargs, Mapping):
+        raise ValueError(f"policy_kwargs={policy_kwargs!r} is not allowed: use None or a dict")
+    policy_kwargs = dict(policy_kwargs or {})
+    optimizer_class = policy_kwargs.get("optimizer_class")
+    check_optimizer(optimizer_class, policy_kwargs.get("optimizer_kwargs"))
+    if optimizer_class is not None and (step_rule is not None or step_rule_kwargs is not None):
+        raise ValueError(
+            f"step_rule={step_rule!r} (step_rule_kwargs={step_rule_kwargs!r}) and policy_kwargs "
+            f"optimizer_class={getattr(optimizer_class, '__name__', optimizer_class)} are not allowed together: "
+            "one of them takes the step -- the built-in rule (step_rule='sgd', 'adam' or 'rmsprop', with "
+            "step_rule_kwargs) or the torch optimizer (optimizer_class, with optimizer_kwargs)"
+        )
+    if not warn and "net_arch" in policy_kwargs:
+        policy_kwargs["net_arch"] = check_net_arch(policy_kwargs["net_arch"])  # the pi sizes: no warning again
+    return OLPOMDPOptions.from_sb3_kwargs(
+        policy_kwargs, step_rule="sgd" if step_rule is None else step_rule, step_rule_kwargs=step_rule_kwargs,
+        **algorithm,
+    )  # fmt: skip
+
+
+def _optimizer_class(policy_kwargs: Mapping[str, Any] | None) -> type[th.optim.Optimizer] | None:
+    return (policy_kwargs or {}).get("optimizer_class")
+
+
+def _check_memory(n_envs: int, n_params: int) -> None:
+    """Refuse traces that cannot fit: ``n_envs x n_params`` float32, three copies (``z``, the next ``z``, the
+    score), against the machine's physical memory."""
+    needed = 3 * 4 * int(n_envs) * int(n_params)
+    try:
+        available = os.sysconf("SC_PAGE_SIZE") * os.sysconf("SC_PHYS_PAGES")
+    except (AttributeError, ValueError, OSError):  # no sysconf (Windows): NumPy's MemoryError decides
+        return
+    if needed > available:
+        raise ValueError(
+            f"n_envs={n_envs} is not allowed with {n_params} parameters: the traces would need "
+            f"{needed / 2**30:.3g} GiB, more than this machine's {available / 2**30:.3g} GiB of memory"
         )
 
 
@@ -60,9 +126,13 @@ class OLPOMDP(BaseAlgorithm):
         z_i <- beta * z_i + grad mu_u(theta, y_t) / mu_u(theta, y_t)   (line 7, eq. 2)
         theta <- theta + alpha_t * sum_i r_i(t+1) * z_i        (line 8, eq. 7)
 
-    With one environment this is exactly Table 1. There is no value function, no rollout buffer and no
-    optimiser: ``theta`` is updated in place after every step. For MLP policies the score
-    ``grad log mu`` is computed in closed form (eq. 4-6); other policies fall back to autograd.
+    With one environment this is exactly Table 1. There is no value function and no rollout buffer: ``theta`` is
+    updated in place after every step, by a built-in step rule (``step_rule``) or, given SB3's
+    ``policy_kwargs=dict(optimizer_class=..., optimizer_kwargs=...)``, by any ``torch.optim`` optimizer, handed
+    ``-g_t`` as its gradient. For MLP policies the score ``grad log mu`` is computed in closed form (eq. 4-6);
+    other policies (features extractors with batch norm or dropout among them) fall back to autograd. As in
+    A2C/PPO the policy is in train mode while it learns (batch-norm statistics updated, dropout active for the
+    sampled actions and their score) and in eval mode in ``predict``.
 
     :param policy: The policy model to use: ``"MlpPolicy"``, ``"CnnPolicy"`` (SB3's ``NatureCNN`` in front),
         ``"MultiInputPolicy"`` (``Dict`` observations, SB3's ``CombinedExtractor``) or a subclass of
@@ -82,13 +152,19 @@ class OLPOMDP(BaseAlgorithm):
         (``b <- b + (r - b) / t``), or a rate ``kappa`` in (0, 1] for an exponential average
         (``b <- b + kappa (r - b)``)
     :param step_rule: How the ascent direction ``g_t = sum_i (r_i - b) z_i`` becomes a step: ``"sgd"``
-        (Table 1 line 8: ``alpha g_t``), or the adaptive per-parameter ``"adam"`` or ``"rmsprop"``
+        (Table 1 line 8: ``alpha g_t``), or the adaptive per-parameter ``"adam"`` or ``"rmsprop"``. None (the
+        default) is ``"sgd"``, unless ``policy_kwargs`` has an ``optimizer_class``, which then takes the step
+        (SB3's policies default to Adam; OLPOMDP's default is the paper's plain step, and an optimizer is used
+        only when named). ``step_rule`` and ``optimizer_class`` together are a ``ValueError``.
     :param step_rule_kwargs: Keyword arguments of the step rule (``beta1``, ``beta2``, ``eps`` for Adam;
-        ``rho``, ``eps`` for RMSprop)
+        ``rho``, ``eps`` for RMSprop); a torch optimizer takes ``policy_kwargs``' ``optimizer_kwargs`` instead
     :param closed_form: Compute the score ``grad log mu`` of MLP policies in closed form (eq. 4-6), which is
         several times faster than autograd; ``False`` forces the autograd path (the same numbers, for checking).
         Policies the closed form does not cover always use autograd.
-    :param policy_kwargs: Additional arguments to be passed to the policy on creation
+    :param policy_kwargs: Additional arguments to be passed to the policy on creation, as for A2C/PPO:
+        ``net_arch`` (a list, or ``dict(pi=..., vf=...)``, whose ``pi`` is the policy network: a ``vf`` part warns
+        once that OLPOMDP has no value function), ``activation_fn``, ``ortho_init``, ``features_extractor_class``,
+        ``optimizer_class`` / ``optimizer_kwargs`` (a ``torch.optim`` optimizer whose ``lr`` is ``learning_rate``), ...
     :param stats_window_size: Window size for the rollout logging, specifying the number of episodes to average
         the reported success rate, mean episode length, and mean reward over
     :param tensorboard_log: The log location for TensorBoard (if None, no logging)
@@ -117,7 +193,7 @@ class OLPOMDP(BaseAlgorithm):
         trace_reset: bool = False,
         baseline: str | None = None,
         baseline_rate: float | None = None,
-        step_rule: str = "sgd",
+        step_rule: str | None = None,
         step_rule_kwargs: dict[str, Any] | None = None,
         closed_form: bool = True,
         policy_kwargs: dict[str, Any] | None = None,
@@ -131,10 +207,13 @@ class OLPOMDP(BaseAlgorithm):
         if isinstance(policy, type) and not issubclass(policy, OLPOMDPPolicy):
             raise ForeignPolicyError(policy)
         # every option checked once (OLPOMDPOptions), before the env and the policy are built
-        options = OLPOMDPOptions.from_sb3_kwargs(
+        options = check_options(
             policy_kwargs, learning_rate=learning_rate, beta=beta, baseline=baseline, baseline_rate=baseline_rate,
-            trace_reset=trace_reset, step_rule=step_rule, step_rule_kwargs=step_rule_kwargs,
+            trace_reset=trace_reset, step_rule=step_rule, step_rule_kwargs=step_rule_kwargs, closed_form=closed_form,
+            warn=True,
         )  # fmt: skip
+        if _optimizer_class(policy_kwargs) is None:
+            step_rule = options.step_rule  # None is Table 1's plain step
         _check_device(device)
         if env is not None:
             env = maybe_make_env(env, verbose)
@@ -169,11 +248,31 @@ class OLPOMDP(BaseAlgorithm):
     @property
     def options(self) -> OLPOMDPOptions:
         """This model's learning rule and policy options as one :class:`~sb3_olpomdp.options.OLPOMDPOptions`
-        (what ``FusedOLPOMDP.from_options`` takes)."""
+        (what ``FusedOLPOMDP.from_options`` takes); a ``ValueError`` when a torch optimizer takes the steps."""
+        if _optimizer_class(self.policy_kwargs) is not None:
+            raise ValueError(
+                f"this model's steps are taken by {_optimizer_class(self.policy_kwargs).__name__} (policy_kwargs "
+                "optimizer_class), which OLPOMDPOptions has no step rule for: it has 'sgd', 'adam' and 'rmsprop'"
+            )
         algorithm = {name: getattr(self, name) for name in ALGORITHM_OPTIONS}
-        return OLPOMDPOptions.from_sb3_kwargs(self.policy_kwargs, **algorithm)
+        return check_options(self.policy_kwargs, closed_form=self.closed_form, **algorithm)
+
+    def _check_state(self) -> None:
+        """Check what this model holds -- on ``load`` what the file gave -- as ``__init__`` checks its arguments."""
+        algorithm = {name: getattr(self, name) for name in ALGORITHM_OPTIONS}
+        check_options(self.policy_kwargs, closed_form=self.closed_form, **algorithm)
+        _check_spaces(self.observation_space, self.action_space)
+        n_envs = self.n_envs
+        if not isinstance(n_envs, (int, np.integer)) or isinstance(n_envs, bool) or n_envs < 1:
+            raise ValueError(f"n_envs={n_envs!r} is not allowed: it must be a whole number >= 1")
+        traces = self.traces
+        if traces is not None and not (
+            isinstance(traces, np.ndarray) and traces.dtype == np.float32 and traces.ndim == 2
+        ):
+            raise ValueError(f"traces={type(traces).__name__} is not allowed: they must be a 2-D float32 array")
 
     def _setup_model(self) -> None:
+        self._check_state()
         self._setup_lr_schedule()
         loaded_rng = self._rng
         self.set_random_seed(self.seed)
@@ -192,8 +291,13 @@ class OLPOMDP(BaseAlgorithm):
             )
             self.traces = None
         if self.traces is None:
+            _check_memory(self.n_envs, n_params)
             self.traces = np.zeros(shape, dtype=np.float32)  # Table 1, line 2: z_0 = 0
-        if self._step_rule is None or self._step_rule.n_params != n_params:
+        if self.policy.make_optimizer(float(self.lr_schedule(1.0))) is not None:
+            self._step_rule = None  # policy_kwargs optimizer_class takes the steps
+        elif (
+            self._step_rule is None or self._step_rule.n_params != n_params or self._step_rule.name != self.step_rule
+        ):
             self._step_rule = make_step_rule(self.step_rule, n_params, self.step_rule_kwargs)
 
     def _maybe_recommend_cpu(self) -> None:
@@ -207,6 +311,35 @@ class OLPOMDP(BaseAlgorithm):
                 UserWarning,
             )
 
+    def save(
+        self,
+        path: str | pathlib.Path | io.BufferedIOBase,
+        exclude: list[str] | None = None,
+        include: list[str] | None = None,
+    ) -> None:
+        """
+        SB3's ``save``, with OLPOMDP's own values written as JSON, not pickled (:mod:`sb3_olpomdp.model_file`):
+        a model whose ``learning_rate`` is a number or one of SB3's schedule classes, with OLPOMDP's policies,
+        torch activations, SB3's features extractors and any ``torch.optim`` optimizer, saves without a pickle,
+        so :meth:`load` needs no trust in it. Anything else (a schedule that is a function, a custom class) SB3
+        pickles as before.
+
+        :param path: Path to the file where the model should be saved
+        :param exclude: Names of attributes to exclude in addition to the default ones
+        :param include: Names of attributes that might be excluded but should be included anyway
+        """
+        data = self.__dict__.copy()
+        excluded = set(exclude or []).union(self._excluded_save_params())
+        excluded = excluded.difference(include or [])
+        state_dicts_names, torch_variable_names = self._get_torch_save_params()
+        excluded.update(name.split(".")[0] for name in state_dicts_names + torch_variable_names)
+        for name in excluded:
+            data.pop(name, None)
+        pytorch_variables = {name: recursive_getattr(self, name) for name in torch_variable_names}
+        save_to_zip_file(
+            path, data=model_file.encode_data(data), params=self.get_parameters(), pytorch_variables=pytorch_variables
+        )
+
     @classmethod
     def load(  # type: ignore[override]
         cls: type[SelfOLPOMDP],
@@ -216,27 +349,55 @@ class OLPOMDP(BaseAlgorithm):
         custom_objects: dict[str, Any] | None = None,
         print_system_info: bool = False,
         force_reset: bool = True,
+        trust_pickled: bool = False,
         **kwargs: Any,
     ) -> SelfOLPOMDP:
         """
-        SB3's ``load``; a zip saved by another algorithm (e.g. ``PPO``) raises a one-line ``ValueError`` saying so.
+        SB3's ``load``, which refuses to unpickle what it does not trust and checks what it loads.
+
+        OLPOMDP's :meth:`save` writes no pickle for its own values. A zip whose ``data`` holds pickled
+        (``:serialized:``) entries -- one saved by SB3's algorithms, or a model with a schedule function or a custom
+        class -- could run any code when unpickled, so it is refused, before anything is unpickled, unless
+        ``trust_pickled=True`` or ``custom_objects`` replaces every such entry (as SB3's ``custom_objects`` does).
+        The hyperparameters read (``beta``, ``step_rule``, ``n_envs``, ``policy_kwargs``, ...) are then checked as
+        ``__init__`` checks its arguments, before the policy and the traces are built. Every refusal is a one-line
+        ``ValueError`` naming the file; a zip saved by another algorithm (e.g. ``PPO``) says so.
 
         :param path: Path to the file (or a file-like) to load the model from
         :param env: The new environment to run the loaded model on (None: use the saved spaces)
         :param device: Device on which the policy should be loaded (resolved as in the constructor)
-        :param custom_objects: Objects to replace on load, as in SB3
+        :param custom_objects: Objects to replace on load, as in SB3 (an entry given here is not unpickled)
         :param print_system_info: Print the system info of the saved model and the current one
         :param force_reset: Force a call to ``reset()`` before training
+        :param trust_pickled: Unpickle the zip's pickled entries (only for a file you trust: a pickle runs code)
         :param kwargs: Attributes to change in the loaded model
         :return: The loaded model
         """
+        where = f"OLPOMDP.load({str(path)!r})"
         try:
-            return super().load(path, env, device, custom_objects, print_system_info, force_reset, **kwargs)
+            raw, content = model_file.read_data(path)
+            foreign = model_file.foreign_policy(raw)
+            pickled = model_file.pickled_entries(raw, custom_objects)
+            if foreign is not None and not trust_pickled:
+                raise ForeignPolicyError(foreign)
+            if pickled and not trust_pickled:
+                given = ", ".join(f"{name!r}: ..." for name in pickled)
+                raise ValueError(
+                    f"the zip holds pickled entries {pickled}, and unpickling runs whatever code the file's author "
+                    "put in them; nothing was unpickled. If you trust the file, load it with trust_pickled=True, "
+                    f"or give these entries yourself with custom_objects={{{given}}}"
+                )
+            decoded = model_file.decode_data(raw, skip=custom_objects)
+            return super().load(
+                content, env, device, {**decoded, **(custom_objects or {})}, print_system_info, force_reset, **kwargs
+            )
         except ForeignPolicyError as err:
             raise ValueError(
-                f"OLPOMDP.load({str(path)!r}): this zip was saved by another algorithm (its policy is "
+                f"{where}: this zip was saved by another algorithm (its policy is "
                 f"{err.policy_name}, not an OLPOMDPPolicy); load it with the class that saved it, e.g. PPO.load"
             ) from None
+        except ValueError as err:
+            raise ValueError(f"{where}: {err}") from None
 
     def set_random_seed(self, seed: int | None = None) -> None:
         """Seed Python, NumPy, PyTorch, the action space, and the generator OLPOMDP draws its actions from."""
@@ -245,7 +406,14 @@ class OLPOMDP(BaseAlgorithm):
             self._rng = np.random.default_rng(seed)
 
     def _excluded_save_params(self) -> list[str]:
-        return [*super()._excluded_save_params(), "_score", "_theta"]
+        # lr_schedule is rebuilt from learning_rate by _setup_model
+        return [*super()._excluded_save_params(), "_score", "_theta", "lr_schedule"]
+
+    def _get_torch_save_params(self) -> tuple[list[str], list[str]]:
+        state_dicts, variables = super()._get_torch_save_params()
+        if getattr(self.policy, "optimizer", None) is not None:  # as SB3's A2C/PPO save theirs
+            state_dicts = [*state_dicts, "policy.optimizer"]
+        return state_dicts, variables
 
     def learn(
         self: SelfOLPOMDP,
@@ -304,11 +472,13 @@ class OLPOMDP(BaseAlgorithm):
         constant_lr = isinstance(self.learning_rate, (int, float))
         alpha = float(self.lr_schedule(self._current_progress_remaining))
         step_rule = self._step_rule
-        assert step_rule is not None
+        optimizer, params = self.policy.optimizer, list(self.policy.parameters())
+        optimizer_step = None if optimizer is None else OptimizerStep(optimizer, params, self._theta)
+        assert (step_rule is None) != (optimizer_step is None)
         direction = np.empty_like(theta)
         ascent_direction = ascent_direction_function(*traces.shape)
         use_baseline = self.baseline is not None
-        self.policy.set_training_mode(False)
+        self.policy.set_training_mode(True)  # as A2C/PPO learn: batch-norm statistics updated, dropout on
         callback.on_rollout_start()
         while self.num_timesteps < total_timesteps:
             if not constant_lr:
@@ -330,18 +500,24 @@ class OLPOMDP(BaseAlgorithm):
             if use_baseline:  # OLGARB: r - b (b takes in this step's rewards once the step proves finite)
                 signal = signal - np.float32(self.baseline_value)
             ascent_direction(signal, next_traces, direction)
-            step_delta = step_rule.delta(direction, alpha)
-            if not math.isfinite(float(step_delta.sum())):  # checked before any state changes: all stays usable
-                self._raise_non_finite(rewards, alpha)
+            if optimizer_step is not None:  # policy_kwargs optimizer_class: a torch optimizer takes the step
+                if not optimizer_step(direction, alpha):  # it left theta and its state as they were
+                    self._raise_non_finite(rewards, alpha, optimizer_step.cause)
+                step_delta = None
+            else:
+                step_delta = step_rule.delta(direction, alpha)
+                if not step_rule.finite(step_delta):  # checked before any state changes: all stays usable
+                    self._raise_non_finite(rewards, alpha, step_rule.overflow())
             # the step is finite: adopt the new traces, baseline and step-rule statistics, then move theta
             traces, next_traces = next_traces, traces
             self.traces = traces
             if use_baseline:
                 self._update_baseline(rewards)
-            step_rule.commit()
-            theta += step_delta
-            if on_device:
-                self._theta.copy_(th.from_numpy(theta))
+            if step_delta is not None:
+                step_rule.commit()
+                theta += step_delta
+                if on_device:
+                    self._theta.copy_(th.from_numpy(theta))
             self._n_steps_since_dump += 1
             if dones.any():
                 if self.trace_reset:
@@ -375,13 +551,20 @@ class OLPOMDP(BaseAlgorithm):
         rate = self.baseline_rate if self.baseline_rate is not None else 1.0 / self._baseline_count
         self.baseline_value += rate * (float(rewards.mean()) - self.baseline_value)
 
-    def _raise_non_finite(self, rewards: np.ndarray, alpha: float) -> None:
-        """Name what broke: a non-finite reward, or the update itself overflowing."""
+    def _raise_non_finite(self, rewards: np.ndarray, alpha: float, overflow: str = "") -> None:
+        """Name what broke: a non-finite reward, a step rule's statistics overflowing, or the update itself."""
         if not np.all(np.isfinite(rewards)):
             raise NonFiniteError(
                 f"OLPOMDP: non-finite reward {rewards.tolist()} at step {self.num_timesteps}; "
                 "check the environment (VecCheckNan finds where it comes from); the learner state (parameters, "
                 "traces, baseline, step-rule statistics) was left at its last finite values"
+            )
+        if overflow and overflow != "the parameters":
+            raise NonFiniteError(
+                f"OLPOMDP: at step {self.num_timesteps} {overflow} would overflow float32 (max 3.4e38) "
+                f"with rewards {rewards.tolist()} (largest |r| {float(np.max(np.abs(rewards))):.3g}); the learner "
+                "state (parameters, traces, baseline, step-rule statistics) was left as before the step. "
+                "Scale the rewards, e.g. VecNormalize(env, norm_obs=False, norm_reward=True)"
             )
         raise NonFiniteError(
             f"OLPOMDP: the update at step {self.num_timesteps} would make the policy parameters non-finite "

@@ -17,6 +17,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
+import warnings
 from collections.abc import Callable, Mapping, Sequence
 from typing import Any
 
@@ -93,15 +94,80 @@ def check_init(init: Any, init_scale: Any) -> tuple[str, float | None]:
     return init, float(init_scale)
 
 
+#: The warning a ``vf`` part of ``net_arch`` gives (A2C/PPO's value network has no counterpart in OLPOMDP).
+VALUE_NET_WARNING = (
+    "net_arch={net_arch!r}: OLPOMDP has no value function, so the 'vf' part builds nothing; the policy network "
+    "is the 'pi' part, {pi}"
+)
+#: SB3's warning for the pre-1.8 form ``[dict(pi=..., vf=...)]``, which A2C/PPO still take.
+OLD_NET_ARCH_WARNING = (
+    "As shared layers in the mlp_extractor are removed since SB3 v1.8.0, you should now pass directly a dictionary "
+    "and not a list (net_arch=dict(pi=..., vf=...) instead of net_arch=[dict(pi=..., vf=...)])"
+)
+
+
+def _net_arch_error(net_arch: Any, why: str) -> ValueError:
+    return ValueError(
+        f"net_arch={net_arch!r} is not allowed: it must be a list of positive hidden-layer sizes, e.g. [3] or "
+        f"[64, 64], or A2C/PPO's dict(pi=[...]) or dict(pi=[...], vf=[...]) (the policy network is pi); {why}"
+    )
+
+
+def _layer_sizes(net_arch: Any, value: Any) -> list[int]:
+    ok = isinstance(value, Sequence) and not isinstance(value, str)
+    if not ok or not all(isinstance(n, (int, np.integer)) and not isinstance(n, bool) and n > 0 for n in value):
+        raise _net_arch_error(net_arch, f"{value!r} is not a list of whole numbers > 0")
+    return [int(n) for n in value]
+
+
+def parse_net_arch(net_arch: Any) -> tuple[list[int], bool, bool]:
+    """
+    ``net_arch`` in any form SB3's A2C/PPO take (their ``MlpExtractor``), as OLPOMDP's policy network.
+
+    * a list of hidden-layer sizes (``[]``: no hidden layer), the network for both nets in A2C/PPO;
+    * ``dict(pi=[...], vf=[...])``: the ``pi`` part is the policy network; a missing ``pi`` is ``[]`` (a linear
+      policy), as in ``MlpExtractor``; ``vf`` builds nothing here (OLPOMDP has no value function);
+    * ``[dict(...)]``, SB3's pre-1.8 form, which A2C/PPO take with a deprecation warning.
+
+    A dict with other keys (``qf`` is SAC/TD3's) and sizes that are not whole numbers > 0 are refused with a
+    ``ValueError`` naming the value.
+
+    :param net_arch: The ``net_arch`` of ``policy_kwargs``
+    :return: ``(pi sizes, whether a vf part was given, whether it was the pre-1.8 list form)``
+    """
+    old_form = (
+        isinstance(net_arch, Sequence) and not isinstance(net_arch, str) and len(net_arch) > 0
+        and isinstance(net_arch[0], Mapping)
+    )  # fmt: skip
+    spec = net_arch
+    if old_form:
+        if len(net_arch) != 1:
+            raise _net_arch_error(net_arch, "the pre-1.8 form [dict(pi=..., vf=...)] holds one dict and nothing else")
+        spec = net_arch[0]
+    if isinstance(spec, Mapping):
+        unknown = sorted(str(key) for key in spec if key not in ("pi", "vf"))
+        if unknown:
+            raise _net_arch_error(net_arch, f"its keys must be 'pi' and 'vf' (A2C/PPO's), got {unknown}")
+        pi = _layer_sizes(net_arch, spec.get("pi", []))
+        if "vf" in spec:
+            _layer_sizes(net_arch, spec["vf"])  # refused as A2C/PPO would refuse it, though nothing is built
+        return pi, "vf" in spec, old_form
+    return _layer_sizes(net_arch, spec), False, False
+
+
 def check_net_arch(net_arch: Any) -> list[int]:
-    """``net_arch`` as a list of positive hidden-layer sizes (``[]``: no hidden layer); ``ValueError`` otherwise."""
-    ok = isinstance(net_arch, Sequence) and not isinstance(net_arch, str)
-    if not ok or not all(isinstance(n, (int, np.integer)) and not isinstance(n, bool) and n > 0 for n in net_arch):
-        raise ValueError(
-            f"net_arch={net_arch!r} is not allowed: it must be a list of positive hidden-layer sizes, e.g. [3] or "
-            "[64, 64] (OLPOMDPPolicy has no value function, so there is no pi/vf dict)"
-        )
-    return [int(n) for n in net_arch]
+    """The policy network's hidden-layer sizes of any ``net_arch`` :func:`parse_net_arch` takes (silently: the
+    warnings are :class:`OLPOMDPOptions`'); ``ValueError`` otherwise."""
+    return parse_net_arch(net_arch)[0]
+
+
+def warn_net_arch(net_arch: Any) -> None:
+    """Warn (once per call) when ``net_arch`` has a ``vf`` part or SB3's pre-1.8 list form; no-op otherwise."""
+    pi, has_vf, old_form = parse_net_arch(net_arch)
+    if old_form:
+        warnings.warn(OLD_NET_ARCH_WARNING, UserWarning, stacklevel=2)
+    if has_vf:
+        warnings.warn(VALUE_NET_WARNING.format(net_arch=net_arch, pi=pi), UserWarning, stacklevel=2)
 
 
 def check_step_rule(step_rule: Any, step_rule_kwargs: Any) -> dict[str, float]:
@@ -144,7 +210,9 @@ class OLPOMDPOptions:
     :param init_scale: the half-width of ``init="uniform"`` (only with it)
     :param obs_scale: fixed factors of the inputs (``OLPOMDPPolicy``'s ``obs_scale``), or None (the paper)
     :param net_arch: hidden-layer sizes of the soft-max MLP (Fig. 1; the paper's is ``[3]``), or None for the
-        policy's default
+        policy's default; also A2C/PPO's ``dict(pi=[...])``, whose ``pi`` is the network, and
+        ``dict(pi=[...], vf=[...])``, which warns that ``vf`` builds nothing (:func:`parse_net_arch`).  Kept as
+        the tuple of ``pi`` sizes, so the fused engine takes every form the SB3 path takes
     """
 
     learning_rate: float | Callable[[float], float] = 1e-4
@@ -173,6 +241,8 @@ class OLPOMDPOptions:
         check_step_rule(self.step_rule, self.step_rule_kwargs)
         init, init_scale = check_init(self.init, self.init_scale)
         obs_scale = check_obs_scale(self.obs_scale, None)
+        if self.net_arch is not None:
+            warn_net_arch(self.net_arch)  # one warning for a vf part, where the options are first read
         net_arch = None if self.net_arch is None else check_net_arch(self.net_arch)
         normal = {
             "learning_rate": self.learning_rate if callable(self.learning_rate) else float(self.learning_rate),

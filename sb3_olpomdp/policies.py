@@ -39,6 +39,7 @@ from stable_baselines3.common.torch_layers import (
 from stable_baselines3.common.type_aliases import PyTorchObs
 from torch import nn
 
+from sb3_olpomdp.optimizer_step import check_optimizer
 from sb3_olpomdp.options import INITS, check_init, check_net_arch, check_obs_scale
 
 __all__ = ["INITS", "CnnPolicy", "MlpPolicy", "MultiInputPolicy", "OLPOMDPPolicy", "check_init", "check_obs_scale"]
@@ -60,6 +61,8 @@ class OLPOMDPPolicy(BasePolicy):
         ``MultiDiscrete`` (one soft-max per entry) or ``MultiBinary`` (one Bernoulli per entry)
     :param net_arch: Sizes of the hidden layers; the paper's controller is ``[3]`` (Sec. 3.3).
         Defaults to ``[64, 64]`` like SB3's ``MlpPolicy`` (``[]`` after a ``NatureCNN``, like SB3's ``CnnPolicy``).
+        A2C/PPO's ``dict(pi=[...], vf=[...])`` and ``dict(pi=[...])`` are taken too: ``pi`` is this network, and
+        ``vf`` builds nothing (there is no value function; ``OLPOMDP`` warns once that it is ignored).
     :param activation_fn: Activation of the hidden layers (the paper uses ``nn.Tanh``, eq. 12)
     :param ortho_init: Orthogonal initialisation as in SB3's actor-critic policies
         (gain sqrt(2) for hidden layers, 0.01 for the output layer, so the initial policy is nearly uniform).
@@ -79,6 +82,13 @@ class OLPOMDPPolicy(BasePolicy):
         :attr:`default_features_extractor_class`, ``FlattenExtractor`` here)
     :param features_extractor_kwargs: Keyword arguments to pass to the features extractor
     :param normalize_images: Whether to divide image observations by 255
+    :param optimizer_class: A ``torch.optim`` optimizer class to take OLPOMDP's steps (SB3's ``optimizer_class``):
+        it is handed minus the ascent direction ``g_t`` of Table 1 line 8 as the gradient (it minimises) and
+        ``learning_rate`` as its ``lr``. None (the default, unlike SB3's policies, whose default is ``th.optim.Adam``)
+        keeps OLPOMDP's built-in step rule (``OLPOMDP(step_rule=...)``, Table 1's plain step by default).
+        :meth:`make_optimizer` builds it as :attr:`optimizer`, as SB3's policies do in ``_build``.
+    :param optimizer_kwargs: Keyword arguments of the optimizer, except ``lr``; as in SB3's ``ActorCriticPolicy``,
+        None gives ``th.optim.Adam`` ``eps=1e-5``. Only with ``optimizer_class``.
     """
 
     #: The features extractor when none is given (SB3's for each policy alias)
@@ -88,7 +98,7 @@ class OLPOMDPPolicy(BasePolicy):
         self,
         observation_space: spaces.Space,
         action_space: spaces.Space,
-        net_arch: list[int] | None = None,
+        net_arch: list[int] | dict[str, list[int]] | None = None,
         activation_fn: type[nn.Module] = nn.Tanh,
         ortho_init: bool = True,
         log_std_init: float = 0.0,
@@ -98,18 +108,25 @@ class OLPOMDPPolicy(BasePolicy):
         features_extractor_class: type[BaseFeaturesExtractor] | None = None,
         features_extractor_kwargs: dict[str, Any] | None = None,
         normalize_images: bool = True,
+        optimizer_class: type[th.optim.Optimizer] | None = None,
+        optimizer_kwargs: dict[str, Any] | None = None,
     ):
         features_extractor_class = features_extractor_class or self.default_features_extractor_class
+        optimizer_kwargs = check_optimizer(optimizer_class, optimizer_kwargs)
         super().__init__(
             observation_space,
             action_space,
             features_extractor_class=features_extractor_class,
             features_extractor_kwargs=features_extractor_kwargs,
             normalize_images=normalize_images,
+            optimizer_class=optimizer_class,  # type: ignore[arg-type]
+            optimizer_kwargs=optimizer_kwargs,
         )
+        #: The ``torch.optim`` optimizer taking the steps (:meth:`make_optimizer`), or None for the built-in rule
+        self.optimizer: th.optim.Optimizer | None = None  # type: ignore[assignment]
         if net_arch is None:  # SB3's defaults: the action head right on NatureCNN's 512 features, else [64, 64]
             net_arch = [] if features_extractor_class is NatureCNN else [64, 64]
-        self.net_arch = check_net_arch(net_arch)
+        self.net_arch = check_net_arch(net_arch)  # A2C/PPO's dict forms: the pi part
         self.activation_fn = activation_fn
         self.ortho_init = ortho_init
         if init is None:
@@ -200,7 +217,23 @@ class OLPOMDPPolicy(BasePolicy):
             features_extractor_class=self.features_extractor_class,
             features_extractor_kwargs=self.features_extractor_kwargs,
         )
+        if self.optimizer_class is not None:
+            data.update(optimizer_class=self.optimizer_class, optimizer_kwargs=self.optimizer_kwargs)
         return data
+
+    def make_optimizer(self, learning_rate: float) -> th.optim.Optimizer | None:
+        """
+        Build :attr:`optimizer` over ``parameters()`` (in their order, the flat layout of ``theta``), as SB3's
+        policies build theirs in ``_build``; None (and nothing built) without ``optimizer_class``.
+
+        :param learning_rate: The initial ``lr`` (OLPOMDP sets it to ``learning_rate`` at every step)
+        :return: The optimizer, or None
+        """
+        if self.optimizer_class is None:
+            self.optimizer = None
+        else:
+            self.optimizer = self.optimizer_class(self.parameters(), lr=learning_rate, **self.optimizer_kwargs)
+        return self.optimizer
 
     def extract_features(  # type: ignore[override]
         self, obs: PyTorchObs, features_extractor: BaseFeaturesExtractor | None = None

@@ -6,10 +6,15 @@ them — the paper's stated future work is faster convergence, and a per-paramet
 it. All work in place on NumPy arrays (views of the torch parameters) with preallocated buffers, and
 return the change so the caller can check it is finite *before* applying it: :meth:`StepRule.delta` leaves the
 rule's statistics as they were (the new ones go to scratch buffers) and :meth:`StepRule.commit` adopts them,
-so a non-finite step leaves the whole learner state at its last finite values.
+so a non-finite step leaves the whole learner state at its last finite values. :meth:`StepRule.finite` is that
+check: the change, and the statistics the step would adopt (a finite but huge ``g_t``, e.g. from a reward of
+1e20, overflows Adam's and RMSprop's float32 average of ``g_t^2`` to inf, which would freeze those parameters
+with a zero step for good).
 """
 
 from __future__ import annotations
+
+import math
 
 import numpy as np
 
@@ -39,6 +44,14 @@ class StepRule:
 
     def commit(self) -> None:
         """Adopt the statistics of the last :meth:`delta` (nothing to adopt for a stateless rule)."""
+
+    def finite(self, delta: np.ndarray) -> bool:
+        """Whether the change ``delta`` of the last :meth:`delta` and the statistics it would commit are finite."""
+        return math.isfinite(float(delta.sum()))
+
+    def overflow(self) -> str:
+        """What of the last :meth:`delta`'s statistics is not finite ('' if they all are), for error messages."""
+        return ""
 
 
 class SGD(StepRule):
@@ -95,6 +108,13 @@ class Adam(StepRule):
         self.v, self._v_next = self._v_next, self.v
         self.t += 1
 
+    def finite(self, delta: np.ndarray) -> bool:
+        # v >= 0, so its max is finite iff all of v is (NaN propagates); an inf in m makes delta inf
+        return super().finite(delta) and math.isfinite(float(self._v_next.max()))
+
+    def overflow(self) -> str:
+        return "" if math.isfinite(float(self._v_next.max())) else "Adam's second moment v (the average of g_t^2)"
+
 
 class RMSprop(StepRule):
     """
@@ -129,6 +149,13 @@ class RMSprop(StepRule):
 
     def commit(self) -> None:
         self.v, self._v_next = self._v_next, self.v
+
+    def finite(self, delta: np.ndarray) -> bool:
+        # v >= 0, so its max is finite iff all of v is (NaN propagates)
+        return super().finite(delta) and math.isfinite(float(self._v_next.max()))
+
+    def overflow(self) -> str:
+        return "" if math.isfinite(float(self._v_next.max())) else "RMSprop's average v of g_t^2"
 
 
 STEP_RULES: dict[str, type[StepRule]] = {rule.name: rule for rule in (SGD, Adam, RMSprop)}
