@@ -336,6 +336,14 @@ CLOSED_FORM_DISTRIBUTIONS = (
 )
 
 
+#: Batch norm in train mode over one value per channel (PyTorch refuses it: the variance of one sample)
+_ONE_SAMPLE_BATCH_NORM = (
+    "OLPOMDP learns in train mode, as A2C/PPO do, and its batch is one step of every env: with n_envs={n_envs} a "
+    "batch-norm layer sees one value per channel, which has no batch variance ({err}). Learn on n_envs >= 2 "
+    "(e.g. make_vec_env(env_id, n_envs=2)); A2C/PPO normalise over a rollout's minibatch, which OLPOMDP has not"
+)
+
+
 class AutogradScore(_Score):
     """
     ``grad log mu_u(theta, y)`` from ``torch.autograd``, for policies :class:`ClosedFormScore` does not cover.
@@ -352,7 +360,12 @@ class AutogradScore(_Score):
 
     def __call__(self, obs: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         obs_tensor, _ = self.policy.obs_to_tensor(obs)
-        dist = self.policy.get_distribution(obs_tensor)
+        try:
+            dist = self.policy.get_distribution(obs_tensor)
+        except ValueError as err:
+            if "more than 1 value per channel" not in str(err):
+                raise
+            raise ValueError(_ONE_SAMPLE_BATCH_NORM.format(n_envs=self.n_envs, err=err)) from None
         actions = sample_distribution(dist, self.rng)
         log_prob = dist.log_prob(th.as_tensor(actions, device=self.policy.device))
         for i in range(self.n_envs):
