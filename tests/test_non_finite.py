@@ -9,6 +9,7 @@ from pathlib import Path
 import gymnasium as gym
 import numpy as np
 import pytest
+import torch as th
 from stable_baselines3.common.vec_env import DummyVecEnv
 
 from sb3_olpomdp import OLPOMDP
@@ -82,3 +83,69 @@ def test_nan_observation_is_named_as_one() -> None:
     message = str(info.value)
     assert "observation" in message and "learning_rate" not in message
     assert all(np.all(np.isfinite(v)) for v in _state(model).values())
+
+
+class _HugeRewardFrom(gym.Wrapper):
+    """CartPole whose rewards from the ``NAN_AT``-th step on are ``scale`` (1e20): finite, but g_t^2 ~ 1e40 is not a
+    float32."""
+
+    def __init__(self, env: gym.Env, scale: float) -> None:
+        super().__init__(env)
+        self.n_steps, self.armed, self.scale = 0, True, scale
+
+    def step(self, action):  # noqa: ANN001, ANN201
+        obs, reward, terminated, truncated, info = self.env.step(action)
+        self.n_steps += 1
+        if self.armed and self.n_steps >= NAN_AT:
+            reward = self.scale * reward
+        return obs, reward, terminated, truncated, info
+
+
+def _huge_reward_model(scale: float = 1e20, **kwargs) -> OLPOMDP:
+    env = DummyVecEnv([lambda: _HugeRewardFrom(gym.make("CartPole-v1"), scale)])
+    return OLPOMDP("MlpPolicy", env, learning_rate=1e-2, beta=0.9, baseline="average", seed=3,
+                   **{"policy_kwargs": dict(net_arch=[8]), **kwargs})  # fmt: skip
+
+
+def _optimizer_state(model: OLPOMDP) -> dict[str, np.ndarray]:
+    return {f"{index}.{key}": th.as_tensor(value).numpy().copy()
+            for index, state in model.policy.optimizer.state_dict()["state"].items()
+            for key, value in state.items()}  # fmt: skip
+
+
+@pytest.mark.parametrize("step_rule", ["adam", "rmsprop"])
+def test_a_step_rules_moment_overflowing_is_non_finite_and_leaves_the_state(step_rule: str) -> None:
+    """A reward of 1e20 is finite, but Adam's and RMSprop's average of g_t^2 overflows float32 to inf (and would
+    freeze those parameters for good with a zero step): the same NonFiniteError as a NaN, naming the moment and
+    VecNormalize, with theta, traces, baseline, the rule's moments and step count as before the step."""
+    model = _huge_reward_model(step_rule=step_rule)
+    with pytest.raises(NonFiniteError, match=r"at step 37 .*overflow float32 .*1e\+20.*VecNormalize") as info:
+        model.learn(200)
+    assert ("second moment" if step_rule == "adam" else "average v of g_t^2") in str(info.value)
+    reference = _huge_reward_model(step_rule=step_rule).learn(NAN_AT - 1)
+    after, expected = _state(model), _state(reference)
+    assert set(after) == set(expected) and {"m", "v", "t"} >= set(after) - {"theta", "traces", "baseline"}
+    for name, value in expected.items():
+        np.testing.assert_array_equal(after[name], value, err_msg=name)
+    model.env.envs[0].armed = False  # rewards back to 1: learning goes on, every parameter free to move
+    model.learn(100, reset_num_timesteps=False)
+    assert np.all(np.isfinite(model._step_rule.v)) and np.all(model._step_rule.v > 0)
+
+
+def test_a_torch_optimizers_state_overflowing_is_undone_the_same_way() -> None:
+    """``th.optim.Adam`` (policy_kwargs optimizer_class) on rewards of 1e30 (it forms (1 - beta2) g g, which 1e20
+    does not overflow): its ``exp_avg_sq`` overflows; the step is undone, parameters and optimizer state as before."""
+    kwargs = dict(scale=1e30, policy_kwargs=dict(net_arch=[8], optimizer_class=th.optim.Adam))
+    model = _huge_reward_model(**kwargs)
+    with pytest.raises(NonFiniteError, match=r"at step 37 the optimizer's state 'exp_avg_sq' would overflow"):
+        model.learn(200)
+    reference = _huge_reward_model(**kwargs).learn(NAN_AT - 1)
+    for name, value in _state(reference).items():
+        np.testing.assert_array_equal(_state(model)[name], value, err_msg=name)
+    ours, theirs = _optimizer_state(model), _optimizer_state(reference)
+    assert ours.keys() == theirs.keys() and any(k.endswith("exp_avg_sq") for k in ours)
+    for name, value in theirs.items():
+        np.testing.assert_array_equal(ours[name], value, err_msg=name)
+    model.env.envs[0].armed = False
+    model.learn(100, reset_num_timesteps=False)
+    assert all(np.all(np.isfinite(v)) for v in _optimizer_state(model).values())
