@@ -258,8 +258,13 @@ class OLPOMDP(BaseAlgorithm):
         return check_options(self.policy_kwargs, closed_form=self.closed_form, **algorithm)
 
     def _check_state(self) -> None:
-        """Check what this model holds -- on ``load`` what the file gave -- as ``__init__`` checks its arguments."""
+        """Check what this model holds -- on ``load`` what the file gave -- as ``__init__`` checks its arguments.
+
+        One exception: ``learning_rate`` 0, with which rl-zoo3's ``enjoy`` loads a model to predict only."""
         algorithm = {name: getattr(self, name) for name in ALGORITHM_OPTIONS}
+        rate = self.learning_rate(1.0) if callable(self.learning_rate) else self.learning_rate
+        if isinstance(rate, (int, float)) and not isinstance(rate, bool) and rate == 0:
+            algorithm["learning_rate"] = 1.0  # a zero step size moves nothing: the other options are checked
         check_options(self.policy_kwargs, closed_form=self.closed_form, **algorithm)
         _check_spaces(self.observation_space, self.action_space)
         n_envs = self.n_envs
@@ -284,6 +289,8 @@ class OLPOMDP(BaseAlgorithm):
         self.policy = self.policy.to(self.device)
         n_params = sum(p.numel() for p in self.policy.parameters())
         shape = (self.n_envs, n_params)
+        if self.traces is None or self.traces.shape != shape:
+            _check_memory(self.n_envs, n_params)  # before the traces are asked for
         if self.traces is not None and self.traces.shape != shape:
             warnings.warn(
                 f"OLPOMDP: the stored traces have shape {self.traces.shape} but this model needs {shape} "
@@ -291,7 +298,6 @@ class OLPOMDP(BaseAlgorithm):
             )
             self.traces = None
         if self.traces is None:
-            _check_memory(self.n_envs, n_params)
             self.traces = np.zeros(shape, dtype=np.float32)  # Table 1, line 2: z_0 = 0
         if self.policy.make_optimizer(float(self.lr_schedule(1.0))) is not None:
             self._step_rule = None  # policy_kwargs optimizer_class takes the steps
