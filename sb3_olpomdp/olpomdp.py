@@ -547,6 +547,8 @@ class OLPOMDP(BaseAlgorithm):
             )
             if not callback.on_step():
                 break
+            if not self.policy.training:  # a callback predicted (EvalCallback): predict leaves eval mode on
+                self.policy.set_training_mode(True)
             if log_interval is not None and self._episode_num - self._n_episodes_at_dump >= log_interval:
                 self.dump_logs()
         callback.on_rollout_end()  # learn() dumps the logs next, which counts the remaining updates

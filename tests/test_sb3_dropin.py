@@ -401,3 +401,19 @@ def test_dropout_is_active_for_the_sampled_action_and_its_score():
     other = model.policy.get_distribution(model.policy.obs_to_tensor(obs)[0])
     assert not th.equal(other.distribution.probs, probs)
     assert flat.numel() == score.n_params
+
+
+class _PredictEveryStep(BaseCallback):
+    """What EvalCallback does: ``model.predict`` inside ``learn`` (predict puts the policy in eval mode)."""
+
+    def _on_step(self) -> bool:
+        self.model.predict(self.locals["new_obs"], deterministic=True)
+        return True
+
+
+@pytest.mark.parametrize("callback", [None, _PredictEveryStep])
+def test_every_learning_step_is_in_train_mode_even_after_a_callback_predicts(callback):
+    """Batch norm counts its train-mode forward passes: one per step of learn (the score), none for predict."""
+    model = OLPOMDP("MlpPolicy", make_vec_env("CartPole-v1", n_envs=2, seed=0), policy_kwargs=BN_DROPOUT, seed=0)
+    model.learn(200, callback=callback() if callback else None)
+    assert int(model.policy.features_extractor.batch_norm.num_batches_tracked) == 100
