@@ -83,7 +83,9 @@ class OptimizerStep:
     ``step(direction, alpha)``: a ``torch.optim`` optimizer's step on ``theta`` along Table 1's ascent direction.
 
     The parameters' ``.grad`` are views of one flat gradient laid out like ``theta``
-    (:meth:`~sb3_olpomdp.policies.OLPOMDPPolicy.flatten_parameters`), so handing over ``-g_t`` is one copy.
+    (:meth:`~sb3_olpomdp.policies.OLPOMDPPolicy.flatten_parameters`), so handing over ``-g_t`` is one copy. Before
+    the step, ``theta`` and every state tensor are copied into buffers kept from step to step (one ``foreach``
+    copy); after it, one ``foreach`` norm says whether all is finite, and a step that is not is undone.
 
     :param optimizer: The policy's optimizer, over ``params``
     :param params: The policy's parameters, in ``parameters()`` order (views of ``flat_theta``)
@@ -99,7 +101,11 @@ class OptimizerStep:
             p.grad = self.flat_grad[offset : offset + p.numel()].view_as(p)
             offset += p.numel()
         self._theta_before = th.empty_like(flat_theta)
-        self._saved: dict[nn.Parameter, dict[str, Any]] = {}
+        # the state before the step: (parameter, key, is a tensor) of every entry, the tensors' copies, the rest
+        self._entries: list[tuple[nn.Parameter, str, bool]] = []
+        self._sources: list[th.Tensor] = []
+        self._buffers: list[th.Tensor] = []
+        self._values: dict[tuple[int, str], Any] = {}
         #: What made the last refused step non-finite (for the error message)
         self.cause = ""
 
@@ -116,52 +122,68 @@ class OptimizerStep:
         self.flat_grad.copy_(th.from_numpy(direction))
         self.flat_grad.neg_()  # the optimizer minimises: its gradient is minus the ascent direction
         self._theta_before.copy_(self.flat_theta)
-        had_state = self._save_state()
+        self._save_state()
         self.optimizer.step()
-        self.cause = self._non_finite()
+        self.cause = "" if self._all_finite() else self._non_finite()
         if not self.cause:
             return True
         self.flat_theta.copy_(self._theta_before)
-        self._restore_state(had_state)
+        self._restore_state()
         return False
 
-    def _save_state(self) -> set[nn.Parameter]:
-        """Copy every state entry into buffers kept from step to step; return the parameters that had state."""
+    def _save_state(self) -> None:
+        entries, tensors, values = [], [], {}
         for p, state in self.optimizer.state.items():
-            saved = self._saved.setdefault(p, {})
             for key, value in state.items():
-                buffer = saved.get(key)
-                if th.is_tensor(value):
-                    if th.is_tensor(buffer) and buffer.shape == value.shape and buffer.dtype == value.dtype:
-                        buffer.copy_(value)
-                    else:
-                        saved[key] = value.detach().clone()
+                is_tensor = isinstance(value, th.Tensor)
+                entries.append((p, key, is_tensor))
+                if is_tensor:
+                    tensors.append(value)
                 else:
-                    saved[key] = value
-            for key in [k for k in saved if k not in state]:
-                del saved[key]
-        return set(self.optimizer.state)
+                    values[id(p), key] = value
+        if len(tensors) == len(self._sources) and all(a is b for a, b in zip(tensors, self._sources)):
+            if tensors:
+                th._foreach_copy_(self._buffers, tensors)  # the same tensors as at the last step: one copy
+        else:
+            self._buffers = [t.detach().clone() for t in tensors]
+            self._sources = tensors
+        self._entries, self._values = entries, values
 
-    def _restore_state(self, had_state: set[nn.Parameter]) -> None:
-        for p in list(self.optimizer.state):
-            if p not in had_state:
-                del self.optimizer.state[p]
-                continue
-            state, saved = self.optimizer.state[p], self._saved[p]
-            for key in [k for k in state if k not in saved]:
+    def _restore_state(self) -> None:
+        kept = {p for p, _, _ in self._entries}
+        for p in [p for p in self.optimizer.state if p not in kept]:  # state the step created
+            del self.optimizer.state[p]
+        keys = {(id(p), key) for p, key, _ in self._entries}
+        for p, state in self.optimizer.state.items():
+            for key in [k for k in state if (id(p), k) not in keys]:
                 del state[key]
-            for key, value in saved.items():
-                if th.is_tensor(value) and th.is_tensor(state.get(key)) and state[key].shape == value.shape:
-                    state[key].copy_(value)
-                else:
-                    state[key] = value.clone() if th.is_tensor(value) else value
+        buffers = iter(self._buffers)
+        for p, key, is_tensor in self._entries:
+            state = self.optimizer.state[p]
+            if not is_tensor:
+                state[key] = self._values[id(p), key]
+                continue
+            buffer, current = next(buffers), state.get(key)
+            if isinstance(current, th.Tensor) and current.shape == buffer.shape and current.dtype == buffer.dtype:
+                current.copy_(buffer)
+            else:
+                state[key] = buffer.clone()
+
+    def _floating_state(self) -> list[tuple[str, th.Tensor]]:
+        return [(key, value) for state in self.optimizer.state.values() for key, value in state.items()
+                if isinstance(value, th.Tensor) and value.is_floating_point()]  # fmt: skip
+
+    def _all_finite(self) -> bool:
+        """One ``foreach`` 2-norm of theta and every state tensor: finite iff all is (an inf or NaN makes it so;
+        finite values near float32's max can overflow it, and :meth:`_non_finite` then looks closer)."""
+        tensors = [self.flat_theta, *(value for _, value in self._floating_state())]
+        return bool(th.stack(th._foreach_norm(tensors)).isfinite().all())
 
     def _non_finite(self) -> str:
         """'' if the parameters and every floating state tensor are finite, else what is not."""
         if not bool(th.isfinite(self.flat_theta).all()):
             return "the parameters"
-        for state in self.optimizer.state.values():
-            for key, value in state.items():
-                if th.is_tensor(value) and value.is_floating_point() and not bool(th.isfinite(value).all()):
-                    return f"the optimizer's state {key!r}"
+        for key, value in self._floating_state():
+            if not bool(th.isfinite(value).all()):
+                return f"the optimizer's state {key!r}"
         return ""
