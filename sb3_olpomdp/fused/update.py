@@ -121,8 +121,8 @@ def trace(z: np.ndarray, k: int, b: int, beta: np.float32, score: np.float32) ->
     into float32's subnormal range (below 1.2e-38, after ~9e4 steps at beta = 0.999) and then sticks there,
     because ``beta * z`` rounds back to the same subnormal.  Arithmetic on subnormals is many times slower than
     on normal numbers on x86, so long runs would slow down several-fold.  Entries below :data:`SUBNORMAL_FLUSH`
-    (1e-30) are therefore set to 0: their contribution ``alpha r z`` to theta is below 1e-30 alpha, under float32 resolution of any
-    parameter larger than ~1e-23.
+    (1e-30) are therefore set to 0: their contribution ``alpha r z`` to theta is below 1e-30 alpha, under float32
+    resolution of any parameter larger than ~1e-23.
     """
     zk = z[k, b] * beta + score
     if abs(zk) < SUBNORMAL_FLUSH:
