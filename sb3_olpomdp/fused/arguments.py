@@ -7,6 +7,7 @@ specialisation per entry point, whatever the caller passed.
 from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
+from typing import TYPE_CHECKING
 
 import numpy as np
 from uris_auv import dynamics
@@ -16,11 +17,14 @@ from uris_auv.target_following import make_coefficients
 from sb3_olpomdp.fused.network import NetLayout
 from sb3_olpomdp.options import OLPOMDPOptions
 
+if TYPE_CHECKING:  # the kernels' module imports numba (the 'fused' extra): imported where they are built
+    from sb3_olpomdp.fused.kernel import Options, Runs, Task
+
 #: Options of an engine that does not learn (evaluation): the kernels read none of them.
 NO_LEARNING = OLPOMDPOptions(learning_rate=1.0, beta=0.0)
 
 
-def kernel_options(options: OLPOMDPOptions):  # noqa: ANN201 (a numba NamedTuple)
+def kernel_options(options: OLPOMDPOptions) -> Options:
     """The kernel's :class:`sb3_olpomdp.fused.update.Options` for a learning rule (Table 1 line 8 and variants)."""
     from sb3_olpomdp.fused.kernel import STEP_RULE_CODES, Options
 
@@ -38,21 +42,21 @@ def kernel_options(options: OLPOMDPOptions):  # noqa: ANN201 (a numba NamedTuple
     )
 
 
-def kernel_task(net: NetLayout, coef: np.ndarray, obs_scale: np.ndarray, protocol: int, episode_steps: int):  # noqa: ANN201
+def kernel_task(net: NetLayout, coef: np.ndarray, obs_scale: np.ndarray, protocol: int, episode_steps: int) -> Task:
     """The kernel's :class:`sb3_olpomdp.fused.task.Task`: the network's layout and the env."""
     from sb3_olpomdp.fused.kernel import Task
 
     return Task(net.layout, int(net.width), coef, obs_scale, int(protocol), int(episode_steps))
 
 
-def kernel_runs(theta: np.ndarray, returns: np.ndarray, **arrays: np.ndarray):  # noqa: ANN201
+def kernel_runs(theta: np.ndarray, returns: np.ndarray, **arrays: np.ndarray) -> Runs:
     """The kernel's :class:`sb3_olpomdp.fused.state.Runs` of ``theta`` (R, K): ``arrays`` by name, the others fresh
     (zero traces and moments of width 0, zero states, generators and counters: what evaluation and replay start
     from)."""
     from sb3_olpomdp.fused.kernel import Runs
 
     n = theta.shape[0]
-    fresh = {
+    fresh: dict[str, np.ndarray] = {
         "z": np.zeros((n, 0), dtype=np.float32),
         "m1": np.zeros((n, 0), dtype=np.float32),
         "m2": np.zeros((n, 0), dtype=np.float32),

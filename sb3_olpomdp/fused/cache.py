@@ -22,8 +22,9 @@ from pathlib import Path
 
 from numba.core import caching
 
-#: numba's cache implementation (``CacheImpl`` since numba 0.61, ``_CacheImpl`` before).
-_CACHE_IMPL = getattr(caching, "CacheImpl", None) or caching._CacheImpl
+#: numba's cache implementation (``CacheImpl`` since numba 0.61, ``_CacheImpl`` before: looked up by name, as a
+#: type checker knows only the numba it runs with).
+_CACHE_IMPL = getattr(caching, "CacheImpl", None) or getattr(caching, "_CacheImpl")  # noqa: B009
 #: The registered trees: for each file of a tree, all the files of that tree.
 _TREES: dict[str, tuple[str, ...]] = {}
 

@@ -71,13 +71,16 @@ def run_blocks(runs: Runs, task: Task, opts: Options, n_steps: int, t0: int, blo
     """
     n_runs = runs.theta.shape[0]
     spans = [(lo, min(n_runs, lo + block)) for lo in range(0, n_runs, block)]
-    args = (int(n_steps), int(t0))
-    flags = (int(lanes), bool(learn), bool(greedy), given)
+    n_steps, t0, lanes, learn, greedy = int(n_steps), int(t0), int(lanes), bool(learn), bool(greedy)
     threads = min(numba.get_num_threads(), len(spans))
     if threads <= 1:
         for lo, hi in spans:
-            run_block(runs, task, opts, *args, lo, hi, *flags)
+            run_block(runs, task, opts, n_steps, t0, lo, hi, lanes, learn, greedy, given)
         return
     with ThreadPoolExecutor(threads) as pool:
-        for done in [pool.submit(run_block, runs, task, opts, *args, lo, hi, *flags) for lo, hi in spans]:
+        blocks = [
+            pool.submit(run_block, runs, task, opts, n_steps, t0, lo, hi, lanes, learn, greedy, given)
+            for lo, hi in spans
+        ]
+        for done in blocks:
             done.result()

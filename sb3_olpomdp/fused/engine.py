@@ -26,7 +26,7 @@ from __future__ import annotations
 
 import dataclasses
 from collections.abc import Mapping, Sequence
-from typing import Any
+from typing import Any, cast
 
 import numpy as np
 from uris_auv import dynamics
@@ -141,10 +141,12 @@ class FusedOLPOMDP:
         actions: str = "single",
         init_scale: float | None = None,
     ) -> None:
+        # OLPOMDPOptions validates the sequences and keeps them as tuples (its fields' types)
+        scale, arch = cast("tuple[float, ...] | None", obs_scale), cast("tuple[int, ...]", net_arch)
         options = OLPOMDPOptions(
             learning_rate=learning_rate, beta=beta, baseline=baseline, baseline_rate=baseline_rate,
             trace_reset=trace_reset, step_rule=step_rule, step_rule_kwargs=step_rule_kwargs, init=init,
-            init_scale=init_scale, obs_scale=obs_scale, net_arch=net_arch,
+            init_scale=init_scale, obs_scale=scale, net_arch=arch,
         )  # fmt: skip
         if callable(options.learning_rate):
             raise ValueError(f"learning_rate={learning_rate!r} is not allowed: the fused engine needs a constant alpha")
@@ -156,7 +158,7 @@ class FusedOLPOMDP:
         self.obs_scale = obs_scale_array(options.obs_scale)
         self.block = int(block)
         self.n_runs = int(n_runs)
-        self.net = net_layout(options.net_arch)
+        self.net = net_layout(cast("tuple[int, ...]", options.net_arch))  # net_arch None: refused there
         self.protocol = protocol
         self._protocol = arguments.protocol_code(protocol)
         self.seed = int(seed)
@@ -191,6 +193,11 @@ class FusedOLPOMDP:
         for name in ("adam_m", "adam_v", "rmsprop_v"):
             setattr(self, name, np.zeros((self.n_runs, k if name in used else 0), dtype=np.float32))
 
+    #: The variants' state (set in ``__init__``; (R, 0) when not used): Adam's moments ``m`` and ``v``, RMSprop's ``v``.
+    adam_m: np.ndarray
+    adam_v: np.ndarray
+    rmsprop_v: np.ndarray
+
     #: The options, read from :attr:`options` (the engine's learning rule is fixed at construction).
     beta = _Option()
     baseline = _Option()
@@ -213,7 +220,7 @@ class FusedOLPOMDP:
     @property
     def net_arch(self) -> list[int]:
         """The hidden-layer sizes."""
-        return list(self.options.net_arch)
+        return list(cast("tuple[int, ...]", self.options.net_arch))  # not None: __init__ refuses it
 
     @classmethod
     def from_options(cls, options: OLPOMDPOptions, **engine_kwargs: Any) -> FusedOLPOMDP:

@@ -42,6 +42,8 @@ fdlibm's take two.
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
+from typing import cast
 
 import numba
 import numpy as np
@@ -108,7 +110,7 @@ _jit = numba.njit(cache=True, error_model="numpy", fastmath=IEEE_ONLY)
 
 
 @intrinsic
-def _float_from_bits(typingctx, bits):  # noqa: ARG001 (numba's signature)
+def _float_from_bits_intrinsic(typingctx, bits):  # noqa: ARG001 (numba's signature)
     """The float32 whose IEEE-754 bit pattern is the int32 ``bits`` (a bit cast)."""
     if not isinstance(bits, types.Integer):
         return None
@@ -119,8 +121,13 @@ def _float_from_bits(typingctx, bits):  # noqa: ARG001 (numba's signature)
     return types.float32(bits), codegen
 
 
+#: :func:`_float_from_bits_intrinsic` as jitted code calls it, ``_float_from_bits(bits)`` (numba supplies the typing
+#: context; the cast only tells the type checker so).
+_float_from_bits = cast("Callable[[int | np.integer], np.float32]", _float_from_bits_intrinsic)
+
+
 @intrinsic
-def _double_from_bits(typingctx, bits):  # noqa: ARG001 (numba's signature)
+def _double_from_bits_intrinsic(typingctx, bits):  # noqa: ARG001 (numba's signature)
     """The float64 whose IEEE-754 bit pattern is the int64 ``bits`` (a bit cast: no instruction in a vector)."""
     if not isinstance(bits, types.Integer):
         return None
@@ -129,6 +136,10 @@ def _double_from_bits(typingctx, bits):  # noqa: ARG001 (numba's signature)
         return builder.bitcast(args[0], ir.DoubleType())
 
     return types.float64(types.int64), codegen
+
+
+#: :func:`_double_from_bits_intrinsic` as jitted code calls it, ``_double_from_bits(bits)``.
+_double_from_bits = cast("Callable[[int | np.integer], np.float64]", _double_from_bits_intrinsic)
 
 
 @_jit

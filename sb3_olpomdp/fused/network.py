@@ -10,6 +10,7 @@ import itertools
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass
+from typing import cast
 
 import numpy as np
 from uris_auv import dynamics
@@ -85,7 +86,8 @@ def init_weights(
     """
     init, init_scale = check_init(init, init_scale)
     if init == "uniform":
-        return rng.uniform(-init_scale, init_scale, net.n_params).astype(np.float32)
+        scale = cast(float, init_scale)  # check_init gives a number with "uniform"
+        return rng.uniform(-scale, scale, net.n_params).astype(np.float32)
     theta = np.zeros(net.n_params, dtype=np.float32)
     last = len(net.layout) - 1
     for k, (w_off, b_off, n_in, n_out) in enumerate(net.layout):

@@ -29,6 +29,9 @@ Without it they cannot, on any machine, and the engine's arithmetic is the Gymna
 
 from __future__ import annotations
 
+from collections.abc import Callable
+from typing import cast
+
 from llvmlite import ir
 from numba import types
 from numba.extending import intrinsic
@@ -39,13 +42,13 @@ IEEE_ONLY: set[str] = set()
 PREFER_WIDE = '"prefer-vector-width"="512"'
 
 
-def _width_one(n_b) -> bool:
+def _width_one(n_b: types.Type) -> bool:
     """Whether the numba type ``n_b`` is the literal width 1 (the single-run step, which has no loops over lanes)."""
     return isinstance(n_b, types.IntegerLiteral) and n_b.literal_value == 1
 
 
 @intrinsic(prefer_literal=True)
-def prefer_wide_vectors(typingctx, n_b):  # noqa: ARG001 (numba's signature)
+def _prefer_wide_vectors_intrinsic(typingctx, n_b):  # noqa: ARG001 (numba's signature)
     """Mark the calling jitted function to vectorise with 512-bit vectors where the target has them (nothing for
     a literal width ``n_b`` of 1)."""
     one = _width_one(n_b)
@@ -61,8 +64,13 @@ def prefer_wide_vectors(typingctx, n_b):  # noqa: ARG001 (numba's signature)
     return types.none(n_b), codegen
 
 
+#: :func:`_prefer_wide_vectors_intrinsic` as jitted code calls it, ``prefer_wide_vectors(n_b)`` (numba supplies the
+#: typing context; the cast only tells the type checker so).
+prefer_wide_vectors = cast("Callable[[int], None]", _prefer_wide_vectors_intrinsic)
+
+
 @intrinsic(prefer_literal=True)
-def arrays_do_not_overlap(typingctx, n_b):  # noqa: ARG001 (numba's signature)
+def _arrays_do_not_overlap_intrinsic(typingctx, n_b):  # noqa: ARG001 (numba's signature)
     """Promise LLVM that no two array arguments of the calling jitted function share memory that either writes
     (``noalias`` on every pointer argument), for a block of ``n_b`` lanes (nothing for a literal 1)."""
     one = _width_one(n_b)
@@ -75,3 +83,7 @@ def arrays_do_not_overlap(typingctx, n_b):  # noqa: ARG001 (numba's signature)
         return context.get_dummy_value()
 
     return types.none(n_b), codegen
+
+
+#: :func:`_arrays_do_not_overlap_intrinsic` as jitted code calls it, ``arrays_do_not_overlap(n_b)``.
+arrays_do_not_overlap = cast("Callable[[int], None]", _arrays_do_not_overlap_intrinsic)

@@ -53,11 +53,23 @@ class Runs(NamedTuple):
     returns: np.ndarray
 
 
-#: A block of :class:`Runs`, lane-major: ``theta``, ``z``, ``m1``, ``m2`` (K, B), ``state`` (5, B), ``target``
-#: (2, B), the per-run vectors (B,) and ``returns`` (B, E) -- the fields of :class:`Runs` but ``ep_step``: the
-#: block's step in the episode is one number for all its lanes (they reset together).
-Lanes = NamedTuple("Lanes", [(name, np.ndarray) for name in Runs._fields if name != "ep_step"])
-Lanes.__doc__ = "A block of :class:`Runs`, lane-major (the fields of :class:`Runs` but ``ep_step``)."
+class Lanes(NamedTuple):
+    """A block of :class:`Runs`, lane-major: ``theta``, ``z``, ``m1``, ``m2`` (K, B), ``state`` (5, B), ``target``
+    (2, B), the per-run vectors (B,) and ``returns`` (B, E) -- the fields of :class:`Runs`, in their order, but
+    ``ep_step``: the block's step in the episode is one number for all its lanes (they reset together)."""
+
+    theta: np.ndarray
+    z: np.ndarray
+    m1: np.ndarray
+    m2: np.ndarray
+    baseline: np.ndarray
+    state: np.ndarray
+    target: np.ndarray
+    rng: np.ndarray
+    started: np.ndarray
+    ep_return: np.ndarray
+    n_done: np.ndarray
+    returns: np.ndarray
 
 
 class Given(NamedTuple):
@@ -76,9 +88,9 @@ class Given(NamedTuple):
     rewards: np.ndarray
 
 
-def nothing_given() -> None:
-    """No :class:`Given`: draws from the generators, no record (None: the kernels' branches for a replay are
-    compiled out)."""
+def nothing_given() -> Given | None:
+    """No :class:`Given`: draws from the generators, no record (None, typed as the kernels' ``given`` argument: the
+    kernels' branches for a replay are compiled out)."""
     return None
 
 

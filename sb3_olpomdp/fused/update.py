@@ -89,7 +89,9 @@ def rule_coefficients(opts: Options, t: int) -> tuple:
 
 
 @numba.njit(cache=True, error_model="numpy", inline="always")
-def adaptive_step(m1: np.ndarray, m2: np.ndarray, k: int, b: int, g: np.float32, adam: bool, c: tuple) -> np.float32:
+def adaptive_step(
+    m1: np.ndarray, m2: np.ndarray, k: np.uint64, b: int, g: np.float32, adam: bool, c: tuple
+) -> np.float32:
     """The change of parameter ``k`` of lane ``b`` under Adam or RMSprop (``c``: :func:`rule_coefficients`);
     the moments in place, float32 operations in the order of ``sb3_olpomdp.step_rules``.
 
@@ -114,15 +116,15 @@ def adaptive_step(m1: np.ndarray, m2: np.ndarray, k: int, b: int, g: np.float32,
 
 
 @numba.njit(cache=True, error_model="numpy", inline="always")
-def trace(z: np.ndarray, k: int, b: int, beta: np.float32, score: np.float32) -> np.float32:
+def trace(z: np.ndarray, k: np.uint64, b: int, beta: np.float32, score: np.float32) -> np.float32:
     """eq. (2): ``z <- beta z + score`` for parameter ``k`` of lane ``b``; returns the new entry.
 
     A trace entry whose score stays 0 (a saturated tanh unit, a soft-max probability of 0) decays as ``beta^t``
     into float32's subnormal range (below 1.2e-38, after ~9e4 steps at beta = 0.999) and then sticks there,
     because ``beta * z`` rounds back to the same subnormal.  Arithmetic on subnormals is many times slower than
-    on normal numbers on x86, so long runs would slow down several-fold.  Entries below :data:`SUBNORMAL_FLUSH` (1e-30) are therefore
-    set to 0: their contribution ``alpha r z`` to theta is below 1e-30 alpha, under float32 resolution of any
-    parameter larger than ~1e-23.
+    on normal numbers on x86, so long runs would slow down several-fold.  Entries below :data:`SUBNORMAL_FLUSH`
+    (1e-30) are therefore set to 0: their contribution ``alpha r z`` to theta is below 1e-30 alpha, under float32
+    resolution of any parameter larger than ~1e-23.
     """
     zk = z[k, b] * beta + score
     if abs(zk) < SUBNORMAL_FLUSH:
