@@ -7,7 +7,7 @@ from typing import Any
 import numpy as np
 
 
-def check_action(action: Any, n: int, allowed: str) -> int:
+def check_action(action: Any, n: int | np.integer, allowed: str) -> int:
     """``action`` as an int in ``0..n-1`` (a Python or NumPy integer, or a one-element integer array).
 
     :param action: the action passed to ``step``

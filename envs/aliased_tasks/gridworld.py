@@ -3,7 +3,7 @@ Gymnasium env whose best memoryless policy is stochastic."""
 
 from __future__ import annotations
 
-from typing import Any, ClassVar
+from typing import Any
 
 import gymnasium as gym
 import numpy as np
@@ -55,7 +55,7 @@ def walls(state: int) -> tuple[float, float, float, float]:
     return (0.0, 1.0, 1.0, 1.0)  # a bottom cell: open to the north only
 
 
-class AliasedGridworldEnv(gym.Env[np.ndarray, int]):
+class AliasedGridworldEnv(gym.Env[np.ndarray, np.int64]):
     """
     ## Description
 
@@ -153,7 +153,8 @@ class AliasedGridworldEnv(gym.Env[np.ndarray, int]):
     * v0: Initial version.
     """
 
-    metadata: ClassVar[dict[str, Any]] = {"render_modes": ["ansi"], "render_fps": 4}
+    metadata: dict[str, Any] = {"render_modes": ["ansi"], "render_fps": 4}
+    action_space: spaces.Discrete
 
     def __init__(self, render_mode: str | None = None) -> None:
         self.render_mode = check_render_mode(render_mode, self.metadata["render_modes"])
@@ -161,19 +162,19 @@ class AliasedGridworldEnv(gym.Env[np.ndarray, int]):
         self.action_space = spaces.Discrete(4)
         self.state: int | None = None
 
-    def _observation(self) -> np.ndarray:
-        return np.array(walls(self.state), dtype=np.float32)
+    def _observation(self, state: int) -> np.ndarray:
+        return np.array(walls(state), dtype=np.float32)
 
     def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None) -> tuple[np.ndarray, dict]:
         super().reset(seed=seed)
         self.state = int(self.np_random.integers(N_TOP))
-        return self._observation(), {"state": self.state}
+        return self._observation(self.state), {"state": self.state}
 
     def step(self, action: Any) -> tuple[np.ndarray, float, bool, bool, dict]:
         if self.state is None or self.state in TERMINAL:
             raise gym.error.ResetNeeded("Call reset() before step() (and after the episode terminated).")
         self.state, reward = gridworld_step(self.state, check_action(action, 4, "0 (north), 1, 2 or 3 (west)"))
-        return self._observation(), reward, self.state in TERMINAL, False, {"state": self.state}
+        return self._observation(self.state), reward, self.state in TERMINAL, False, {"state": self.state}
 
     def render(self) -> str | None:
         if self.render_mode is None:

@@ -3,7 +3,7 @@ Example 13.1), a Gymnasium env whose best memoryless policy is stochastic."""
 
 from __future__ import annotations
 
-from typing import Any, ClassVar
+from typing import Any
 
 import gymnasium as gym
 import numpy as np
@@ -37,7 +37,7 @@ def corridor_step(state: int, action: int) -> int:
     return max(0, state + move)
 
 
-class ShortCorridorEnv(gym.Env[np.ndarray, int]):
+class ShortCorridorEnv(gym.Env[np.ndarray, np.int64]):
     """
     ## Description
 
@@ -122,7 +122,8 @@ class ShortCorridorEnv(gym.Env[np.ndarray, int]):
     * v0: Initial version.
     """
 
-    metadata: ClassVar[dict[str, Any]] = {"render_modes": ["ansi"], "render_fps": 4}
+    metadata: dict[str, Any] = {"render_modes": ["ansi"], "render_fps": 4}
+    action_space: spaces.Discrete
 
     def __init__(self, render_mode: str | None = None) -> None:
         self.render_mode = check_render_mode(render_mode, self.metadata["render_modes"])

@@ -170,7 +170,7 @@ def evaluate(
     ``obs -> action``.  The env is seeded once with ``seed`` at the first reset.
     """
     own = isinstance(env_or_id, str)
-    env = gym.make(env_or_id, **make_kwargs) if own else env_or_id
+    env = gym.make(env_or_id, **make_kwargs) if isinstance(env_or_id, str) else env_or_id
     act = (lambda o: controller.predict(o, deterministic=True)[0]) if hasattr(controller, "predict") else controller
     returns = np.zeros(int(n_episodes), dtype=np.float64)
     try:

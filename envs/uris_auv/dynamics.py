@@ -37,7 +37,7 @@ import math
 import types
 from collections.abc import Callable
 from dataclasses import dataclass
-from typing import Any
+from typing import Any, TypeVar
 
 import numpy as np
 
@@ -312,7 +312,11 @@ def observe(
     return d, e, d_dot, e_dot
 
 
-def reward(d: float) -> float:
+#: A distance, or an array of them (:func:`reward` takes either).
+_Distance = TypeVar("_Distance", float, np.ndarray)
+
+
+def reward(d: _Distance) -> _Distance:
     """``r(i_{t+1})`` (Sec. 3.1): 0 inside the target circle, -1 elsewhere.
 
     Computed on the distance *after* the step.  Written as ``[d < 1] - 1`` (a bool minus a

@@ -7,11 +7,15 @@ from __future__ import annotations
 
 import math
 from collections.abc import Iterable, Sequence
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 from gymnasium.error import DependencyNotInstalled
 
 from .dynamics import ARENA_HALF_WIDTH, TARGET_RADIUS
+
+if TYPE_CHECKING:  # pygame is imported when something is rendered
+    import pygame
 
 #: The drawn window covers ``[-VIEW_HALF_WIDTH, VIEW_HALF_WIDTH]^2`` in world units.
 VIEW_HALF_WIDTH: float = 25.0
@@ -45,9 +49,9 @@ class ArenaRenderer:
         self.render_fps = render_fps
         self.size = size
         self.scale = size / (2.0 * VIEW_HALF_WIDTH)
-        self._screen = None
-        self._clock = None
-        self._pygame = None
+        self._screen: pygame.Surface | None = None
+        self._clock: pygame.time.Clock | None = None
+        self._pygame: Any = None  # the pygame module, once imported
 
     def _to_pixels(self, x: float, y: float) -> tuple[int, int]:
         # world y points up; screen y points down

@@ -95,7 +95,7 @@ class Sensing:
             d = max(d + self.distance_noise * rng.standard_normal(), 0.0)
         if self.angle_noise > 0.0:
             e = wrap_angle(e + self.angle_noise * rng.standard_normal())
-        if not seen:
+        if not seen and last is not None:  # not seen only with a last observation
             return last.copy()
         values = (d, e, d_dot, e_dot) if self.observe_rates else (d, e)
         return np.array(values, dtype=np.float32)

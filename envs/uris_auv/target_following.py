@@ -5,7 +5,7 @@ from __future__ import annotations
 import math
 from collections import deque
 from collections.abc import Mapping, Sequence
-from typing import Any, ClassVar
+from typing import TYPE_CHECKING, Any
 
 import gymnasium as gym
 import numpy as np
@@ -22,6 +22,9 @@ from .dynamics import (
 )
 from .protocols import check_protocol, sample_start
 from .sensing import Sensing
+
+if TYPE_CHECKING:  # imported when something is rendered
+    from .rendering import ArenaRenderer
 
 #: The keys of ``info`` (reset and step), in this order: the state, the target, the distance.
 INFO_KEYS: tuple[str, ...] = ("x", "y", "psi", "v_x", "v_psi", "target_x", "target_y", "distance")
@@ -239,7 +242,7 @@ class URISTargetFollowingEnv(gym.Env[np.ndarray, Any]):
     * v0: Initial version.
     """
 
-    metadata: ClassVar[dict[str, Any]] = {"render_modes": ["human", "rgb_array"], "render_fps": 10}
+    metadata: dict[str, Any] = {"render_modes": ["human", "rgb_array"], "render_fps": 10}
 
     def __init__(
         self,
@@ -278,7 +281,7 @@ class URISTargetFollowingEnv(gym.Env[np.ndarray, Any]):
         self.target: np.ndarray = np.zeros(2, dtype=np.float64)
         self.steps: int = 0
         self._has_state = False
-        self._renderer = None
+        self._renderer: ArenaRenderer | None = None
         #: recent (x, y) positions, drawn as the trail by the renderer
         self._trail: deque[tuple[float, float]] = deque(maxlen=TRAIL_LENGTH)
 

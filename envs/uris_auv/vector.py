@@ -9,7 +9,7 @@ from __future__ import annotations
 
 from collections import deque
 from collections.abc import Mapping, Sequence
-from typing import Any, ClassVar
+from typing import TYPE_CHECKING, Any, cast
 
 import gymnasium as gym
 import numpy as np
@@ -37,6 +37,12 @@ from .target_following import (
     make_coefficients,
     make_spaces,
 )
+
+if TYPE_CHECKING:  # imported when something is rendered
+    from .rendering import ArenaRenderer
+
+#: A vehicle's state ``(x, y, psi, v_x, v_psi)`` as floats (the scalar kernels').
+_State = tuple[float, float, float, float, float]
 
 #: The keys of ``info`` (each a float64 array with one entry per vehicle), as in the scalar env.
 #: The reset options a vector env understands.
@@ -191,7 +197,7 @@ class URISTargetFollowingVectorEnv(VectorEnv):
     * v0: Initial version.
     """
 
-    metadata: ClassVar[dict[str, Any]] = {
+    metadata: dict[str, Any] = {
         "render_modes": ["rgb_array"],
         "render_fps": 10,
         "autoreset_mode": AutoresetMode.SAME_STEP,
@@ -275,12 +281,13 @@ class URISTargetFollowingVectorEnv(VectorEnv):
         self._seeds: list[int | None] = [None] * n
         self._all = _read_only(np.ones(n, dtype=bool))
         self._last_obs = np.zeros((n, self.sensing.obs_dim), dtype=np.float32)  # held in a drop-out step
-        self._renderer = None
+        self._renderer: ArenaRenderer | None = None
         self._trails: list[deque[tuple[float, float]]] = [deque(maxlen=TRAIL_LENGTH) for _ in range(n)]
 
     # -- randomness -----------------------------------------------------------------------------
-    @property
-    def np_random(self) -> tuple[np.random.Generator, ...]:
+    # one generator per vehicle, read-only: SyncVectorEnv overrides VectorEnv's single generator the same way
+    @property  # type: ignore[misc]
+    def np_random(self) -> tuple[np.random.Generator, ...]:  # type: ignore[override]
         """The vehicles' generators (one each, like the sub-envs of a ``SyncVectorEnv``)."""
         for i, rng in enumerate(self._rngs):
             if rng is None:
@@ -288,7 +295,7 @@ class URISTargetFollowingVectorEnv(VectorEnv):
         return tuple(self._rngs)  # type: ignore[arg-type]
 
     @property
-    def np_random_seed(self) -> tuple[int | None, ...]:
+    def np_random_seed(self) -> tuple[int | None, ...]:  # type: ignore[override]  # as SyncVectorEnv's
         """The seed of each vehicle's generator (drawn at random for a generator made without one)."""
         self.np_random  # noqa: B018 -- creates the missing generators
         return tuple(self._seeds)
@@ -390,7 +397,7 @@ class URISTargetFollowingVectorEnv(VectorEnv):
         self._has_state[mask] = True
         self._needs_reset[mask] = False
 
-    def _move(self, actions: np.ndarray) -> list[tuple[float, ...]] | None:
+    def _move(self, actions: np.ndarray) -> list[_State] | None:
         """One RK4 step of eq. (10)-(11) and the planar kinematics for every vehicle, thrust held over the sample.
 
         With the scalar kernels, returns the new states as float tuples (for :meth:`_inputs`).
@@ -404,16 +411,16 @@ class URISTargetFollowingVectorEnv(VectorEnv):
             return None
         thrusts = actions.tolist() if self.continuous else [self.thrusts[a] for a in actions.tolist()]
         coef = self._coef_floats
+        states: list[_State] = list(zip(*(column.tolist() for column in self._state)))
         moved = [
-            rk4_step(*state, tau_x, tau_psi, SAMPLE_TIME, *coef)
-            for state, (tau_x, tau_psi) in zip(zip(*(column.tolist() for column in self._state)), thrusts)
+            rk4_step(*state, tau_x, tau_psi, SAMPLE_TIME, *coef) for state, (tau_x, tau_psi) in zip(states, thrusts)
         ]
         self._state = tuple(np.array(moved).T.copy())
         return moved
 
     def _inputs(
         self,
-        states: list[tuple[float, ...]] | None = None,
+        states: list[_State] | None = None,
         sensed: np.ndarray | None = None,
         resets: np.ndarray | None = None,
     ) -> tuple[np.ndarray, np.ndarray]:
@@ -445,11 +452,12 @@ class URISTargetFollowingVectorEnv(VectorEnv):
         rows = inputs.tolist()
         for i in range(self.num_envs) if sensed is None else np.flatnonzero(sensed).tolist():
             last = None if resets is not None and resets[i] else self._last_obs[i]
-            obs[i] = self.sensing.sense(tuple(rows[i]), last, self._rngs[i])
+            rng = cast(np.random.Generator, self._rngs[i])  # every vehicle has one from its first reset
+            obs[i] = self.sensing.sense(tuple(rows[i]), last, rng)
         self._last_obs = obs
         return obs.copy()
 
-    def _observe(self, restarted: np.ndarray) -> tuple[np.ndarray, dict[str, np.ndarray]]:
+    def _observe(self, restarted: np.ndarray) -> tuple[np.ndarray, dict[str, Any]]:
         """Observations (Sec. 3.3) and info of the current state of all vehicles, the ``restarted`` ones (a mask)
         just reset."""
         obs, d = self._inputs(sensed=restarted, resets=restarted)
@@ -529,13 +537,13 @@ class URISTargetFollowingVectorEnv(VectorEnv):
         mode = self.autoreset_mode
         restarting = self._needs_reset.copy() if mode is AutoresetMode.NEXT_STEP else None
         restart = restarting is not None and bool(restarting.any())
-        if restart:
+        if restart and restarting is not None:
             # NEXT_STEP: these vehicles ended in the previous step; this step starts their next episode instead
             self._restart(restarting)
             starts = self._state
         moved = self._move(actions)  # one RK4 step of eq. (10)-(11) and the kinematics, thrust held over the sample
         self._steps += 1
-        if restart:
+        if restart and restarting is not None:
             self._state = tuple(np.where(restarting, s0, s1) for s0, s1 in zip(starts, self._state))
             self._steps[restarting] = 0
             moved = None
@@ -576,7 +584,8 @@ class URISTargetFollowingVectorEnv(VectorEnv):
 
             self._renderer = ArenaRenderer(self.render_mode, self.metadata["render_fps"])
         states, targets = self.state, self.target
-        return tuple(self._renderer.render(states[i], targets[i], self._trails[i]) for i in range(self.num_envs))
+        frames = tuple(self._renderer.render(states[i], targets[i], self._trails[i]) for i in range(self.num_envs))
+        return cast("tuple[np.ndarray, ...]", frames)  # rgb_array (the only mode): every frame an array
 
     def close_extras(self, **kwargs: Any) -> None:
         if self._renderer is not None:
