@@ -84,6 +84,11 @@ def test_padded_width():
     assert kernel.padded_width(5, 1) == 5
 
 
+def test_lanes_have_the_fields_of_runs_but_ep_step():
+    """A block's lane-major copy holds every array of the runs but the episode step, in the same order."""
+    assert kernel.Lanes._fields == tuple(name for name in kernel.Runs._fields if name != "ep_step")
+
+
 @pytest.mark.parametrize("protocol, net_arch", [("fixed", [3]), ("chase", [5, 2]), ("random", [3])])
 def test_lock_step_blocks_are_bit_identical_to_one_loop_per_run(protocol, net_arch):
     """The structure-of-arrays block kernel changes the memory layout, never a number (7 runs: uneven blocks;
