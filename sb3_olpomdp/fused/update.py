@@ -89,7 +89,9 @@ def rule_coefficients(opts: Options, t: int) -> tuple:
 
 
 @numba.njit(cache=True, error_model="numpy", inline="always")
-def adaptive_step(m1: np.ndarray, m2: np.ndarray, k: int, b: int, g: np.float32, adam: bool, c: tuple) -> np.float32:
+def adaptive_step(
+    m1: np.ndarray, m2: np.ndarray, k: np.uint64, b: int, g: np.float32, adam: bool, c: tuple
+) -> np.float32:
     """The change of parameter ``k`` of lane ``b`` under Adam or RMSprop (``c``: :func:`rule_coefficients`);
     the moments in place, float32 operations in the order of ``sb3_olpomdp.step_rules``.
 
@@ -114,7 +116,7 @@ def adaptive_step(m1: np.ndarray, m2: np.ndarray, k: int, b: int, g: np.float32,
 
 
 @numba.njit(cache=True, error_model="numpy", inline="always")
-def trace(z: np.ndarray, k: int, b: int, beta: np.float32, score: np.float32) -> np.float32:
+def trace(z: np.ndarray, k: np.uint64, b: int, beta: np.float32, score: np.float32) -> np.float32:
     """eq. (2): ``z <- beta z + score`` for parameter ``k`` of lane ``b``; returns the new entry.
 
     A trace entry whose score stays 0 (a saturated tanh unit, a soft-max probability of 0) decays as ``beta^t``
