@@ -18,7 +18,7 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
-from sb3_olpomdp.harness.run.runner import read_result
+from sb3_olpomdp.harness.run.runner import RESULT_FILE, read_result
 
 EVAL_TAGS = {
     "eval/mean_reward": "mean_reward",
@@ -82,6 +82,8 @@ def read_run(run_dir: Path) -> tuple[pd.DataFrame, str | None]:
     if not run_dir.is_dir():
         return pd.DataFrame(), "not run (no folder)"
     result = read_result(run_dir)
+    if result is None and (run_dir / RESULT_FILE).exists():
+        return pd.DataFrame(), f"{RESULT_FILE} cannot be read (not a JSON object)"
     if result is None:
         return pd.DataFrame(), "no result.json (unfinished, interrupted or killed)"
     if result.get("status") != "ok":
@@ -96,10 +98,36 @@ def read_run(run_dir: Path) -> tuple[pd.DataFrame, str | None]:
     curve = _read_curve(run_dir)
     if curve.empty:
         return curve, "no evaluation scalars (eval/mean_reward) in its event files"
+    problem = curve_problem(curve)
+    if problem is not None:
+        return pd.DataFrame(), problem
     last, expected = int(curve["step"].max()), result.get("last_eval_step")
+    if expected is not None and not isinstance(expected, int):
+        return pd.DataFrame(), f"{RESULT_FILE} has last_eval_step {expected!r}, not an int"
     if expected is not None and last < int(expected):
         return pd.DataFrame(), f"its curve ends at step {last}, but the run evaluated up to step {expected}"
     return curve, None
+
+
+def curve_problem(curve: pd.DataFrame) -> str | None:
+    """Why an evaluation curve read from event files cannot be reported (a tag missing, a non-finite value)."""
+    for tag, column in EVAL_TAGS.items():
+        if column not in curve:
+            return f"its event files have no {tag} scalars"
+        bad = curve.loc[~np.isfinite(curve[column].to_numpy(dtype=float)), "step"]
+        if len(bad):
+            return f"its {tag} is not finite at step {int(bad.iloc[0])}"
+    return None
+
+
+def _read_run_or_why(run_dir: Path) -> tuple[pd.DataFrame, str | None]:
+    """:func:`read_run`, with any error reading the run's files as the reason it is left out (a run's files are
+    data: whatever is in them, the report goes on with the other runs)."""
+    try:
+        return read_run(run_dir)
+    except Exception as err:  # noqa: BLE001 - any unreadable file leaves its run out, named
+        text = str(err).strip().splitlines()
+        return pd.DataFrame(), f"cannot be read ({type(err).__name__}: {text[0][:200] if text else ''})"
 
 
 def expected_runs(spec: dict[str, Any]) -> list[tuple[str, int]]:
@@ -111,7 +139,7 @@ def load_runs(out: Path, spec: dict[str, Any]) -> tuple[pd.DataFrame, list[RunPr
     """The tidy evaluation table of every run read in full, and the problems of the others."""
     frames, problems = [], []
     for label, seed in expected_runs(spec):
-        curve, problem = read_run(Path(out) / label / f"seed-{seed}")
+        curve, problem = _read_run_or_why(Path(out) / label / f"seed-{seed}")
         if problem is not None:
             problems.append(RunProblem(label, seed, problem))
             continue
@@ -148,7 +176,7 @@ def startup_note(out: Path, spec: dict[str, Any]) -> str:
     per_algo = {}
     for label, seed in expected_runs(spec):
         value = (read_result(Path(out) / label / f"seed-{seed}") or {}).get("startup_seconds")
-        if value is not None:
+        if isinstance(value, (int, float)) and not isinstance(value, bool) and np.isfinite(value):
             per_algo.setdefault(label, []).append(float(value))
     medians = ", ".join(f"{a} {np.median(v):.2f} s" for a, v in per_algo.items())
     return (

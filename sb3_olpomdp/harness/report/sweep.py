@@ -32,13 +32,13 @@ from typing import Any
 
 import numpy as np
 import pandas as pd
-import yaml
 
 from sb3_olpomdp.errors import UsageError, UsageParser
 from sb3_olpomdp.harness.report import tables
 from sb3_olpomdp.harness.report.curves import BOOT_SEED, N_BOOT, curve_vs_seconds, curve_vs_steps
 from sb3_olpomdp.harness.report.figures import plot_curves
 from sb3_olpomdp.harness.report.run_data import RunProblem, load_runs, startup_note, with_all_seeds
+from sb3_olpomdp.harness.report.stored_spec import load_stored_spec
 from sb3_olpomdp.harness.report.tensorboard import write_tensorboard
 from sb3_olpomdp.harness.run.atomic import write_text_atomic
 
@@ -62,12 +62,11 @@ def load_eval_table(out: Path) -> pd.DataFrame:
 
 
 def load_spec_copy(out: Path) -> dict[str, Any]:
-    """``OUT/spec.yml`` as written by ``compare``."""
+    """``OUT/spec.yml`` as written by ``compare``, checked as data (:mod:`~sb3_olpomdp.harness.report.stored_spec`)."""
     path = Path(out) / "spec.yml"
     if not path.is_file():
         raise UsageError(f"{str(path)!r} not found: is {str(out)!r} the --out folder of 'sb3-olpomdp compare'?")
-    with open(path) as f:
-        return yaml.safe_load(f)
+    return load_stored_spec(path)
 
 
 def _kwargs_note(spec: dict[str, Any]) -> str:
@@ -299,7 +298,7 @@ def render_report(
         f"Threshold: evaluation mean >= {threshold:g}. Medians/IQR/CIs over converged seeds only.\n\n{conv_md}\n",
     )
     sections = {"short": short_md, "convergence": conv_md, "startup": startup,
-                "rliable": tables.markdown(tables.humanize(agg.set_index("algo").loc[order].reset_index())),
+                "rliable": tables.markdown(tables.humanize(_in_order(agg, order))),
                 "improvement": tables.markdown(tables.humanize(poi)),
                 "per_seed": tables.markdown(tables.humanize(per_seed))}  # fmt: skip
     md = _report_page(f"# Report: {name}", header, threshold, report_dir, sections)
@@ -307,6 +306,12 @@ def render_report(
         md += ["## Runs left out (could not be read in full)", "", *failed, ""]
     write_text_atomic(report_dir / "report.md", "\n".join(md))
     return report_dir
+
+
+def _in_order(table: pd.DataFrame, order: list[str]) -> pd.DataFrame:
+    """The rows of ``table`` in the ``order`` of their ``algo`` (an algo none of whose runs was read has none)."""
+    present = set(table["algo"])
+    return table.set_index("algo").loc[[a for a in order if a in present]].reset_index()
 
 
 def _report_page(title: str, header: str, threshold: float, report_dir: Path, sections: dict[str, str]) -> list[str]:

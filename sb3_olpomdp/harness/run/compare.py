@@ -23,9 +23,12 @@ import yaml
 from sb3_olpomdp.errors import UsageError, UsageParser
 from sb3_olpomdp.harness.run.backends import BACKENDS, run_local, run_ray
 from sb3_olpomdp.harness.run.interrupts import SweepInterrupted, stop_on_signals
+from sb3_olpomdp.harness.run.lock import sweep_lock
 from sb3_olpomdp.harness.run.resume import resume_conflicts, run_conflicts
 from sb3_olpomdp.harness.run.runner import RunTask, clear_run_dir, read_result, run_dir_for, write_text_atomic
 from sb3_olpomdp.harness.spec.comparison import ComparisonSpec, load_spec
+from sb3_olpomdp.harness.spec.names import check_names_fit, inside
+from sb3_olpomdp.harness.spec.yaml_limits import read_yaml_file
 
 SPEC_COPY = "spec.yml"
 
@@ -86,10 +89,11 @@ def make_tasks(spec: ComparisonSpec, out: Path) -> list[RunTask]:
 
 
 def _stored_spec(out: Path) -> dict[str, Any] | None:
+    if not (out / SPEC_COPY).is_file():
+        return None
     try:
-        with open(out / SPEC_COPY) as f:
-            stored = yaml.safe_load(f)
-    except (OSError, yaml.YAMLError):
+        stored = read_yaml_file(out / SPEC_COPY, "stored spec")
+    except UsageError:
         return None
     return stored if isinstance(stored, dict) else None
 
@@ -116,6 +120,15 @@ def check_writable(out: Path) -> None:
         (out / ".write-test").unlink()
     except OSError as err:
         raise UsageError(f"--out {str(out)!r} cannot be written: {err.strerror or err}") from None
+
+
+def check_inside(out: Path, tasks: list[RunTask]) -> None:
+    """:class:`UsageError` unless every task's run folder, symlinks resolved, is a folder inside ``out``."""
+    for task in tasks:
+        run_dir = Path(task.run_dir)
+        if not inside(out, run_dir) or run_dir.resolve() == Path(out).resolve():
+            raise UsageError(f"run folder {str(run_dir)!r} of {task.label}/seed-{task.seed} is not inside --out "
+                             f"{str(out)!r} (a symlink?); nothing is written or deleted outside --out")  # fmt: skip
 
 
 def select_tasks(tasks: list[RunTask], resume: bool, rerun_changed: bool = False) -> list[RunTask]:
@@ -146,7 +159,12 @@ def select_tasks(tasks: list[RunTask], resume: bool, rerun_changed: bool = False
 
 
 def launch(
-    todo: list[RunTask], jobs: int = 1, backend: str = "local", ray_address: str | None = None, progress: bool = True
+    todo: list[RunTask],
+    jobs: int = 1,
+    backend: str = "local",
+    ray_address: str | None = None,
+    progress: bool = True,
+    root: Path | None = None,
 ) -> None:
     """Run ``todo`` on the backend (each in a cleared run folder; a multi-run cell keeps its checkpoint).
 
@@ -155,9 +173,12 @@ def launch(
     :param backend: ``local`` or ``ray``
     :param ray_address: a running Ray cluster (default: start a local Ray)
     :param progress: show the progress bar
+    :param root: the folder every run folder must be inside (``--out``): checked before any is cleared
     """
+    if root is not None:
+        check_inside(root, todo)
     for task in todo:
-        clear_run_dir(Path(task.run_dir))
+        clear_run_dir(Path(task.run_dir), root)
     if not todo:
         return
     if backend == "ray":
@@ -177,13 +198,16 @@ def run_compare(
 ) -> list[dict[str, Any]]:
     """Run (or finish, with ``resume``) the sweep; return the ``result.json`` of every run."""
     out = Path(out)
+    check_names_fit(out, [("algos", entry.label) for entry in spec.algos])
     tasks = make_tasks(spec, out)
-    todo = select_tasks(tasks, resume)
-    if resume:
-        check_resume(spec, out, tasks, todo)
+    check_inside(out, tasks)
     check_writable(out)
-    write_text_atomic(out / SPEC_COPY, yaml.safe_dump(spec.to_dict(), sort_keys=False))
-    launch(todo, jobs, backend, ray_address, progress)
+    with sweep_lock(out):
+        todo = select_tasks(tasks, resume)
+        if resume:
+            check_resume(spec, out, tasks, todo)
+        write_text_atomic(out / SPEC_COPY, yaml.safe_dump(spec.to_dict(), sort_keys=False))
+        launch(todo, jobs, backend, ray_address, progress, root=out)
     return [read_result(Path(t.run_dir)) or {"label": t.label, "seed": t.seed, "status": "missing"} for t in tasks]
 
 

@@ -40,9 +40,10 @@ def _diff(old: Any, new: Any, prefix: str) -> list[str]:
 def _stored_settings(run_dir: Path) -> dict[str, Any] | None:
     try:
         with open(run_dir / TASK_FILE) as f:
-            return json.load(f)
-    except (OSError, ValueError):
+            stored = json.load(f)
+    except (OSError, ValueError, RecursionError):
         return None
+    return stored if isinstance(stored, dict) else None
 
 
 def run_conflicts(task: RunTask) -> list[str]:

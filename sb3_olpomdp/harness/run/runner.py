@@ -83,12 +83,13 @@ def run_dir_for(out: Path, label: str, seed: int) -> Path:
 
 
 def read_result(run_dir: Path) -> dict[str, Any] | None:
-    """The run's ``result.json`` (``None`` if absent or unreadable)."""
+    """The run's ``result.json`` (``None`` if absent, unreadable or not a JSON object)."""
     try:
         with open(Path(run_dir) / RESULT_FILE) as f:
-            return json.load(f)
-    except (OSError, ValueError):
+            result = json.load(f)
+    except (OSError, ValueError, RecursionError):  # RecursionError: nesting deeper than json's parser goes
         return None
+    return result if isinstance(result, dict) else None
 
 
 def _make_eval_callback(eval_env: Any, task: RunTask):  # noqa: ANN202
@@ -257,21 +258,39 @@ def run_task(task: RunTask | dict[str, Any]) -> dict[str, Any]:
     return result
 
 
-def clear_run_dir(run_dir: Path) -> None:
+def clear_run_dir(run_dir: Path, root: Path | None = None) -> None:
     """Remove a previous attempt's files so a rerun does not mix event files of two attempts; a multi-run
     cell's checkpoint (:data:`CHECKPOINT_FILE`) stays, for the rerun to resume (only if it is of the same setting).
 
     :param run_dir: the run's folder
+    :param root: the folder it must be inside, symlinks resolved (``--out``)
+    :raises UsageError: ``run_dir`` is not a run folder (``seed-<k>``) or not inside ``root``
     """
     run_dir = Path(run_dir)
     if not run_dir.exists():
         return
+    _check_removable(run_dir, root)
     if not (run_dir / CHECKPOINT_FILE).exists():
         shutil.rmtree(run_dir)
         return
     for path in run_dir.iterdir():
         if path.name != CHECKPOINT_FILE:
             shutil.rmtree(path) if path.is_dir() else path.unlink()
+
+
+def _check_removable(run_dir: Path, root: Path | None) -> None:
+    """:class:`UsageError` unless ``run_dir`` resolves to a ``seed-<k>`` folder strictly inside ``root``."""
+    from sb3_olpomdp.errors import UsageError
+
+    resolved = run_dir.resolve()
+    name = resolved.name
+    is_run_dir = name.startswith("seed-") and name[len("seed-") :].isdigit()
+    if root is not None:
+        root_resolved = Path(root).resolve()
+        is_run_dir = is_run_dir and root_resolved in resolved.parents
+    if not is_run_dir:
+        where = f" inside {str(root)!r}" if root is not None else ""
+        raise UsageError(f"refusing to clear {str(run_dir)!r} (resolves to {str(resolved)!r}): not a run folder{where}")
 
 
 def _stop_when_orphaned(interval: float = 0.5) -> None:

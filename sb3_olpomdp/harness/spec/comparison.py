@@ -33,12 +33,13 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-import yaml
-
 from sb3_olpomdp.errors import UsageError
 from sb3_olpomdp.harness.spec.checks import check_env_kwargs, check_hyperparameter_names, fused_available
 from sb3_olpomdp.harness.spec.grid import Cell, apply_cell, parse_grid
 from sb3_olpomdp.harness.spec.multirun import MultirunSpec, parse_multirun
+from sb3_olpomdp.harness.spec.names import check_path_name
+from sb3_olpomdp.harness.spec.seeds import check_seed, check_seed_count
+from sb3_olpomdp.harness.spec.yaml_limits import read_yaml_file
 from sb3_olpomdp.harness.zoo.hyperparams import load_section, normalize_kwargs, to_model_kwargs
 
 __all__ = ["AlgoSpec", "ComparisonSpec", "EvalSpec", "check_hyperparameter_names", "fused_available", "load_spec",
@@ -177,10 +178,11 @@ def _parse_env(raw: dict[str, Any], multirun: bool) -> tuple[str, dict[str, Any]
 def _parse_seeds(raw: Any) -> tuple[int, ...]:
     seeds_raw = _check_type("seeds", raw, (int, list))
     if isinstance(seeds_raw, int):
-        return tuple(range(_positive_int("seeds", seeds_raw)))
+        return tuple(range(check_seed_count("spec key 'seeds'", _positive_int("seeds", seeds_raw))))
     if not seeds_raw:
         raise UsageError("spec key 'seeds' must not be empty")
-    seeds = tuple(_check_type("seeds[]", s, int) for s in seeds_raw)
+    check_seed_count("spec key 'seeds'", len(seeds_raw))
+    seeds = tuple(check_seed(f"spec key 'seeds[{i}]'", s) for i, s in enumerate(seeds_raw))
     if len(set(seeds)) != len(seeds):
         raise UsageError(f"spec key 'seeds' has duplicates: {list(seeds)}")
     return seeds
@@ -293,6 +295,17 @@ def _cell_spec(ctx: _Context, entry: str, algo: str, overrides: dict, cell: Cell
                     env_kwargs=cell_env, cell=cell.name, runs=runs)  # fmt: skip
 
 
+def _check_path_names(name: str, entries: dict[str, dict], cells: tuple[Cell, ...]) -> None:
+    """The names that become folders (:mod:`~sb3_olpomdp.harness.spec.names`): the spec's (the default ``--out``
+    is ``runs/<name>``), its entries' labels and its grid's cells'."""
+    check_path_name("name", name)
+    for label in entries:
+        check_path_name("algos", label)
+    for cell in cells:
+        if cell.name:
+            check_path_name("grid", cell.name)
+
+
 def parse_spec(raw: Any, base_dir: Path | None = None) -> ComparisonSpec:
     """Validate a spec already read from YAML.
 
@@ -322,6 +335,7 @@ def parse_spec(raw: Any, base_dir: Path | None = None) -> ComparisonSpec:
     hp_dir = _parse_hp_dir(raw.get("hyperparams"), base_dir)
     entries, n_raw, engine_raw = _parse_entries(raw)
     cells = parse_grid(raw.get("grid"), raw.get("cells"), multirun is not None)
+    _check_path_names(name, entries, cells)
     ctx = _Context(env_id, env_kwargs, hp_dir, multirun, n_raw, engine_raw)
     algo_specs = []
     for label, overrides in entries.items():
@@ -329,6 +343,8 @@ def parse_spec(raw: Any, base_dir: Path | None = None) -> ComparisonSpec:
         if algo not in known_algos(algo):
             raise UsageError(f"unknown algo {algo!r} in 'algos'; allowed: {', '.join(sorted(known_algos(algo)))}")
         algo_specs += [_cell_spec(ctx, label, algo, dict(overrides), cell, len(entries)) for cell in cells]
+    for entry in algo_specs:  # a cell's label joins its entry's and its cell's names
+        check_path_name("algos", entry.label)
     return ComparisonSpec(
         name=name, env=env_id, env_kwargs=env_kwargs, algos=tuple(algo_specs), seeds=seeds, eval=eval_spec,
         threshold=threshold, hyperparams_dir=hp_dir.resolve(), eval_env_kwargs=eval_env_kwargs, multirun=multirun,
@@ -339,19 +355,9 @@ def parse_spec(raw: Any, base_dir: Path | None = None) -> ComparisonSpec:
 def load_spec(path: str | Path) -> ComparisonSpec:
     """Read and validate a spec file.
 
-    :raises UsageError: the file is missing, is not YAML, or does not validate.
+    :raises UsageError: the file is missing, is not YAML (or not bounded YAML:
+        :mod:`~sb3_olpomdp.harness.spec.yaml_limits`), or does not validate.
     """
     path = Path(path)
-    if not path.exists():
-        raise UsageError(f"spec file {str(path)!r} does not exist")
-    if not path.is_file():
-        raise UsageError(f"spec file {str(path)!r} is not a file")
-    try:
-        with open(path, encoding="utf-8") as f:
-            raw = yaml.safe_load(f)
-    except yaml.YAMLError as err:
-        first = str(err).splitlines()[0] if str(err) else type(err).__name__
-        raise UsageError(f"spec file {str(path)!r} is not valid YAML: {first}") from None
-    except (OSError, UnicodeDecodeError) as err:
-        raise UsageError(f"spec file {str(path)!r} cannot be read as text: {err}") from None
+    raw = read_yaml_file(path, "spec file")
     return parse_spec(raw, base_dir=path.parent)

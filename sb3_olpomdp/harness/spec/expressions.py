@@ -12,7 +12,9 @@ config file someone sends you could run any code. :func:`parse_expression` accep
   ``torch.optim.Optimizer`` subclass under ``optim``;
 
 and raises :class:`~sb3_olpomdp.errors.UsageError` naming the key for anything else (calls of other
-functions, attribute access outside the allow-list, comprehensions, lambdas, imports, dunder names).
+functions, attribute access outside the allow-list, comprehensions, lambdas, imports, dunder names), and for an
+expression longer than :data:`MAX_CHARS` characters or nested deeper than :data:`MAX_DEPTH` (the longest string of
+rl-zoo3's hyperparameter files has 126 characters and depth 5).
 """
 
 from __future__ import annotations
@@ -40,6 +42,10 @@ ALLOWED_NAMES: dict[str, str] = {
     "ReplayBuffer": "stable_baselines3.common.buffers:ReplayBuffer",
     "DictReplayBuffer": "stable_baselines3.common.buffers:DictReplayBuffer",
 }
+#: longest expression parsed (characters)
+MAX_CHARS = 10_000
+#: deepest syntax tree parsed (``1+1+...`` nests one level per term)
+MAX_DEPTH = 50
 _BUILTIN_CALLS: dict[str, Callable[..., Any]] = {"dict": dict, "list": list, "tuple": tuple}
 _BIN_OPS = {ast.Add: operator.add, ast.Sub: operator.sub, ast.Mult: operator.mul, ast.Div: operator.truediv}
 _UNARY_OPS = {ast.USub: operator.neg, ast.UAdd: operator.pos}
@@ -121,20 +127,43 @@ def _call(node: ast.Call) -> Any:
     return _BUILTIN_CALLS[name](*args, **{kw.arg: _value(kw.value) for kw in node.keywords})
 
 
+def _short(text: str, limit: int = 80) -> str:
+    """``repr(text)``, cut to ``limit`` characters for an error message."""
+    return repr(text) if len(text) <= limit else repr(text[:limit]) + f"... ({len(text):,} characters)"
+
+
+def _check_bounds(key: str, text: str) -> ast.Expression:
+    """The syntax tree of ``text`` if it is within :data:`MAX_CHARS` and :data:`MAX_DEPTH`, else ``UsageError``."""
+    too_big = f"hyperparameter {key!r}: the expression is too large ({{}}); a hyperparameter is a short value"
+    if len(text) > MAX_CHARS:
+        raise UsageError(too_big.format(f"{len(text):,} characters, at most {MAX_CHARS:,}"))
+    try:
+        tree = ast.parse(text.strip(), mode="eval")
+    except (RecursionError, MemoryError):
+        raise UsageError(too_big.format(f"nested deeper than {MAX_DEPTH}")) from None
+    stack = [(tree.body, 1)]
+    while stack:  # iterative, so that the check itself cannot overflow the stack
+        node, depth = stack.pop()
+        if depth > MAX_DEPTH:
+            raise UsageError(too_big.format(f"nested deeper than {MAX_DEPTH}"))
+        stack.extend((child, depth + 1) for child in ast.iter_child_nodes(node))
+    return tree
+
+
 def parse_expression(key: str, text: str) -> Any:
     """The value of the hyperparameter string ``text`` (see the module docstring for what is allowed).
 
     :param key: the hyperparameter's name, for the error message
     :param text: the Python-expression string, e.g. ``"dict(net_arch=[64], activation_fn=nn.ReLU)"``
-    :raises UsageError: ``text`` is not a valid expression or uses anything outside the allow-list
+    :raises UsageError: ``text`` is not a valid expression, is too large or uses anything outside the allow-list
     """
     try:
-        tree = ast.parse(text.strip(), mode="eval")
+        tree = _check_bounds(key, text)
     except SyntaxError as err:
-        raise UsageError(f"hyperparameter {key!r}: {text!r} is not a valid expression ({err.msg})") from None
+        raise UsageError(f"hyperparameter {key!r}: {_short(text)} is not a valid expression ({err.msg})") from None
     try:
         return _value(tree.body)
     except _Rejected as err:
         raise UsageError(f"hyperparameter {key!r}: {err}; a spec is data, not code") from None
     except (TypeError, ValueError, ZeroDivisionError, OverflowError) as err:
-        raise UsageError(f"hyperparameter {key!r}: cannot evaluate {text!r} ({err})") from None
+        raise UsageError(f"hyperparameter {key!r}: cannot evaluate {_short(text)} ({err})") from None

@@ -19,8 +19,6 @@ import sys
 from collections.abc import Iterator, Sequence
 from pathlib import Path
 
-import yaml
-
 from sb3_olpomdp.errors import UsageError
 from sb3_olpomdp.harness.zoo.guard import guarded_zoo
 
@@ -107,8 +105,9 @@ def default_conf_file(algo: str, env_id: str) -> str | None:
     path = zoo_configs_dir() / f"{algo}.yml"
     if not path.is_file():
         return None
-    with open(path) as f:
-        sections = yaml.safe_load(f) or {}
+    from sb3_olpomdp.harness.zoo.hyperparams import read_sections
+
+    sections = read_sections(path)
     if env_id in sections or "default" in sections:
         return str(path)
     return None

@@ -7,10 +7,9 @@ from __future__ import annotations
 from pathlib import Path
 from typing import Any
 
-import yaml
-
 from sb3_olpomdp.errors import UsageError
 from sb3_olpomdp.harness.spec.expressions import parse_expression
+from sb3_olpomdp.harness.spec.yaml_limits import read_yaml_file
 
 #: rl-zoo3 keys that are not constructor arguments and that ``compare`` handles itself
 RUN_KEYS = ("n_timesteps", "n_envs", "policy")
@@ -45,18 +44,36 @@ def load_section(folder: Path, algo: str, env_id: str, fallback: bool = True) ->
         tried.append(str(path))
         if not path.is_file():
             continue
-        with open(path) as f:
-            sections = yaml.safe_load(f) or {}
+        sections = read_sections(path)
         if env_id in sections:
-            return dict(sections[env_id])
+            return _section(path, sections, env_id)
     for d in folders:  # no exact section anywhere: a "default" section, if one exists
         path = d / f"{algo}.yml"
         if path.is_file():
-            with open(path) as f:
-                sections = yaml.safe_load(f) or {}
+            sections = read_sections(path)
             if "default" in sections:
-                return dict(sections["default"])
+                return _section(path, sections, "default")
     raise UsageError(f"no hyperparameters for algo {algo!r} on env {env_id!r} in {' or '.join(tried)}")
+
+
+def read_sections(path: Path) -> dict[str, Any]:
+    """The sections of the rl-zoo3 hyperparameter file ``path`` (env id -> hyperparameters), read as bounded data
+    (:mod:`~sb3_olpomdp.harness.spec.yaml_limits`).
+
+    :raises UsageError: not bounded YAML, or not a mapping
+    """
+    sections = read_yaml_file(path, "hyperparameter file") or {}
+    if not isinstance(sections, dict):
+        kind = type(sections).__name__
+        raise UsageError(f"hyperparameter file {str(path)!r} must map env ids to sections, got {kind}")
+    return sections
+
+
+def _section(path: Path, sections: dict[str, Any], key: str) -> dict[str, Any]:
+    section = sections[key] or {}
+    if not isinstance(section, dict):
+        raise UsageError(f"section {key!r} of {str(path)!r} must be a mapping, got {type(section).__name__}")
+    return dict(section)
 
 
 def _linear(initial: float):  # noqa: ANN202 - an SB3 schedule

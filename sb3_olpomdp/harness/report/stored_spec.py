@@ -1,0 +1,60 @@
+"""The spec ``compare`` stored as ``OUT/spec.yml``, read back by ``report`` as data: bounded YAML
+(:mod:`~sb3_olpomdp.harness.spec.yaml_limits`), the keys the report reads present and of their types, and every
+label a name (:mod:`~sb3_olpomdp.harness.spec.names`: the report files curves under ``report/tb/mean/<label>``), so
+a folder someone sent you cannot make ``report`` write outside it or fail with a traceback."""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+from typing import Any
+
+from sb3_olpomdp.errors import UsageError
+from sb3_olpomdp.harness.spec.names import check_path_name
+from sb3_olpomdp.harness.spec.seeds import check_seed
+from sb3_olpomdp.harness.spec.yaml_limits import read_yaml_file
+
+
+def _number(value: Any) -> bool:
+    return isinstance(value, (int, float)) and not isinstance(value, bool) and math.isfinite(value)
+
+
+def _problem(spec: Any) -> str | None:
+    """Why ``spec`` is not a spec ``compare`` wrote (None if it is one)."""
+    if not isinstance(spec, dict):
+        return f"is a {type(spec).__name__}, not a mapping"
+    algos, seeds = spec.get("algos"), spec.get("seeds")
+    if not isinstance(algos, list) or not all(isinstance(a, dict) and isinstance(a.get("label"), str) for a in algos):
+        return "has no list 'algos' of entries with a 'label'"
+    if not isinstance(seeds, list):
+        return "has no list 'seeds'"
+    if spec.get("multirun"):
+        return None
+    ev = spec.get("eval")
+    if not _number(spec.get("threshold")):
+        return "has no finite number 'threshold'"
+    if not isinstance(ev, dict) or not all(_number(ev.get(k)) for k in ("freq", "n_episodes")):
+        return "has no 'eval' with numbers 'freq' and 'n_episodes'"
+    if not isinstance(ev.get("deterministic"), bool):
+        return "has no 'eval.deterministic' (true or false)"
+    return None
+
+
+def load_stored_spec(path: Path) -> dict[str, Any]:
+    """``OUT/spec.yml``, checked (see the module docstring).
+
+    :param path: the file
+    :raises UsageError: unreadable, not bounded YAML, not a spec ``compare`` wrote, or a label that is a path
+    """
+    spec = read_yaml_file(path, "stored spec")
+    problem = _problem(spec)
+    if problem is not None:
+        raise UsageError(f"{str(path)!r} {problem}: is it the spec.yml 'sb3-olpomdp compare' wrote?")
+    try:
+        for entry in spec["algos"]:
+            check_path_name("algos", entry["label"])
+        for i, seed in enumerate(spec["seeds"]):
+            check_seed(f"spec key 'seeds[{i}]'", seed)
+    except UsageError as err:
+        raise UsageError(f"{str(path)!r}: {err}") from None
+    return spec
