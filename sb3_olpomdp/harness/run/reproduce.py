@@ -19,8 +19,9 @@ import numpy as np
 
 from sb3_olpomdp.errors import UsageError
 from sb3_olpomdp.harness.report.multirun import write_multirun_report
-from sb3_olpomdp.harness.run.compare import check_writable, launch, make_tasks, select_tasks
+from sb3_olpomdp.harness.run.compare import check_inside, check_writable, launch, make_tasks, select_tasks
 from sb3_olpomdp.harness.run.interrupts import SweepInterrupted, stop_on_signals
+from sb3_olpomdp.harness.run.lock import sweep_lock
 from sb3_olpomdp.harness.run.multirun import CELL_FILE, cell_meta, load_cell, save_cell
 from sb3_olpomdp.harness.run.reproduce_args import (
     PROTOCOL_ENVS,
@@ -32,6 +33,7 @@ from sb3_olpomdp.harness.run.reproduce_args import (
 )
 from sb3_olpomdp.harness.run.runner import RunTask, read_result
 from sb3_olpomdp.harness.spec.comparison import load_spec, parse_spec
+from sb3_olpomdp.harness.spec.names import check_names_fit
 
 
 def reproduce_spec(args: argparse.Namespace) -> dict[str, Any]:
@@ -188,15 +190,23 @@ def run_reproduce(args: argparse.Namespace, argv: list[str]) -> int:
     _check_run_options(args)
     out: Path = args.out
     tasks = reproduce_tasks(args, out)
+    check_names_fit(out, [("algos", task.label) for task in tasks])
+    check_inside(out / RUNS_DIR, tasks)
+    check_writable(out)
+    with sweep_lock(out):
+        return _reproduce_locked(args, argv, out, tasks)
+
+
+def _reproduce_locked(args: argparse.Namespace, argv: list[str], out: Path, tasks: list[RunTask]) -> int:
+    """:func:`run_reproduce` once it holds ``out``'s lock: train what is not saved yet, publish it, report."""
     n_seeds = len({t.seed for t in tasks})
     todo = _to_train(out, tasks, n_seeds)
-    check_writable(out)
     (out / "settings").mkdir(parents=True, exist_ok=True)
     command = "sb3-olpomdp reproduce " + " ".join(shlex.quote(a) for a in argv)
     try:
         with stop_on_signals():
             launch(select_tasks(todo, resume=True, rerun_changed=True), args.jobs, args.backend, args.ray_address,
-                   progress=not args.no_progress)  # fmt: skip
+                   progress=not args.no_progress, root=out / RUNS_DIR)  # fmt: skip
     except SweepInterrupted as err:
         print(f"sb3-olpomdp reproduce: interrupted by {err}; the settings being trained are checkpointed in "
               f"{out / RUNS_DIR}; run the same command again to continue", file=sys.stderr)  # fmt: skip

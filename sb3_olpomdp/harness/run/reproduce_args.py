@@ -45,6 +45,7 @@ from pathlib import Path
 import numpy as np
 
 from sb3_olpomdp.errors import UsageError, UsageParser
+from sb3_olpomdp.harness.spec.seeds import check_seed
 from sb3_olpomdp.options import OLPOMDPOptions
 
 PAPER_ALPHAS = (1e-6, 1e-5, 1e-4)
@@ -137,6 +138,7 @@ def check_arguments(args: argparse.Namespace) -> None:
     """``UsageError`` (one line, exit 2) naming the flag of the first bad argument."""
     if args.runs < 1:
         raise UsageError(f"--runs {args.runs} is not allowed: it must be >= 1")
+    check_seed("--seed", args.seed)
     if args.bin < 1 or args.episodes < args.bin or args.episodes % args.bin:
         raise UsageError(f"--episodes {args.episodes} must be a positive multiple of --bin {args.bin}")
     if args.chunk < 1:

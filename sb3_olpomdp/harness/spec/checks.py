@@ -22,6 +22,7 @@ def check_hyperparameter_names(label: str, algo: str, engine: str, env_id: str, 
         return
     from sb3_olpomdp.harness.zoo.commands import algo_class
 
+    check_policy_kwargs(label, algo, policy, kwargs.get("policy_kwargs"))
     params = inspect.signature(algo_class(algo).__init__).parameters
     if any(p.kind is inspect.Parameter.VAR_KEYWORD for p in params.values()):
         return
@@ -31,6 +32,41 @@ def check_hyperparameter_names(label: str, algo: str, engine: str, env_id: str, 
         raise UsageError(
             f"algos.{label}: {algo} does not take the hyperparameter(s) {', '.join(unknown)}; "
             f"allowed: {', '.join(allowed)} (and rl-zoo3's {', '.join(RUN_KEYS)}, normalize)"
+        )
+
+
+#: arguments every algorithm passes to its policy itself
+POLICY_POSITIONAL = ("self", "observation_space", "action_space", "lr_schedule")
+
+
+def check_policy_kwargs(label: str, algo: str, policy: Any, policy_kwargs: Any) -> None:
+    """:class:`UsageError` before any run starts unless ``policy`` is one of the algorithm's policies and it takes
+    every key of ``policy_kwargs`` (checked against the policy class' ``__init__``).
+
+    :param label: the algo entry (for the message)
+    :param algo: the rl-zoo3 algorithm name
+    :param policy: the policy alias (``MlpPolicy``) or class
+    :param policy_kwargs: the entry's ``policy_kwargs`` (parsed; None: not set)
+    """
+    from sb3_olpomdp.harness.zoo.commands import algo_class
+
+    aliases = getattr(algo_class(algo), "policy_aliases", {})
+    policy_class = aliases.get(policy) if isinstance(policy, str) else policy
+    if not isinstance(policy_class, type):
+        raise UsageError(f"algos.{label}: {algo} has no policy {policy!r}; allowed: {', '.join(aliases)}")
+    if policy_kwargs is None:
+        return
+    if not isinstance(policy_kwargs, dict):
+        raise UsageError(f"algos.{label}: policy_kwargs must be a mapping, got {type(policy_kwargs).__name__}")
+    params = inspect.signature(policy_class.__init__).parameters
+    if any(p.kind is inspect.Parameter.VAR_KEYWORD for p in params.values()):
+        return
+    allowed = [name for name in params if name not in POLICY_POSITIONAL]
+    unknown = sorted(str(k) for k in policy_kwargs if k not in allowed)
+    if unknown:
+        raise UsageError(
+            f"algos.{label}: the policy {policy_class.__name__} ({algo} {policy}) does not take the policy_kwargs "
+            f"key(s) {', '.join(unknown)}; allowed: {', '.join(allowed)}"
         )
 
 

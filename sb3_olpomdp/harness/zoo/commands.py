@@ -168,10 +168,37 @@ def _uris_ids() -> list[str]:
     return list(uris_auv.ENV_IDS)
 
 
+#: the ``--help`` text of what ``train`` and ``enjoy`` trust (see :file:`docs/trust.md`)
+TRUST_HELP = """\
+What is trusted: a hyperparameter file (--conf-file FILE.yml), --hyperparams strings and a log folder (-f) are
+data: their strings are parsed, never run, and the callback, env_wrapper, vec_env_wrapper and policy classes they
+name resolve only from stable_baselines3, sb3_contrib, rl_zoo3.callbacks, rl_zoo3.wrappers, gymnasium.wrappers,
+sb3_olpomdp and uris_auv. A .py --conf-file (or a Python package given as --conf-file) is code by name: rl-zoo3
+runs it; so are the --gym-packages modules, which rl-zoo3 imports.
+  --trust-module MODULE  also resolve those names from MODULE and its submodules (repeatable): you trust its code
+"""
+
+
+def _pop_trusted(argv: list[str]) -> list[str]:
+    """Remove every ``--trust-module MODULE`` from ``argv`` and return the modules (checked names)."""
+    from sb3_olpomdp.harness.zoo.allowlist import check_module_name
+
+    modules = []
+    while True:
+        module = _pop_option(argv, "--trust-module", what="a Python module name")
+        if module is None:
+            return modules
+        modules.append(check_module_name(module))
+
+
 def train_main(argv: Sequence[str]) -> int:
-    """``sb3-olpomdp train``: rl-zoo3's ``train`` with olpomdp and ``zoo_configs/`` as defaults."""
+    """``sb3-olpomdp train``: rl-zoo3's ``train`` with olpomdp and ``zoo_configs/`` as defaults, plus
+    ``--trust-module MODULE`` (:data:`TRUST_HELP`)."""
+    argv = list(argv)
+    trusted = _pop_trusted(argv)
     if any(a in ("-h", "--help") for a in argv):
         algos = register_olpomdp()
+        print(f"sb3-olpomdp train: rl-zoo3's train, with olpomdp among the algorithms.\n\n{TRUST_HELP}")
         with _argv("sb3-olpomdp train", argv):
             from rl_zoo3.train import train
 
@@ -194,7 +221,7 @@ def train_main(argv: Sequence[str]) -> int:
         raise UsageError(f"--conf-file {conf!r} does not exist")
     from rl_zoo3.train import train
 
-    with _argv("sb3-olpomdp train", argv), _argparse_errors_as_usage_errors(), guarded_zoo():
+    with _argv("sb3-olpomdp train", argv), _argparse_errors_as_usage_errors(), guarded_zoo(trusted):
         try:
             train()
         except ValueError as err:
@@ -204,12 +231,12 @@ def train_main(argv: Sequence[str]) -> int:
     return 0
 
 
-def _pop_option(argv: list[str], name: str) -> str | None:
+def _pop_option(argv: list[str], name: str, what: str = "a .gif path") -> str | None:
     """Remove ``name VALUE`` from ``argv`` and return VALUE (``None`` if absent)."""
     for i, arg in enumerate(argv):
         if arg == name:
             if i + 1 >= len(argv):
-                raise UsageError(f"{name} needs a value (a .gif path)")
+                raise UsageError(f"{name} needs a value ({what})")
             value = argv[i + 1]
             del argv[i : i + 2]
             return value
@@ -229,19 +256,21 @@ def enjoy_main(argv: Sequence[str]) -> int:
     algos = register_olpomdp()
     argv = list(argv)
     gif = _pop_option(argv, "--gif")
+    trusted = _pop_trusted(argv)
     if any(a in ("-h", "--help") for a in argv):
-        print("sb3-olpomdp enjoy: rl-zoo3's enjoy; extra option: --gif PATH  record the episode(s) to a GIF\n")
+        print("sb3-olpomdp enjoy: rl-zoo3's enjoy; extra option: --gif PATH  record the episode(s) to a GIF\n\n"
+              f"{TRUST_HELP}")  # fmt: skip
     else:
         _check_algo_env(algos, argv)
     if gif is not None:
         from sb3_olpomdp.harness.zoo.gif import record_gif
 
-        with _argparse_errors_as_usage_errors(), guarded_zoo():
+        with _argparse_errors_as_usage_errors(), guarded_zoo(trusted):
             path = record_gif(argv, gif)
         print(f"wrote {path}")
         return 0
     from rl_zoo3.enjoy import enjoy
 
-    with _argv("sb3-olpomdp enjoy", argv), _argparse_errors_as_usage_errors(), guarded_zoo():
+    with _argv("sb3-olpomdp enjoy", argv), _argparse_errors_as_usage_errors(), guarded_zoo(trusted):
         enjoy()
     return 0
