@@ -110,7 +110,8 @@ def test_train_dotted_policy_and_allowed_module_functions_are_refused(tmp_path: 
 
 def test_trusted_module_and_allow_listed_classes_run(tmp_path: Path) -> None:
     """SB3's, sb3-contrib's and the user's own (``--trust-module``) callbacks and wrappers still work."""
-    (tmp_path / "mycallbacks.py").write_text(textwrap.dedent("""
+    (tmp_path / "mycallbacks.py").write_text(
+        textwrap.dedent("""
         from pathlib import Path
         from stable_baselines3.common.callbacks import BaseCallback
 
@@ -122,7 +123,8 @@ def test_trusted_module_and_allow_listed_classes_run(tmp_path: Path) -> None:
             def _on_step(self) -> bool:
                 Path(self.path).write_text(str(self.num_timesteps))
                 return True
-    """))
+    """)
+    )
     hyperparams = [f"callback:[{{'mycallbacks.Marker': {{'path': '{tmp_path / 'ran'}'}}}}, "
                    "{'stable_baselines3.common.callbacks.StopTrainingOnMaxEpisodes': {'max_episodes': 100}}]",
                    "env_wrapper:'sb3_contrib.common.wrappers.TimeFeatureWrapper'",
@@ -498,7 +500,7 @@ def test_report_names_every_unreadable_run_and_reports_the_rest(sweep: Path, tmp
     proc = _cli("report", str(out), cwd=tmp_path)
     assert proc.returncode == 0, proc.stderr[-3000:]
     assert "Traceback" not in proc.stderr
-    left_out = proc.stdout[proc.stdout.index("left out"):]
+    left_out = proc.stdout[proc.stdout.index("left out") :]
     assert f"{len(broken)} run(s) left out" in proc.stdout
     for run in broken:
         assert run in left_out
@@ -543,6 +545,28 @@ def test_report_on_a_hostile_stored_spec(sweep: Path, tmp_path: Path, spec: obje
     assert _new_paths(tmp_path, before) == set()
 
 
+def test_multirun_report_leaves_out_unreadable_cells(tmp_path: Path) -> None:
+    import numpy as np
+
+    from sb3_olpomdp.harness.report.multirun import load_sweep_cells
+
+    meta = {"alpha": 1e-5, "beta": 0.99, "runs": 2, "episodes": 100, "bin": 50, "net_arch": [3]}
+    spec = {"algos": [{"label": name} for name in ("good", "garbage", "no-meta", "object", "missing")], "seeds": [0]}
+    for name in ("good", "garbage", "no-meta", "object"):
+        (tmp_path / name / "seed-0").mkdir(parents=True)
+    cell = tmp_path / "{}" / "seed-0" / "cell.npz"
+    np.savez(str(cell).format("good"), meta=json.dumps(meta), binned=np.zeros((2, 2)), theta=np.zeros((2, 5)))
+    Path(str(cell).format("garbage")).write_bytes(b"PK\x03\x04 not a zip")
+    np.savez(str(cell).format("no-meta"), meta=json.dumps({"alpha": 1}), binned=np.zeros((2, 2)), theta=np.zeros(1))
+    np.savez(str(cell).format("object"), meta=json.dumps(meta), binned=np.array([[None]], dtype=object),
+             theta=np.zeros(1))  # fmt: skip
+    cells, labels, problems = load_sweep_cells(tmp_path, spec)
+    assert labels == ["good"] and cells[0][0] == meta
+    names = ["garbage/seed-0", "no-meta/seed-0", "object/seed-0", "missing/seed-0"]
+    assert [p.split(":")[0] for p in problems] == names
+    assert "cannot be read" in problems[0] and "no meta" in problems[1] and "not finished" in problems[3]
+
+
 # ------------------------------------------------------------------------- 5. one sweep per --out
 def _lock_holder(out: Path) -> int | None:
     try:
@@ -569,7 +593,8 @@ def test_second_compare_on_a_held_out_is_refused_naming_the_first(tmp_path: Path
     try:
         _wait_for(lambda: _lock_holder(out) == first.pid, 120, "the first compare to hold the lock")
         _wait_for(lambda: (out / "olpomdp" / "seed-0" / "task.json").exists(), 120, "the first run to start")
-        line = _refused(_cli("compare", str(spec), "--out", str(out), "--resume", "--no-progress", cwd=tmp_path),
+        line = _refused(_cli("compare", str(spec), "--out", str(out), "--resume", "--no-progress", cwd=tmp_path,
+                             timeout=90),
                         "is in use by another sweep", f"pid {first.pid}", "started", "compare")  # fmt: skip
         assert socket.gethostname() in line
         assert first.poll() is None  # the first goes on
@@ -618,6 +643,8 @@ def test_a_killed_holder_does_not_leave_the_lock_stuck(tmp_path: Path) -> None:
          ["algos.ppo", "ActorCriticPolicy", "netarch"]),
         (yaml.safe_dump({**TINY, "algos": {"ppo": {"policy": "MlpPolicyy"}}}), ["algos.ppo", "MlpPolicyy"]),
         (yaml.safe_dump({**TINY, "grid": {"policy_kwargs.bogus": [1, 2]}}), ["policy_kwargs", "bogus"]),
+        (yaml.safe_dump({**TINY, "algos": {"olpomdp": {"callback": [{"subprocess.run": {"args": "touch PWNED"}}]}}}),
+         ["'callback'", "not supported by compare"]),
     ],
 )  # fmt: skip
 def test_compare_rejects_before_any_run(tmp_path: Path, text: str, words: list[str]) -> None:

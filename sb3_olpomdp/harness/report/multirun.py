@@ -195,6 +195,29 @@ def write_multirun_report(
         _trajectory(out, cells, summary)
 
 
+#: what a saved cell's ``meta`` must hold for the report
+CELL_META_KEYS = ("alpha", "beta", "runs", "episodes", "bin", "net_arch")
+
+
+def _read_cell(load: Any, path: Path) -> tuple[Cell | None, str]:
+    """``(cell, "")`` of a saved cell the report can use, else ``(None, why not)``: a cell's file is data, so a
+    corrupt one is a cell left out, not a traceback."""
+    from sb3_olpomdp.harness.run.multirun import CELL_FILE
+
+    try:
+        found = load(path)
+    except Exception as err:  # noqa: BLE001 - any unreadable file leaves its cell out, named
+        return None, f"{CELL_FILE} cannot be read ({type(err).__name__}: {str(err)[:200]})"
+    if found is None:
+        return None, f"no {CELL_FILE} (not finished)"
+    meta, binned, theta = found
+    if not isinstance(meta, dict) or any(key not in meta for key in CELL_META_KEYS):
+        return None, f"{CELL_FILE} has no meta with {', '.join(CELL_META_KEYS)}"
+    if binned.ndim != 2 or binned.dtype.kind != "f" or theta.dtype.kind != "f" or binned.shape[1] == 0:
+        return None, f"{CELL_FILE} holds no (runs, bins) float array of returns"
+    return found, ""
+
+
 def load_sweep_cells(out: Path, spec: dict[str, Any]) -> tuple[list[Cell], list[str], list[str]]:
     """The saved cells of a ``multirun`` sweep (``OUT/<label>/seed-<k>/cell.npz``), their names and the
     problems of the cells that are missing.
@@ -209,9 +232,9 @@ def load_sweep_cells(out: Path, spec: dict[str, Any]) -> tuple[list[Cell], list[
     several = len({seed for _, seed in runs}) > 1
     cells, labels, problems = [], [], []
     for label, seed in runs:
-        found = load_cell(Path(out) / label / f"seed-{seed}" / CELL_FILE)
+        found, why = _read_cell(load_cell, Path(out) / label / f"seed-{seed}" / CELL_FILE)
         if found is None:
-            problems.append(f"{label}/seed-{seed}: no {CELL_FILE} (not finished)")
+            problems.append(f"{label}/seed-{seed}: {why}")
             continue
         cells.append(found)
         labels.append(f"{label}_seed{seed}" if several else label)

@@ -73,4 +73,3 @@ def sweep_lock(out: Path) -> Iterator[None]:
                 os.ftruncate(fd, 0)  # released: no holder to name
     finally:
         os.close(fd)  # releases the lock
-
