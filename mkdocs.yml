@@ -86,6 +86,7 @@ nav:
       - Command line: harness/cli.md
       - Comparison specs: harness/spec.md
       - What the harness promises: harness/promises.md
+      - What is trusted: trust.md
   - Results: results.md
   - Benchmarks: benchmarks.md
   - API reference:
