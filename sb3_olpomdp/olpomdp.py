@@ -22,8 +22,8 @@ from stable_baselines3.common.utils import get_device, safe_mean
 
 from sb3_olpomdp.options import ALGORITHM_OPTIONS, BASELINES, OLPOMDPOptions
 from sb3_olpomdp.policies import ALLOWED_ACTION_SPACES, CnnPolicy, MlpPolicy, MultiInputPolicy, OLPOMDPPolicy
-from sb3_olpomdp.score_function import make_score_function
-from sb3_olpomdp.step_rules import StepRule, make_step_rule
+from sb3_olpomdp.score_function import CompiledScore, make_score_function
+from sb3_olpomdp.step_rules import SGD, StepRule, make_step_rule
 
 SelfOLPOMDP = TypeVar("SelfOLPOMDP", bound="OLPOMDP")
 
@@ -245,7 +245,7 @@ class OLPOMDP(BaseAlgorithm):
             self._rng = np.random.default_rng(seed)
 
     def _excluded_save_params(self) -> list[str]:
-        return [*super()._excluded_save_params(), "_score", "_theta"]
+        return [*super()._excluded_save_params(), "_score", "_theta", "_update"]
 
     def learn(
         self: SelfOLPOMDP,
@@ -282,6 +282,7 @@ class OLPOMDP(BaseAlgorithm):
             total_timesteps, callback, reset_num_timesteps, tb_log_name, progress_bar
         )
         self._n_episodes_at_dump = self._episode_num
+        self._setup_step()
         self._start_stats()
         callback.on_training_start(locals(), globals())
         if self.num_timesteps < total_timesteps:
@@ -290,23 +291,80 @@ class OLPOMDP(BaseAlgorithm):
         callback.on_training_end()
         return self
 
-    def _run(self, total_timesteps: int, callback: BaseCallback, log_interval: int | None) -> None:
-        """The loop of Table 1 (lines 3-9), one iteration per vectorised env step."""
-        assert self.env is not None and self.traces is not None and self._rng is not None
+    def _setup_step(self) -> None:
+        """Point the parameters at one flat vector ``theta`` and build the score function and the update of lines
+        7-8 for this ``learn`` (compiled kernels are compiled, or loaded from their cache, here: before the
+        callbacks' clock starts)."""
+        assert self.traces is not None and self._rng is not None
         self._theta = self.policy.flatten_parameters()
         # on the CPU theta is a NumPy view of the parameters; elsewhere a host copy, copied to them after each update
         on_device = self._theta.device.type != "cpu"
         theta = self._theta.cpu().numpy() if on_device else self._theta.numpy()
+        self._score = make_score_function(self.policy, theta, self.n_envs, self._rng, self.closed_form)
+        self._update = self._make_update(theta, on_device)
+
+    def _make_update(self, theta: np.ndarray, on_device: bool) -> Callable[..., bool]:
+        """
+        Table 1 lines 7-8 as ``update(traces, score, signal, alpha, next_traces) -> finite``: line 7's
+        ``z' = beta z + score`` into ``next_traces``, then ``theta`` moved by the step rule's step for
+        ``sum_i signal_i z'_i`` -- unless that step is not finite, when nothing else changes and it returns False.
+
+        With the compiled score (:class:`~sb3_olpomdp.score_function.CompiledScore`) the lines are compiled too
+        (:mod:`sb3_olpomdp.kernels`: all of it for SGD, line 7 and the direction for the adaptive rules).
+
+        :param theta: The flat parameters (a NumPy view of them on the CPU, else a host copy)
+        :param on_device: Whether the policy is off the CPU (``theta`` is then copied to it after each update)
+        :return: The update
+        """
+        assert self.traces is not None and self._step_rule is not None
+        beta, step_rule = np.float32(self.beta), self._step_rule
+        direction = np.empty_like(theta)
+        kernels = self._score.kernels if isinstance(self._score, CompiledScore) else None
+
+        def apply(step_delta: np.ndarray) -> bool:
+            if not math.isfinite(float(step_delta.sum())):  # checked before any state changes: all stays usable
+                return False
+            step_rule.commit()
+            theta[...] += step_delta
+            if on_device:
+                self._theta.copy_(th.from_numpy(theta))
+            return True
+
+        if kernels is not None:
+            zeros, signal = np.zeros_like(self.traces), np.zeros(self.n_envs, np.float32)
+            if type(step_rule) is SGD:  # line 8 as printed: compiled whole
+                kernels.sgd_step(theta.copy(), zeros, zeros, beta, signal, 0.0, zeros.copy(), direction)  # compile now
+
+                def compiled_sgd(traces, grad, signal, alpha, next_traces):  # noqa: ANN001, ANN202
+                    return kernels.sgd_step(theta, traces, grad, beta, signal, alpha, next_traces, direction)
+
+                return compiled_sgd
+            kernels.trace_step(zeros, zeros, beta, signal, zeros.copy(), direction)  # compile or load it now
+
+            def compiled_update(traces, grad, signal, alpha, next_traces):  # noqa: ANN001, ANN202
+                kernels.trace_step(traces, grad, beta, signal, next_traces, direction)
+                return apply(step_rule.delta(direction, alpha))
+
+            return compiled_update
+        ascent_direction = ascent_direction_function(*self.traces.shape)
+
+        def numpy_update(traces, grad, signal, alpha, next_traces):  # noqa: ANN001, ANN202
+            np.multiply(traces, beta, out=next_traces)  # line 7 (eq. 2)
+            next_traces += grad
+            ascent_direction(signal, next_traces, direction)  # line 8 (eq. 7), summed over envs
+            return apply(step_rule.delta(direction, alpha))
+
+        return numpy_update
+
+    def _run(self, total_timesteps: int, callback: BaseCallback, log_interval: int | None) -> None:
+        """The loop of Table 1 (lines 3-9), one iteration per vectorised env step."""
+        assert self.env is not None and self.traces is not None
         traces = self.traces
         next_traces = np.empty_like(traces)  # line 7 is computed here, adopted once the step proves finite
-        self._score = score = make_score_function(self.policy, theta, self.n_envs, self._rng, self.closed_form)
-        env, beta, n_envs = self.env, np.float32(self.beta), self.n_envs
+        score, update = self._score, self._update
+        env, n_envs = self.env, self.n_envs
         constant_lr = isinstance(self.learning_rate, (int, float))
         alpha = float(self.lr_schedule(self._current_progress_remaining))
-        step_rule = self._step_rule
-        assert step_rule is not None
-        direction = np.empty_like(theta)
-        ascent_direction = ascent_direction_function(*traces.shape)
         use_baseline = self.baseline is not None
         self.policy.set_training_mode(False)
         callback.on_rollout_start()
@@ -322,26 +380,17 @@ class OLPOMDP(BaseAlgorithm):
             # Line 6: observe r(i_{t+1})
             new_obs, rewards, dones, infos = env.step(env_actions)
             self.num_timesteps += n_envs
-            # Line 7: z_{t+1} = beta z_t + grad mu_u / mu_u  (eq. 2)
-            np.multiply(traces, beta, out=next_traces)
-            next_traces += score.grad
-            # Line 8: theta_{t+1} = theta_t + alpha r(i_{t+1}) z_{t+1}, summed over envs  (eq. 7)
-            signal = rewards.astype(np.float32, copy=False)
+            # Lines 7-8: z_{t+1} = beta z_t + grad mu_u / mu_u; theta_{t+1} = theta_t + alpha sum_i r_i z_i (eq. 7)
+            signal = np.ascontiguousarray(rewards, dtype=np.float32)
             if use_baseline:  # OLGARB: r - b (b takes in this step's rewards once the step proves finite)
                 signal = signal - np.float32(self.baseline_value)
-            ascent_direction(signal, next_traces, direction)
-            step_delta = step_rule.delta(direction, alpha)
-            if not math.isfinite(float(step_delta.sum())):  # checked before any state changes: all stays usable
+            if not update(traces, score.grad, signal, alpha, next_traces):
                 self._raise_non_finite(rewards, alpha)
-            # the step is finite: adopt the new traces, baseline and step-rule statistics, then move theta
+            # the step was finite and theta has moved: adopt the new traces and baseline
             traces, next_traces = next_traces, traces
             self.traces = traces
             if use_baseline:
                 self._update_baseline(rewards)
-            step_rule.commit()
-            theta += step_delta
-            if on_device:
-                self._theta.copy_(th.from_numpy(theta))
             self._n_steps_since_dump += 1
             if dones.any():
                 if self.trace_reset:

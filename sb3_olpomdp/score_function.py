@@ -24,7 +24,9 @@ choose the same actions.
 
 from __future__ import annotations
 
+import os
 from collections.abc import Callable
+from types import ModuleType
 
 import numpy as np
 import torch as th
@@ -256,13 +258,18 @@ class ClosedFormScore(_Score):
             and all(isinstance(m, nn.Linear) or numpy_activation(m) is not None for m in policy.mlp_extractor)
         )
 
-    def __call__(self, obs: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    def inputs(self, obs: np.ndarray) -> np.ndarray:
+        """The observations as SB3's ``preprocess_obs`` and ``FlattenExtractor`` make them: one float32 row per env
+        (before the policy's ``obs_scale``)."""
         if self.features is not None:
-            h = self.features(obs)
-        else:
-            h = np.asarray(obs, dtype=np.float32).reshape(self.n_envs, -1)
-            if self.image_scale is not None:
-                h = h / self.image_scale  # SB3's normalize_images
+            return self.features(obs)
+        h = np.asarray(obs, dtype=np.float32).reshape(self.n_envs, -1)
+        if self.image_scale is not None:
+            h = h / self.image_scale  # SB3's normalize_images
+        return h
+
+    def __call__(self, obs: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        h = self.inputs(obs)
         if self.obs_scale is not None:
             h = h * self.obs_scale  # the policy's fixed input scale (float32, as extract_features)
         # Forward pass of Fig. 1, keeping each layer's input y, pre-activation and output
@@ -336,6 +343,106 @@ CLOSED_FORM_DISTRIBUTIONS = (
 )
 
 
+#: Environment variable choosing the closed form's implementation: ``numba`` (the default, when numba imports)
+#: or ``numpy`` (:class:`ClosedFormScore` and NumPy updates, e.g. to compare the two)
+KERNELS_ENV = "SB3_OLPOMDP_KERNELS"
+
+
+def compiled_kernels() -> ModuleType | None:
+    """:mod:`sb3_olpomdp.kernels`, or None when numba is not installed or ``SB3_OLPOMDP_KERNELS=numpy``."""
+    choice = os.environ.get(KERNELS_ENV, "numba")
+    if choice not in ("numba", "numpy"):
+        raise ValueError(f"{KERNELS_ENV}={choice!r} is not allowed: use 'numba' (compiled, the default) or 'numpy'")
+    if choice == "numpy":
+        return None
+    try:
+        from sb3_olpomdp import kernels
+    except ImportError:  # numba is not installed: the NumPy closed form
+        return None
+    return kernels
+
+
+class CompiledScore(ClosedFormScore):
+    """
+    :class:`ClosedFormScore`'s draw and score (eq. 2-6) as one compiled call per step for all envs
+    (:mod:`sb3_olpomdp.kernels`), with the same generator calls, so the same seed draws the same actions.
+
+    :param policy: The policy; its parameters must already be views into ``theta``
+    :param theta: NumPy view of the flat parameter vector
+    :param n_envs: Number of environments (one score row each)
+    :param rng: Generator for the action draws
+    :param kernels: The module :func:`compiled_kernels` returns
+    """
+
+    def __init__(
+        self, policy: OLPOMDPPolicy, theta: np.ndarray, n_envs: int, rng: np.random.Generator, kernels: ModuleType
+    ):
+        super().__init__(policy, theta, n_envs, rng)
+        self.kernels = kernels
+        self.theta = theta
+        offsets = _offsets(policy)
+        linears = [m for m in policy.mlp_extractor if isinstance(m, nn.Linear)] + [policy.action_net]
+        codes = [kernels.activation_code(m) for m in policy.mlp_extractor if not isinstance(m, nn.Linear)]
+        codes.append((kernels.IDENTITY, 0.0))  # the linear output layer (Sec. 3.3)
+        rows, in_offset = [], 0
+        for lin, (code, _) in zip(linears, codes):
+            w_off, b_off = offsets[id(lin.weight)][0], offsets[id(lin.bias)][0]
+            rows.append((w_off, b_off, lin.in_features, lin.out_features, in_offset, code))
+            in_offset += lin.in_features
+        #: The layer table of :mod:`sb3_olpomdp.kernels` (``LAYER_COLUMNS``) and each layer's activation parameter
+        self.table = np.array(rows, dtype=np.int64)
+        self.activation_params = np.array([param for _, param in codes], dtype=np.float32)
+        self.work = np.zeros((3, n_envs, in_offset + linears[-1].out_features), dtype=np.float32)
+        n_inputs = linears[0].in_features
+        self.scale = np.ones(n_inputs, np.float32) if self.obs_scale is None else self.obs_scale.reshape(n_inputs)
+        dist = policy.action_dist
+        self.n_outputs = linears[-1].out_features
+        self.softmax = isinstance(dist, (CategoricalDistribution, MultiCategoricalDistribution))
+        self.discrete = isinstance(dist, CategoricalDistribution)
+        dims = dist.action_dims if isinstance(dist, MultiCategoricalDistribution) else [self.n_outputs]
+        self.block_bounds = np.cumsum([0, *dims]).astype(np.int64)
+        self.log_std_offset = offsets[id(policy.log_std)][0] if self.gaussian else 0
+        self._call_kernel(np.zeros((n_envs, n_inputs), np.float32), self._draw(np.zeros))  # compile or load it now
+
+    @staticmethod
+    def supports(policy: nn.Module, kernels: ModuleType) -> bool:  # type: ignore[override]
+        """Whether ``policy`` is covered by :class:`ClosedFormScore` with activations the kernels know."""
+        return ClosedFormScore.supports(policy) and all(
+            isinstance(m, nn.Linear) or kernels.activation_code(m) is not None for m in policy.mlp_extractor
+        )
+
+    def _draw(self, draw: Callable[..., np.ndarray] | None = None) -> np.ndarray:
+        """This step's draws from the generator, as the NumPy path makes them (``draw``: instead of the generator)."""
+        if self.softmax:  # one uniform per soft-max, inverted through its CDF
+            return (draw or self.rng.random)((self.n_envs, len(self.block_bounds) - 1), dtype=np.float32)
+        if self.gaussian:
+            return (draw or self.rng.standard_normal)((self.n_envs, self.n_outputs), dtype=np.float32)
+        return (draw or self.rng.random)((self.n_envs, self.n_outputs), dtype=np.float32)  # Bernoullis
+
+    def _call_kernel(self, x: np.ndarray, draws: np.ndarray) -> tuple[np.ndarray, float]:
+        """The actions and the mean entropy over envs; the score into :attr:`grad`."""
+        k = self.kernels
+        if self.softmax:
+            actions = np.empty(draws.shape, dtype=np.int64)
+            entropy = k.softmax_score(
+                self.theta, self.table, self.activation_params, x, self.scale, draws, self.block_bounds, self.grad,
+                self.work, actions,
+            )  # fmt: skip
+            return (actions.reshape(self.n_envs) if self.discrete else actions), entropy
+        actions = np.empty(draws.shape, dtype=np.float32)
+        entropy = k.float_score(
+            self.theta, self.table, self.activation_params, x, self.scale, draws, self.gaussian, self.log_std_offset,
+            self.grad, self.work, actions,
+        )  # fmt: skip
+        return actions, entropy
+
+    def __call__(self, obs: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        x = np.ascontiguousarray(self.inputs(obs), dtype=np.float32)
+        actions, entropy = self._call_kernel(x, self._draw())
+        self.entropy_sum += entropy
+        return actions, self.env_actions(actions)
+
+
 class AutogradScore(_Score):
     """
     ``grad log mu_u(theta, y)`` from ``torch.autograd``, for policies :class:`ClosedFormScore` does not cover.
@@ -370,7 +477,11 @@ class AutogradScore(_Score):
 def make_score_function(
     policy: OLPOMDPPolicy, theta: np.ndarray, n_envs: int, rng: np.random.Generator, closed_form: bool = True
 ) -> ClosedFormScore | AutogradScore:
-    """The closed-form score where the policy allows it (and ``closed_form``), else the autograd one."""
+    """The closed-form score where the policy allows it (and ``closed_form``), compiled when numba is there (see
+    :data:`KERNELS_ENV`); else the autograd one."""
     if closed_form and ClosedFormScore.supports(policy):
+        kernels = compiled_kernels()
+        if kernels is not None and CompiledScore.supports(policy, kernels):
+            return CompiledScore(policy, theta, n_envs, rng, kernels)
         return ClosedFormScore(policy, theta, n_envs, rng)
     return AutogradScore(policy, n_envs, rng)
