@@ -9,9 +9,13 @@ Here the same arithmetic is one compiled call per step for all envs:
   ``d_j - Pr_j`` of eq. (4), back-propagated with eq. (5)-(6), each weight's entry ``delta_j * y`` (eq. 2);
 * :func:`float_score` -- ``Box`` (diagonal Gaussian) and ``MultiBinary`` (Bernoulli) actions, the same with
   their output-layer errors (``(u - o) / std^2`` and ``u - sigmoid(o)``);
-* :func:`sgd_step` -- Table 1 lines 7-8: ``z' = beta z + score``, ``theta += alpha sum_i r_i z'_i``, applied
-  only if every new parameter is finite (else nothing moves and it returns False);
-* :func:`trace_step` -- line 7 and the ascent direction ``sum_i r_i z'_i``, for the adaptive step rules.
+* :func:`sgd_step` -- Table 1 line 8: ``theta += alpha sum_i r_i z_i`` (eq. 7), applied only if every new
+  parameter is finite (else nothing moves and it returns False).
+
+The score kernels write line 7 as they back-propagate, ``z'_i = beta z_i + score_i`` into an output array
+(``traces`` untouched): the score itself is never stored, and line 8 then reads ``z'`` once. With ``beta = 0``
+and zero traces the output is the score. Each of these arrays is ``n_envs x n_params`` (147 KB for 8 envs and
+SB3's ``[64, 64]`` on CartPole), and the passes over them, not the arithmetic, are most of a step's time.
 
 The network is described by a table of its linear layers (:data:`LAYER_COLUMNS`, one row per layer: the offsets
 of its weights and bias in the flat parameter vector ``theta``, its sizes, the offset of its input in the
@@ -19,9 +23,9 @@ per-env work rows and its activation's code, :data:`ACTIVATIONS`). ``theta``, th
 flat vectors the caller already has (``theta`` a NumPy view of the torch parameters), so the torch policy sees
 every update. The kernels are compiled on first use and cached on disk (:mod:`sb3_olpomdp._numba_cache`).
 
-Reductions are compiled with ``fastmath`` reassociation and contraction (sums vectorised, fused multiply-adds):
-results differ from NumPy's in float32 rounding only. NaN and infinity keep their IEEE meaning (no ``nnan`` or
-``ninf``), which the finite checks rely on.
+The score kernels are compiled with ``fastmath`` reassociation and contraction (sums vectorised, fused
+multiply-adds): results differ from NumPy's in float32 rounding only. NaN and infinity keep their IEEE meaning
+(:data:`FASTMATH`), so a non-finite score reaches :func:`sgd_step`, whose finite test sees it.
 """
 
 from __future__ import annotations
@@ -32,8 +36,12 @@ from torch import nn
 
 from sb3_olpomdp._numba_cache import njit_cached
 
-#: fastmath flags: reassociation (vectorised sums), contraction (FMA), no signed zeros; never nnan/ninf
-FASTMATH = {"reassoc", "contract", "nsz"}
+#: fastmath flags of the score kernels: reassociation (vectorised sums) and contraction (fused multiply-adds).
+#: Never ``nnan``/``ninf``, and never ``nsz`` with ``reassoc``: together they let LLVM fold ``x - x`` to 0, and so
+#: a NaN or infinity test to "finite".
+FASTMATH = {"reassoc", "contract"}
+#: The update's flags: contraction only (it has no sums to vectorise, and it tests for finite numbers)
+CONTRACT = {"contract"}
 
 #: Hidden-layer activation codes (the output layer is linear: ``IDENTITY``)
 IDENTITY, TANH, RELU, LEAKY_RELU, ELU, SIGMOID, SILU = range(7)
@@ -127,22 +135,23 @@ def _forward(theta, layers, params, x, scale, acts, pres):  # noqa: ANN001, ANN2
 
 
 @numba.njit(fastmath=FASTMATH)
-def _backward(theta, layers, params, acts, pres, deltas, grad):  # noqa: ANN001, ANN202
-    """Eq. (5)-(6) for one env: from the output error in ``deltas`` (at the output's offset), every weight's
-    score ``delta_j * y`` (eq. 2) and every bias's ``delta_j`` into ``grad``."""
+def _backward(theta, layers, params, acts, pres, deltas, z, beta, out):  # noqa: ANN001, ANN202
+    """Eq. (5)-(6) for one env, from the output error in ``deltas`` (at the output's offset): every weight's score
+    ``delta_j * y`` (eq. 2) and every bias's ``delta_j``, written as line 7's ``beta z + score`` into ``out``."""
     for k in range(layers.shape[0] - 1, -1, -1):
         w_off, b_off, n_in, n_out = layers[k, W_OFF], layers[k, B_OFF], layers[k, N_IN], layers[k, N_OUT]
         in_off = layers[k, IN_OFF]
         y = acts[in_off : in_off + n_in]
         delta = deltas[in_off + n_in : in_off + n_in + n_out]
-        grad_b = grad[b_off : b_off + n_out]
+        z_b, out_b = z[b_off : b_off + n_out], out[b_off : b_off + n_out]
         for j in range(n_out):
-            grad_b[j] = delta[j]
+            out_b[j] = beta * z_b[j] + delta[j]
         for j in range(n_out):
             d = delta[j]
-            grad_w = grad[w_off + j * n_in : w_off + (j + 1) * n_in]
+            z_w = z[w_off + j * n_in : w_off + (j + 1) * n_in]
+            out_w = out[w_off + j * n_in : w_off + (j + 1) * n_in]
             for m in range(n_in):
-                grad_w[m] = d * y[m]
+                out_w[m] = beta * z_w[m] + d * y[m]
         if k > 0:  # delta of the layer below: phi'(a) * sum_j delta_j w_jm  (eq. 6)
             below = deltas[in_off : in_off + n_in]
             for m in range(n_in):
@@ -159,9 +168,9 @@ def _backward(theta, layers, params, acts, pres, deltas, grad):  # noqa: ANN001,
 
 
 @njit_cached(fastmath=FASTMATH)
-def softmax_score(theta, layers, params, x, scale, uniforms, blocks, grad, work, actions):  # noqa: ANN001, ANN201
+def softmax_score(theta, layers, params, x, scale, uniforms, blocks, traces, beta, out, work, actions):  # noqa: ANN001, ANN201, E501
     """
-    Draw ``u ~ mu(theta, y)`` per env from one soft-max per block of outputs and write ``grad log mu_u``.
+    Draw ``u ~ mu(theta, y)`` per env from one soft-max per block of outputs; ``beta z + grad log mu_u`` into ``out``.
 
     :param theta: The flat parameters (float32)
     :param layers: The layer table (int64, one row per linear layer, :data:`LAYER_COLUMNS`)
@@ -170,7 +179,9 @@ def softmax_score(theta, layers, params, x, scale, uniforms, blocks, grad, work,
     :param scale: Per-input factors (float32)
     :param uniforms: One uniform in [0, 1) per env and block (float32), inverted through the block's CDF
     :param blocks: The blocks' output boundaries (int64, ``[0, n]`` for a Discrete action)
-    :param grad: Out: the score, one row per env, laid out like ``theta``
+    :param traces: The traces ``z``, one row per env, laid out like ``theta`` (read only)
+    :param beta: The trace discount (float32)
+    :param out: Out: ``beta z + score`` (Table 1, line 7), one row per env
     :param work: Scratch of shape (3, n_envs, width): layer inputs, pre-activations, errors
     :param actions: Out: the drawn index per env and block (int64)
     :return: The policy's entropy summed over blocks, averaged over envs
@@ -203,14 +214,14 @@ def softmax_score(theta, layers, params, x, scale, uniforms, blocks, grad, work,
             chosen = min(count, hi - lo - 1)
             actions[i, b] = chosen
             deltas[lo + chosen] += 1.0
-        _backward(theta, layers, params, acts, pres, deltas, grad[i])
+        _backward(theta, layers, params, acts, pres, deltas, traces[i], beta, out[i])
     return entropy / n_envs
 
 
 @njit_cached(fastmath=FASTMATH)
-def float_score(theta, layers, params, x, scale, draws, gaussian, log_std_offset, grad, work, actions):  # noqa: ANN001, ANN201
+def float_score(theta, layers, params, x, scale, draws, gaussian, log_std_offset, traces, beta, out, work, actions):  # noqa: ANN001, ANN201, E501
     """
-    Draw a Gaussian (``Box``) or Bernoulli (``MultiBinary``) action per env and write ``grad log mu_u``.
+    Draw a Gaussian (``Box``) or Bernoulli (``MultiBinary``) action per env; ``beta z + grad log mu_u`` into ``out``.
 
     Gaussian: ``u = o + std * N(0, 1)``, ``d log mu / d o = (u - o) / std^2`` and, for the log standard
     deviations, ``((u - o) / std)^2 - 1``. Bernoulli: ``u = 1`` where a uniform falls below ``sigmoid(o)``,
@@ -224,7 +235,9 @@ def float_score(theta, layers, params, x, scale, draws, gaussian, log_std_offset
     :param draws: Standard normal (Gaussian) or uniform (Bernoulli) draws, one per env and output (float32)
     :param gaussian: Gaussian (True) or Bernoulli (False)
     :param log_std_offset: The offset of the log standard deviations in ``theta`` (Gaussian only)
-    :param grad: Out: the score, one row per env
+    :param traces: The traces ``z``, one row per env (read only)
+    :param beta: The trace discount (float32)
+    :param out: Out: ``beta z + score`` (Table 1, line 7), one row per env
     :param work: Scratch of shape (3, n_envs, width)
     :param actions: Out: the actions (float32), one row per env
     :return: The policy's entropy averaged over envs
@@ -244,7 +257,7 @@ def float_score(theta, layers, params, x, scale, draws, gaussian, log_std_offset
                 std = np.exp(theta[log_std_offset + j])
                 u = mean + std * draws[i, j]
                 standardized = (u - mean) / std
-                grad[i, log_std_offset + j] = standardized * standardized - one
+                out[i, log_std_offset + j] = beta * traces[i, log_std_offset + j] + (standardized * standardized - one)
                 deltas[o + j] = standardized / std
             else:
                 p = one / (one + np.exp(-mean))
@@ -253,60 +266,32 @@ def float_score(theta, layers, params, x, scale, draws, gaussian, log_std_offset
                 softplus = max(mean, np.float32(0.0)) + np.log1p(np.exp(-abs(mean)))
                 entropy += (softplus - mean * p) / n_envs
             actions[i, j] = u
-        _backward(theta, layers, params, acts, pres, deltas, grad[i])
+        _backward(theta, layers, params, acts, pres, deltas, traces[i], beta, out[i])
     return entropy
 
 
-@numba.njit(fastmath=FASTMATH)
-def _traces_and_direction(traces, grad, beta, signal, next_traces, direction):  # noqa: ANN001, ANN202
-    """Line 7, ``z'_i = beta z_i + score_i``, into ``next_traces``; ``direction = sum_i signal_i z'_i``."""
-    b = np.float32(beta)
-    for i in range(traces.shape[0]):
-        z, g, z_next, s = traces[i], grad[i], next_traces[i], signal[i]
-        if i == 0:
-            for p in range(z.shape[0]):
-                z_next[p] = b * z[p] + g[p]
-                direction[p] = s * z_next[p]
-        else:
-            for p in range(z.shape[0]):
-                z_next[p] = b * z[p] + g[p]
-                direction[p] += s * z_next[p]
-
-
-@njit_cached(fastmath=FASTMATH)
-def trace_step(traces, grad, beta, signal, next_traces, direction):  # noqa: ANN001, ANN201
+@njit_cached(fastmath=CONTRACT)
+def sgd_step(theta, traces, signal, alpha, delta):  # noqa: ANN001, ANN201
     """
-    Table 1 line 7 (eq. 2) and the ascent direction of line 8, for a step rule applied by the caller.
+    Table 1 line 8 (eq. 7), summed over envs: ``theta += alpha sum_i signal_i z_i``, if every new entry is finite.
 
-    :param traces: The traces ``z``, one row per env (float32, read only)
-    :param grad: The score of this step, one row per env (float32)
-    :param beta: The trace discount
-    :param signal: The reward (minus the baseline) per env (float32)
-    :param next_traces: Out: ``beta z + score``
-    :param direction: Out: ``sum_i signal_i next_traces_i``
-    """
-    _traces_and_direction(traces, grad, beta, signal, next_traces, direction)
-
-
-@njit_cached(fastmath=FASTMATH)
-def sgd_step(theta, traces, grad, beta, signal, alpha, next_traces, delta):  # noqa: ANN001, ANN201
-    """
-    Table 1 lines 7-8: ``z' = beta z + score`` and ``theta += alpha sum_i signal_i z'_i`` (eq. 7), if finite.
-
-    ``theta`` changes only if every one of its new entries is finite; the caller adopts ``next_traces`` when
-    this returns True, so a non-finite step leaves the learner state as it was.
+    ``theta`` changes only if every one of its new entries is finite, so a non-finite step (a NaN reward, an
+    overflow) leaves it as it was and the caller can name the cause.
 
     :param theta: The flat parameters (float32, updated in place)
-    :param traces: The traces ``z``, one row per env (float32, read only)
-    :param grad: The score of this step, one row per env (float32)
-    :param beta: The trace discount
+    :param traces: The traces ``z_{t+1}`` of line 7, one row per env (float32)
     :param signal: The reward (minus the baseline) per env (float32)
     :param alpha: The step size
-    :param next_traces: Out: ``beta z + score``
-    :param delta: Scratch: the step ``alpha sum_i signal_i z'_i``
+    :param delta: Scratch: the step ``alpha sum_i signal_i z_i``
     :return: Whether the step was finite (and applied)
     """
-    _traces_and_direction(traces, grad, beta, signal, next_traces, delta)
+    z, s = traces[0], signal[0]
+    for p in range(z.shape[0]):
+        delta[p] = s * z[p]
+    for i in range(1, traces.shape[0]):
+        z, s = traces[i], signal[i]
+        for p in range(z.shape[0]):
+            delta[p] += s * z[p]
     a = np.float32(alpha)
     finite = True
     for p in range(theta.shape[0]):

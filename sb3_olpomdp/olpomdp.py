@@ -292,9 +292,9 @@ class OLPOMDP(BaseAlgorithm):
         return self
 
     def _setup_step(self) -> None:
-        """Point the parameters at one flat vector ``theta`` and build the score function and the update of lines
-        7-8 for this ``learn`` (compiled kernels are compiled, or loaded from their cache, here: before the
-        callbacks' clock starts)."""
+        """Point the parameters at one flat vector ``theta`` and build the score function (Table 1 lines 5 and 7)
+        and the update (line 8) for this ``learn``. Compiled kernels are compiled, or loaded from their cache,
+        here: before the callbacks' clock starts."""
         assert self.traces is not None and self._rng is not None
         self._theta = self.policy.flatten_parameters()
         # on the CPU theta is a NumPy view of the parameters; elsewhere a host copy, copied to them after each update
@@ -303,25 +303,36 @@ class OLPOMDP(BaseAlgorithm):
         self._score = make_score_function(self.policy, theta, self.n_envs, self._rng, self.closed_form)
         self._update = self._make_update(theta, on_device)
 
-    def _make_update(self, theta: np.ndarray, on_device: bool) -> Callable[..., bool]:
+    def _make_update(self, theta: np.ndarray, on_device: bool) -> Callable[[np.ndarray, np.ndarray, float], bool]:
         """
-        Table 1 lines 7-8 as ``update(traces, score, signal, alpha, next_traces) -> finite``: line 7's
-        ``z' = beta z + score`` into ``next_traces``, then ``theta`` moved by the step rule's step for
-        ``sum_i signal_i z'_i`` -- unless that step is not finite, when nothing else changes and it returns False.
+        Table 1 line 8 as ``update(traces, signal, alpha) -> finite``: ``theta`` moved by the step rule's step for
+        the ascent direction ``sum_i signal_i z_i`` (eq. 7 summed over envs) -- unless that step is not finite,
+        when nothing changes and it returns False.
 
-        With the compiled score (:class:`~sb3_olpomdp.score_function.CompiledScore`) the lines are compiled too
-        (:mod:`sb3_olpomdp.kernels`: all of it for SGD, line 7 and the direction for the adaptive rules).
+        With the compiled score (:class:`~sb3_olpomdp.score_function.CompiledScore`) and SGD, the line is compiled
+        too (:func:`sb3_olpomdp.kernels.sgd_step`).
 
         :param theta: The flat parameters (a NumPy view of them on the CPU, else a host copy)
         :param on_device: Whether the policy is off the CPU (``theta`` is then copied to it after each update)
         :return: The update
         """
         assert self.traces is not None and self._step_rule is not None
-        beta, step_rule = np.float32(self.beta), self._step_rule
+        step_rule = self._step_rule
         direction = np.empty_like(theta)
-        kernels = self._score.kernels if isinstance(self._score, CompiledScore) else None
+        if isinstance(self._score, CompiledScore) and type(step_rule) is SGD:  # line 8 as printed, compiled
+            kernels = self._score.kernels
+            no_signal = np.zeros(self.n_envs, np.float32)
+            kernels.sgd_step(theta.copy(), np.zeros_like(self.traces), no_signal, 0.0, direction)  # compile it now
 
-        def apply(step_delta: np.ndarray) -> bool:
+            def compiled_sgd(traces: np.ndarray, signal: np.ndarray, alpha: float) -> bool:
+                return kernels.sgd_step(theta, traces, signal, alpha, direction)
+
+            return compiled_sgd
+        ascent_direction = ascent_direction_function(*self.traces.shape)
+
+        def update(traces: np.ndarray, signal: np.ndarray, alpha: float) -> bool:
+            ascent_direction(signal, traces, direction)
+            step_delta = step_rule.delta(direction, alpha)
             if not math.isfinite(float(step_delta.sum())):  # checked before any state changes: all stays usable
                 return False
             step_rule.commit()
@@ -330,31 +341,7 @@ class OLPOMDP(BaseAlgorithm):
                 self._theta.copy_(th.from_numpy(theta))
             return True
 
-        if kernels is not None:
-            zeros, signal = np.zeros_like(self.traces), np.zeros(self.n_envs, np.float32)
-            if type(step_rule) is SGD:  # line 8 as printed: compiled whole
-                kernels.sgd_step(theta.copy(), zeros, zeros, beta, signal, 0.0, zeros.copy(), direction)  # compile now
-
-                def compiled_sgd(traces, grad, signal, alpha, next_traces):  # noqa: ANN001, ANN202
-                    return kernels.sgd_step(theta, traces, grad, beta, signal, alpha, next_traces, direction)
-
-                return compiled_sgd
-            kernels.trace_step(zeros, zeros, beta, signal, zeros.copy(), direction)  # compile or load it now
-
-            def compiled_update(traces, grad, signal, alpha, next_traces):  # noqa: ANN001, ANN202
-                kernels.trace_step(traces, grad, beta, signal, next_traces, direction)
-                return apply(step_rule.delta(direction, alpha))
-
-            return compiled_update
-        ascent_direction = ascent_direction_function(*self.traces.shape)
-
-        def numpy_update(traces, grad, signal, alpha, next_traces):  # noqa: ANN001, ANN202
-            np.multiply(traces, beta, out=next_traces)  # line 7 (eq. 2)
-            next_traces += grad
-            ascent_direction(signal, next_traces, direction)  # line 8 (eq. 7), summed over envs
-            return apply(step_rule.delta(direction, alpha))
-
-        return numpy_update
+        return update
 
     def _run(self, total_timesteps: int, callback: BaseCallback, log_interval: int | None) -> None:
         """The loop of Table 1 (lines 3-9), one iteration per vectorised env step."""
@@ -362,7 +349,7 @@ class OLPOMDP(BaseAlgorithm):
         traces = self.traces
         next_traces = np.empty_like(traces)  # line 7 is computed here, adopted once the step proves finite
         score, update = self._score, self._update
-        env, n_envs = self.env, self.n_envs
+        env, beta, n_envs = self.env, np.float32(self.beta), self.n_envs
         constant_lr = isinstance(self.learning_rate, (int, float))
         alpha = float(self.lr_schedule(self._current_progress_remaining))
         use_baseline = self.baseline is not None
@@ -375,16 +362,17 @@ class OLPOMDP(BaseAlgorithm):
             self._last_alpha = alpha
             obs = self._last_obs
             _check_finite_obs(obs, self.num_timesteps)
-            # Lines 4-5: observe y_t and draw u_t ~ mu(theta, y_t); the score grad mu_u / mu_u at theta_t
-            actions, env_actions = score(obs)
+            # Lines 4-5: observe y_t and draw u_t ~ mu(theta, y_t); line 7 (it needs no reward):
+            # z_{t+1} = beta z_t + grad mu_u / mu_u at theta_t (eq. 2), into next_traces
+            actions, env_actions = score.step(obs, traces, beta, next_traces)
             # Line 6: observe r(i_{t+1})
             new_obs, rewards, dones, infos = env.step(env_actions)
             self.num_timesteps += n_envs
-            # Lines 7-8: z_{t+1} = beta z_t + grad mu_u / mu_u; theta_{t+1} = theta_t + alpha sum_i r_i z_i (eq. 7)
+            # Line 8: theta_{t+1} = theta_t + alpha r(i_{t+1}) z_{t+1}, summed over envs  (eq. 7)
             signal = np.ascontiguousarray(rewards, dtype=np.float32)
             if use_baseline:  # OLGARB: r - b (b takes in this step's rewards once the step proves finite)
                 signal = signal - np.float32(self.baseline_value)
-            if not update(traces, score.grad, signal, alpha, next_traces):
+            if not update(next_traces, signal, alpha):
                 self._raise_non_finite(rewards, alpha)
             # the step was finite and theta has moved: adopt the new traces and baseline
             traces, next_traces = next_traces, traces

@@ -184,6 +184,26 @@ class _Score:
         if isinstance(action_space, spaces.Box):
             self._low, self._high = action_space.low, action_space.high
 
+    def __call__(self, obs: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        raise NotImplementedError
+
+    def step(
+        self, obs: np.ndarray, traces: np.ndarray, beta: np.float32, next_traces: np.ndarray
+    ) -> tuple[np.ndarray, np.ndarray]:
+        """
+        Table 1 lines 5 and 7: draw ``u_t ~ mu(theta, y_t)`` and write ``z_{t+1} = beta z_t + grad mu_u / mu_u``.
+
+        :param obs: The observations ``y_t``, one per env
+        :param traces: The traces ``z_t``, one row per env (left as they are)
+        :param beta: The trace discount
+        :param next_traces: Out: ``z_{t+1}``
+        :return: The actions and the actions as sent to the env
+        """
+        actions, env_actions = self(obs)
+        np.multiply(traces, beta, out=next_traces)
+        next_traces += self.grad
+        return actions, env_actions
+
     def env_actions(self, actions: np.ndarray) -> np.ndarray:
         """Actions as sent to the env: Gaussian samples are clipped to the Box bounds (like SB3's PPO)."""
         if self._low is None:
@@ -402,7 +422,10 @@ class CompiledScore(ClosedFormScore):
         dims = dist.action_dims if isinstance(dist, MultiCategoricalDistribution) else [self.n_outputs]
         self.block_bounds = np.cumsum([0, *dims]).astype(np.int64)
         self.log_std_offset = offsets[id(policy.log_std)][0] if self.gaussian else 0
-        self._call_kernel(np.zeros((n_envs, n_inputs), np.float32), self._draw(np.zeros))  # compile or load it now
+        self._no_traces: np.ndarray | None = None
+        # compile the kernel, or load it from the cache, now (the draws are zeros: the generator is not used)
+        self._call_kernel(np.zeros((n_envs, n_inputs), np.float32), self._draw(np.zeros), self.grad, np.float32(0.0),
+                          self.grad)  # fmt: skip
 
     @staticmethod
     def supports(policy: nn.Module, kernels: ModuleType) -> bool:  # type: ignore[override]
@@ -419,28 +442,39 @@ class CompiledScore(ClosedFormScore):
             return (draw or self.rng.standard_normal)((self.n_envs, self.n_outputs), dtype=np.float32)
         return (draw or self.rng.random)((self.n_envs, self.n_outputs), dtype=np.float32)  # Bernoullis
 
-    def _call_kernel(self, x: np.ndarray, draws: np.ndarray) -> tuple[np.ndarray, float]:
-        """The actions and the mean entropy over envs; the score into :attr:`grad`."""
+    def _call_kernel(
+        self, x: np.ndarray, draws: np.ndarray, traces: np.ndarray, beta: np.float32, out: np.ndarray
+    ) -> tuple[np.ndarray, float]:
+        """The actions and the mean entropy over envs; ``beta traces + score`` into ``out``."""
         k = self.kernels
         if self.softmax:
             actions = np.empty(draws.shape, dtype=np.int64)
             entropy = k.softmax_score(
-                self.theta, self.table, self.activation_params, x, self.scale, draws, self.block_bounds, self.grad,
-                self.work, actions,
+                self.theta, self.table, self.activation_params, x, self.scale, draws, self.block_bounds, traces,
+                beta, out, self.work, actions,
             )  # fmt: skip
             return (actions.reshape(self.n_envs) if self.discrete else actions), entropy
         actions = np.empty(draws.shape, dtype=np.float32)
         entropy = k.float_score(
             self.theta, self.table, self.activation_params, x, self.scale, draws, self.gaussian, self.log_std_offset,
-            self.grad, self.work, actions,
+            traces, beta, out, self.work, actions,
         )  # fmt: skip
         return actions, entropy
 
-    def __call__(self, obs: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    def step(
+        self, obs: np.ndarray, traces: np.ndarray, beta: np.float32, next_traces: np.ndarray
+    ) -> tuple[np.ndarray, np.ndarray]:
+        """Table 1 lines 5 and 7 in one compiled call: the score goes into ``next_traces`` only (not :attr:`grad`)."""
         x = np.ascontiguousarray(self.inputs(obs), dtype=np.float32)
-        actions, entropy = self._call_kernel(x, self._draw())
+        actions, entropy = self._call_kernel(x, self._draw(), traces, beta, next_traces)
         self.entropy_sum += entropy
         return actions, self.env_actions(actions)
+
+    def __call__(self, obs: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """The draw and the score alone (into :attr:`grad`): :meth:`step` from zero traces."""
+        if self._no_traces is None:
+            self._no_traces = np.zeros_like(self.grad)
+        return self.step(obs, self._no_traces, np.float32(0.0), self.grad)
 
 
 class AutogradScore(_Score):
