@@ -20,7 +20,25 @@ from torch import nn
 
 from sb3_olpomdp import OLPOMDP, OLPOMDPPolicy
 from sb3_olpomdp.harness.dropin_envs import make_identity_image
-from sb3_olpomdp.score_function import AutogradScore, ClosedFormScore, make_score_function
+from sb3_olpomdp.score_function import (
+    KERNELS_ENV,
+    AutogradScore,
+    ClosedFormScore,
+    CompiledScore,
+    make_score_function,
+)
+
+#: The closed form's two implementations: compiled (numba, the default) and NumPy (the fallback without numba)
+CLOSED_FORMS = {"numba": CompiledScore, "numpy": ClosedFormScore}
+
+
+@pytest.fixture(params=list(CLOSED_FORMS))
+def closed_form(request, monkeypatch):
+    """Run the test with each implementation of the closed form; the score class it must get."""
+    if request.param == "numba":
+        pytest.importorskip("numba")
+    monkeypatch.setenv(KERNELS_ENV, request.param)
+    return CLOSED_FORMS[request.param]
 
 
 def bit_flipping_images():
@@ -45,6 +63,7 @@ def run_and_compare(
     trace_reset=False,
     seed=1,
     policy="MlpPolicy",
+    score_class=None,
     **variant,
 ):
     env = make_vec_env(env_id, n_envs=n_envs, seed=seed)
@@ -62,6 +81,8 @@ def run_and_compare(
     record = RecordSteps()
     model.learn(steps * n_envs, callback=record)
     assert len(record.steps) == steps
+    if score_class is not None:  # the implementation under test is the one that ran
+        assert type(model._score) is score_class
     reference_variant = dict(variant)
     if "step_rule" in reference_variant:
         reference_variant["optimizer"] = reference_variant.pop("step_rule")
@@ -76,32 +97,36 @@ def run_and_compare(
 
 
 @pytest.mark.parametrize("n_envs", [1, 3])
-def test_softmax_update_matches_table1(n_envs):
-    model, _ = run_and_compare("URIS/TargetFollowingFixed-v0", n_envs, PAPER_NET)
+def test_softmax_update_matches_table1(n_envs, closed_form):
+    model, _ = run_and_compare("URIS/TargetFollowingFixed-v0", n_envs, PAPER_NET, score_class=closed_form)
     assert isinstance(model._score, ClosedFormScore)
 
 
-def test_trace_reset_matches_table1_with_reset():
+def test_trace_reset_matches_table1_with_reset(closed_form):
     # short episodes so that resets happen inside the compared window
-    run_and_compare("CartPole-v1", 2, PAPER_NET, steps=150, alpha=1e-3, beta=0.95, trace_reset=True)
+    run_and_compare(
+        "CartPole-v1", 2, PAPER_NET, steps=150, alpha=1e-3, beta=0.95, trace_reset=True, score_class=closed_form
+    )
 
 
 @pytest.mark.parametrize("activation", [nn.ReLU, nn.ELU, nn.LeakyReLU, nn.Sigmoid, nn.SiLU])
-def test_closed_form_for_other_activations(activation):
-    run_and_compare("CartPole-v1", 2, dict(net_arch=[8, 5], activation_fn=activation), steps=100)
+def test_closed_form_for_other_activations(activation, closed_form):
+    net = dict(net_arch=[8, 5], activation_fn=activation)
+    run_and_compare("CartPole-v1", 2, net, steps=100, score_class=closed_form)
 
 
 @pytest.mark.parametrize("n_envs", [1, 3])
-def test_gaussian_update_matches_table1(n_envs):
+def test_gaussian_update_matches_table1(n_envs, closed_form):
     model, record = run_and_compare(
-        "URIS/TargetFollowingContinuous-v0", n_envs, dict(net_arch=[4]), steps=100 // n_envs, alpha=1e-3, beta=0.9
+        "URIS/TargetFollowingContinuous-v0", n_envs, dict(net_arch=[4]), steps=100 // n_envs, alpha=1e-3, beta=0.9,
+        score_class=closed_form,
     )
     assert model.policy.is_gaussian
     assert record.steps[0][1].dtype == np.float32
 
 
-def test_linear_policy_no_hidden_layer():
-    run_and_compare("CartPole-v1", 1, dict(net_arch=[]), steps=100)
+def test_linear_policy_no_hidden_layer(closed_form):
+    run_and_compare("CartPole-v1", 1, dict(net_arch=[]), steps=100, score_class=closed_form)
 
 
 def test_closed_form_and_autograd_paths_agree():
@@ -146,13 +171,20 @@ ACTION_SPACES = {
 
 
 @pytest.mark.parametrize("action_space", ACTION_SPACES.values(), ids=ACTION_SPACES.keys())
-def test_score_is_grad_log_mu(action_space):
-    """ClosedFormScore.grad row i is d log mu(a_i | y_i) / d theta, checked against autograd directly, for the
-    soft-max (eq. 4), the Gaussian, independent soft-maxes (MultiDiscrete) and Bernoullis (MultiBinary)."""
+@pytest.mark.parametrize("implementation", list(CLOSED_FORMS))
+def test_score_is_grad_log_mu(action_space, implementation):
+    """The score's row i (``grad``) is d log mu(a_i | y_i) / d theta, checked against autograd directly, for the
+    soft-max (eq. 4), the Gaussian, independent soft-maxes (MultiDiscrete) and Bernoullis (MultiBinary), in both
+    implementations of the closed form; and its step() writes line 7, beta z + score."""
+    th.manual_seed(0)  # the initial weights: the same case whichever tests ran before
     policy = OLPOMDPPolicy(spaces.Box(-10, 10, (4,), np.float32), action_space, net_arch=[5, 4])
     theta = policy.flatten_parameters().numpy()
     theta += np.random.default_rng(0).normal(0, 0.5, theta.shape).astype(np.float32)
-    score = ClosedFormScore(policy, theta, 4, np.random.default_rng(1))
+    if implementation == "numba":
+        kernels = pytest.importorskip("sb3_olpomdp.kernels")
+        score = CompiledScore(policy, theta, 4, np.random.default_rng(1), kernels)
+    else:
+        score = ClosedFormScore(policy, theta, 4, np.random.default_rng(1))
     obs = np.random.default_rng(2).normal(0, 3, (4, 4)).astype(np.float32)
     actions, env_actions = score(obs)
     assert action_space.contains(env_actions[0].astype(action_space.dtype).reshape(action_space.shape))
@@ -164,6 +196,17 @@ def test_score_is_grad_log_mu(action_space):
         np.testing.assert_allclose(score.grad[i], th.cat([g.reshape(-1) for g in grads]).numpy(), rtol=1e-5, atol=1e-6)
         entropies.append(float(dist.entropy().sum().detach()))
     assert score.entropy_sum == pytest.approx(np.mean(entropies), rel=1e-5)  # train/entropy is SB3's entropy
+    # line 7 from the same generator state: the same actions, and beta z + the same score
+    traces = np.random.default_rng(3).normal(0, 1, score.grad.shape).astype(np.float32)
+    grad, state = score.grad.copy(), score.rng.bit_generator.state
+    score.rng.bit_generator.state = state
+    again, _ = score(obs)
+    score.rng.bit_generator.state = state
+    next_traces = np.empty_like(traces)
+    stepped, _ = score.step(obs, traces, np.float32(0.9), next_traces)
+    np.testing.assert_array_equal(stepped, again)
+    np.testing.assert_allclose(next_traces, np.float32(0.9) * traces + score.grad, rtol=1e-6, atol=1e-6)
+    assert not np.array_equal(grad, 0)
 
 
 @pytest.mark.parametrize(
@@ -172,17 +215,21 @@ def test_score_is_grad_log_mu(action_space):
     ids=["MultiDiscrete", "MultiBinary", "Discrete-observations"],
 )
 @pytest.mark.parametrize("n_envs", [1, 3])
-def test_identity_env_updates_match_table1(make_env, n_envs):
+def test_identity_env_updates_match_table1(make_env, n_envs, closed_form):
     """SB3's identity envs: MultiDiscrete / MultiBinary actions, and Discrete, MultiDiscrete and MultiBinary
     observations (one-hot / float inputs as SB3's preprocess_obs makes them), in closed form."""
-    model, record = run_and_compare(make_env, n_envs, dict(net_arch=[6]), steps=300 // n_envs, alpha=1e-2)
+    model, record = run_and_compare(
+        make_env, n_envs, dict(net_arch=[6]), steps=300 // n_envs, alpha=1e-2, score_class=closed_form
+    )
     assert isinstance(model._score, ClosedFormScore)
     assert np.shape(record.steps[0][1]) == (n_envs, *model.action_space.shape)
 
 
-def test_mlp_policy_on_images_divides_by_255_as_sb3():
+def test_mlp_policy_on_images_divides_by_255_as_sb3(closed_form):
     """A uint8 image Box with MlpPolicy: the closed form normalises the pixels as SB3's preprocess_obs does."""
-    model, _ = run_and_compare(make_identity_image, 2, dict(net_arch=[4]), steps=100, alpha=1e-2)
+    model, _ = run_and_compare(
+        make_identity_image, 2, dict(net_arch=[4]), steps=100, alpha=1e-2, score_class=closed_form
+    )
     assert isinstance(model._score, ClosedFormScore) and model.policy.normalize_images
 
 
@@ -213,16 +260,17 @@ def test_closed_form_and_autograd_agree_on_multi_action_spaces(make_env):
 
 
 @pytest.mark.parametrize("baseline_rate", [None, 0.05])
-def test_average_reward_baseline_matches_olgarb(baseline_rate):
+def test_average_reward_baseline_matches_olgarb(baseline_rate, closed_form):
     model, _ = run_and_compare(
-        "URIS/TargetFollowing-v0", 3, PAPER_NET, steps=150, alpha=1e-2, baseline="average", baseline_rate=baseline_rate
+        "URIS/TargetFollowing-v0", 3, PAPER_NET, steps=150, alpha=1e-2, baseline="average", baseline_rate=baseline_rate,
+        score_class=closed_form,
     )
     assert model.baseline_value < 0
 
 
 @pytest.mark.parametrize("rule", ["adam", "rmsprop"])
-def test_adaptive_step_rules_match_torch_optim(rule):
-    run_and_compare("CartPole-v1", 2, PAPER_NET, steps=120, alpha=1e-3, step_rule=rule)
+def test_adaptive_step_rules_match_torch_optim(rule, closed_form):
+    run_and_compare("CartPole-v1", 2, PAPER_NET, steps=120, alpha=1e-3, step_rule=rule, score_class=closed_form)
 
 
 URIS_SCALE = [1 / 20, 1 / np.pi, 1 / 3, 1 / 3]
@@ -231,10 +279,11 @@ URIS_SCALE = [1 / 20, 1 / np.pi, 1 / 3, 1 / 3]
 @pytest.mark.parametrize(
     "env_id, steps", [("URIS/TargetFollowingFixed-v0", 200), ("URIS/TargetFollowingContinuous-v0", 50)]
 )
-def test_obs_scale_update_matches_table1(env_id, steps):
+def test_obs_scale_update_matches_table1(env_id, steps, closed_form):
     """With a fixed input scale the score is taken at the scaled input y (the reference differentiates
     log mu through ``extract_features``, which applies the scale)."""
-    model, _ = run_and_compare(env_id, 2, dict(net_arch=[3], obs_scale=URIS_SCALE), steps=steps)
+    net = dict(net_arch=[3], obs_scale=URIS_SCALE)
+    model, _ = run_and_compare(env_id, 2, net, steps=steps, score_class=closed_form)
     assert isinstance(model._score, ClosedFormScore)
 
 
