@@ -30,6 +30,8 @@ multiply-adds): results differ from NumPy's in float32 rounding only. NaN and in
 
 from __future__ import annotations
 
+import math
+
 import numba
 import numpy as np
 from torch import nn
@@ -67,46 +69,89 @@ def activation_code(module: nn.Module) -> tuple[int, float] | None:
     return code, float(getattr(module, "negative_slope", getattr(module, "alpha", 0.0)))
 
 
-@numba.njit(fastmath=FASTMATH)
-def _activate(code: int, param: np.float32, a: np.float32) -> np.float32:
-    """The hidden layer's output ``phi(a)`` (``tanh``: eq. 12), in float32."""
-    one = np.float32(1.0)
+#: numba's options of every kernel: IEEE division (``error_model="numpy"``: a zero divisor gives inf or NaN, not
+#: an exception, whose test would keep LLVM from vectorising the loops)
+_OPTIONS = dict(fastmath=FASTMATH, error_model="numpy")
+#: ``1 / k!`` for k = 13 down to 2: the Taylor coefficients of ``expm1`` after ``x``, highest first
+_EXPM1_TAYLOR = tuple(1.0 / math.factorial(k) for k in range(13, 1, -1))
+#: Above this |x|, float32's tanh is 1 (1 - tanh 10 = 4e-9 is below half a float32 ulp of 1)
+_TANH_SATURATION = 10.0
+
+
+@numba.njit(**_OPTIONS)
+def _tanh(x: np.float32) -> np.float32:
+    """``tanh x`` (eq. 12) for a float32, computed in float64 without a library call, so that a loop of them
+    vectorises: ``tanh |x| = m / (m + 2)`` with ``m = expm1(2 |x|)``, from the Taylor series of ``expm1`` at
+    ``y = 2 |x| / 16`` (degree 13, |y| <= 1.25: relative error below 1e-10) squared up four times with
+    ``expm1(2y) = expm1(y) (expm1(y) + 2)``; no cancellation near 0. Rounded to float32 it is the correctly rounded
+    tanh (checked on ten million arguments by the tests); odd, NaN gives NaN, |x| > 10 gives +-1."""
+    a = abs(np.float64(x))
+    a = _TANH_SATURATION if a > _TANH_SATURATION else a
+    y = a * 0.125
+    p = 0.0
+    for c in _EXPM1_TAYLOR:  # unrolled by numba: a tuple of constants
+        p = (p + c) * y
+    m = (p + 1.0) * y
+    for _ in range(4):
+        m = m * (m + 2.0)
+    return np.float32(math.copysign(m / (m + 2.0), np.float64(x)))
+
+
+@numba.njit(**_OPTIONS)
+def _activate(code: int, param: np.float32, pre, out) -> None:  # noqa: ANN001
+    """``out = phi(pre)`` for a hidden layer (``tanh``: eq. 12); one branch per layer, so the loops vectorise."""
+    one, zero = np.float32(1.0), np.float32(0.0)
+    n = pre.shape[0]
     if code == TANH:
-        return np.tanh(a)
-    if code == RELU:
-        return a if a > 0 else np.float32(0.0)
-    if code == LEAKY_RELU:
-        return a if a > 0 else param * a
-    if code == ELU:
-        return a if a > 0 else param * np.expm1(a)
-    if code == SIGMOID:
-        return one / (one + np.exp(-a))
-    if code == SILU:
-        return a * (one / (one + np.exp(-a)))
-    return a
+        for j in range(n):
+            out[j] = _tanh(pre[j])
+    elif code == RELU:
+        for j in range(n):
+            out[j] = pre[j] if pre[j] > zero else zero
+    elif code == LEAKY_RELU:
+        for j in range(n):
+            out[j] = pre[j] if pre[j] > zero else param * pre[j]
+    elif code == ELU:
+        for j in range(n):
+            out[j] = pre[j] if pre[j] > zero else param * np.expm1(pre[j])
+    elif code == SIGMOID:
+        for j in range(n):
+            out[j] = one / (one + np.exp(-pre[j]))
+    elif code == SILU:
+        for j in range(n):
+            out[j] = pre[j] * (one / (one + np.exp(-pre[j])))
+    else:
+        for j in range(n):
+            out[j] = pre[j]
 
 
-@numba.njit(fastmath=FASTMATH)
-def _derivative(code: int, param: np.float32, a: np.float32, h: np.float32) -> np.float32:
-    """``phi'`` of eq. (6) at pre-activation ``a`` with output ``h = phi(a)`` (``tanh' = 1 - tanh^2``)."""
-    one = np.float32(1.0)
+@numba.njit(**_OPTIONS)
+def _times_derivative(code: int, param: np.float32, pre, post, delta) -> None:  # noqa: ANN001
+    """``delta *= phi'(pre)`` (eq. 6), with ``post = phi(pre)`` (``tanh' = 1 - tanh^2``)."""
+    one, zero = np.float32(1.0), np.float32(0.0)
+    n = pre.shape[0]
     if code == TANH:
-        return one - h * h
-    if code == RELU:
-        return one if a > 0 else np.float32(0.0)
-    if code == LEAKY_RELU:
-        return one if a > 0 else param
-    if code == ELU:
-        return one if a > 0 else h + param
-    if code == SIGMOID:
-        return h * (one - h)
-    if code == SILU:
-        s = one / (one + np.exp(-a))
-        return s * (one + a * (one - s))
-    return one
+        for m in range(n):
+            delta[m] *= one - post[m] * post[m]
+    elif code == RELU:
+        for m in range(n):
+            delta[m] *= one if pre[m] > zero else zero
+    elif code == LEAKY_RELU:
+        for m in range(n):
+            delta[m] *= one if pre[m] > zero else param
+    elif code == ELU:
+        for m in range(n):
+            delta[m] *= one if pre[m] > zero else post[m] + param
+    elif code == SIGMOID:
+        for m in range(n):
+            delta[m] *= post[m] * (one - post[m])
+    elif code == SILU:
+        for m in range(n):
+            s = one / (one + np.exp(-pre[m]))
+            delta[m] *= s * (one + pre[m] * (one - s))
 
 
-@numba.njit(fastmath=FASTMATH)
+@numba.njit(**_OPTIONS)
 def _forward(theta, layers, params, x, scale, acts, pres):  # noqa: ANN001, ANN202
     """Fig. 1 for one env: every layer's input in ``acts``, pre-activations in ``pres``; returns the offset of the
     linear output ``o`` in ``acts``. (Loops run over slices: a computed index would cost numba's negative-index
@@ -128,13 +173,12 @@ def _forward(theta, layers, params, x, scale, acts, pres):  # noqa: ANN001, ANN2
             for m in range(n_in):
                 s += w[m] * y[m]
             pre[j] = s + bias[j]
-        for j in range(n_out):
-            out[j] = _activate(code, param, pre[j])
+        _activate(code, param, pre, out)
     last = layers.shape[0] - 1
     return layers[last, IN_OFF] + layers[last, N_IN]
 
 
-@numba.njit(fastmath=FASTMATH)
+@numba.njit(**_OPTIONS)
 def _backward(theta, layers, params, acts, pres, deltas, z, beta, out):  # noqa: ANN001, ANN202
     """Eq. (5)-(6) for one env, from the output error in ``deltas`` (at the output's offset): every weight's score
     ``delta_j * y`` (eq. 2) and every bias's ``delta_j``, written as line 7's ``beta z + score`` into ``out``."""
@@ -161,13 +205,10 @@ def _backward(theta, layers, params, acts, pres, deltas, z, beta, out):  # noqa:
                 w = theta[w_off + j * n_in : w_off + (j + 1) * n_in]
                 for m in range(n_in):
                     below[m] += d * w[m]
-            code, param = layers[k - 1, ACT], params[k - 1]
-            pre = pres[in_off : in_off + n_in]
-            for m in range(n_in):
-                below[m] *= _derivative(code, param, pre[m], y[m])
+            _times_derivative(layers[k - 1, ACT], params[k - 1], pres[in_off : in_off + n_in], y, below)
 
 
-@njit_cached(fastmath=FASTMATH)
+@njit_cached(**_OPTIONS)
 def softmax_score(theta, layers, params, x, scale, uniforms, blocks, traces, beta, out, work, actions):  # noqa: ANN001, ANN201, E501
     """
     Draw ``u ~ mu(theta, y)`` per env from one soft-max per block of outputs; ``beta z + grad log mu_u`` into ``out``.
@@ -218,7 +259,7 @@ def softmax_score(theta, layers, params, x, scale, uniforms, blocks, traces, bet
     return entropy / n_envs
 
 
-@njit_cached(fastmath=FASTMATH)
+@njit_cached(**_OPTIONS)
 def float_score(theta, layers, params, x, scale, draws, gaussian, log_std_offset, traces, beta, out, work, actions):  # noqa: ANN001, ANN201, E501
     """
     Draw a Gaussian (``Box``) or Bernoulli (``MultiBinary``) action per env; ``beta z + grad log mu_u`` into ``out``.
@@ -270,7 +311,7 @@ def float_score(theta, layers, params, x, scale, draws, gaussian, log_std_offset
     return entropy
 
 
-@njit_cached(fastmath=CONTRACT)
+@njit_cached(fastmath=CONTRACT, error_model="numpy")
 def sgd_step(theta, traces, signal, alpha, delta):  # noqa: ANN001, ANN201
     """
     Table 1 line 8 (eq. 7), summed over envs: ``theta += alpha sum_i signal_i z_i``, if every new entry is finite.
