@@ -449,8 +449,11 @@ class OLPOMDP(BaseAlgorithm):
         if self.baseline is not None:
             self.logger.record("train/reward_baseline", self.baseline_value)
         assert self.traces is not None
-        self.logger.record("train/trace_norm", float(np.linalg.norm(self.traces, axis=1).mean()))
-        params = th.cat([p.detach().reshape(-1) for p in self.policy.parameters()])
+        self.logger.record("train/trace_norm", float(np.sqrt(np.einsum("ij,ij->i", self.traces, self.traces)).mean()))
+        # the flat vector the parameters are views of, while they are (concatenating them walks the modules)
+        params = getattr(self, "_theta", None)
+        if params is None or next(self.policy.parameters()).data_ptr() != params.data_ptr():
+            params = th.cat([p.detach().reshape(-1) for p in self.policy.parameters()])
         self.logger.record("train/param_norm", float(th.linalg.vector_norm(params)))
         score = getattr(self, "_score", None)
         if score is not None and self._n_steps_since_dump > 0:
