@@ -46,6 +46,28 @@ def test_sgd_step_is_line_8_and_moves_nothing_when_the_step_is_not_finite():
         np.testing.assert_array_equal(params, before)
 
 
+@numba.njit(error_model="numpy")
+def _tanh_of(x: np.ndarray) -> np.ndarray:
+    out = np.empty_like(x)
+    for i in range(x.shape[0]):
+        out[i] = kernels._tanh(x[i])
+    return out
+
+
+def test_tanh_is_the_correctly_rounded_float32_tanh():
+    """The hidden units' tanh (eq. 12) without a library call: float64 tanh rounded to float32, on uniform
+    arguments across the whole range, normal ones, tiny ones down to subnormals, and the special values."""
+    rng = np.random.default_rng(0)
+    x = np.concatenate([rng.uniform(-12, 12, 1_000_000), rng.normal(0, 1, 1_000_000),
+                        10.0 ** rng.uniform(-45, 1.1, 1_000_000)]).astype(np.float32)  # fmt: skip
+    x = np.concatenate([x, -x[-100_000:], np.array([0.0, -0.0, 9.0, 9.1, 10.0, np.inf, -np.inf], np.float32)])
+    expected = np.tanh(x.astype(np.float64)).astype(np.float32)
+    got = _tanh_of(x)
+    np.testing.assert_array_equal(got, expected)
+    assert np.array_equal(np.signbit(got), np.signbit(expected))  # odd: -0.0 stays -0.0
+    assert np.isnan(_tanh_of(np.array([np.nan], np.float32))[0])
+
+
 class Snapshots(BaseCallback):
     """The parameters as ``policy.state_dict()`` shows them after every env step, the actions and rewards."""
 
