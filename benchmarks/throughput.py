@@ -1,85 +1,219 @@
-"""Env-steps/s of OLPOMDP, SB3 PPO and SB3 DQN learning on URIS, side by side in one process.
+"""Learner cost per env step of OLPOMDP and SB3's algorithms on the SB3 path, side by side in one process.
 
-    python benchmarks/throughput.py [--steps 20000] [--repeats 3] [--threads 1]
+    python benchmarks/throughput.py [--steps 10000] [--baseline-steps 2000] [--repeats 3] [--threads 1]
 
-Each contender learns ``URIS/TargetFollowingFixed-v0`` for the same number of env steps; OLPOMDP with
-the paper's 4-3-4 network at n_envs = 1 and 8 (and the autograd path for reference), PPO and DQN with
-SB3's default hyperparameters at n_envs = 1. "n_envs=8" is SB3's ``make_vec_env`` (a DummyVecEnv of 8
-Monitor-wrapped scalar envs); "n_envs=8 vector" is the native vector env,
-``VecMonitor(GymnasiumVectorEnvAdapter(gym.make_vec(ENV_ID, 8, vectorization_mode="vector_entry_point")))``,
-with its default kernels (at 8 vehicles, the float RK4 kernel vehicle by vehicle), and "n_envs=8 vector array"
-the same with ``kernels="array"`` (one NumPy RK4 step for the 8 vehicles). The contenders are interleaved
-over the repeats and the best repeat of each is kept, so machine noise hits them alike; the ratios are what
-to read.
+For each env (``CartPole-v1``, ``URIS/TargetFollowing-v0``) and number of envs (1 and 8; SB3's
+``make_vec_env``, a DummyVecEnv of Monitor-wrapped envs) every contender learns with its defaults on CPU:
+
+* OLPOMDP with ``MlpPolicy`` (SB3's ``[64, 64]``) and with the paper's ``[3]``, each on the compiled closed
+  form (:mod:`sb3_olpomdp.kernels`, the default) and on the NumPy closed form (``SB3_OLPOMDP_KERNELS=numpy``,
+  the path before the kernels, and the fallback without numba);
+* ARS (sb3-contrib, ``LinearPolicy``, 8 deltas), A2C, PPO, DQN and QR-DQN (sb3-contrib), as SB3 sets them up.
+
+The learner time per env step is the time of ``learn`` minus the time of as many random-action steps of a twin
+of the same vectorised env (built the same way; the random actions drawn before the clock starts), divided by
+the env steps taken (counted at the env: PPO collects whole rollouts, ARS whole episodes). Env-steps/s is env
+steps over the time of ``learn``. Each contender is warmed up first (OLPOMDP's kernels are compiled or loaded
+from their cache there; PPO, whose ``learn`` is at least one 2048-step rollout per env, is not); OLPOMDP, the
+cheapest, is measured ``--repeats`` times and its best learn and best env times are kept, the others once, with
+``--baseline-steps`` (PPO: one rollout). Absolute times depend on the machine and its load: the CPU is printed,
+and the ratios to OLPOMDP's NumPy path, measured in the same run, are what to compare across machines.
 """
 
 from __future__ import annotations
 
 import argparse
+import contextlib
+import os
+import platform
 import time
+from collections.abc import Callable, Iterator
+from dataclasses import dataclass
+from typing import Any
 
-import gymnasium as gym
+import numba
+import numpy as np
 import torch as th
-import uris_auv  # noqa: F401
-from stable_baselines3 import DQN, PPO
+import uris_auv  # noqa: F401  (registers the URIS ids)
+from sb3_contrib import ARS, QRDQN
+from stable_baselines3 import A2C, DQN, PPO
 from stable_baselines3.common.env_util import make_vec_env
-from stable_baselines3.common.vec_env import VecMonitor
+from stable_baselines3.common.vec_env import VecEnv, VecEnvWrapper
 
-from sb3_olpomdp import OLPOMDP, GymnasiumVectorEnvAdapter
+from sb3_olpomdp import OLPOMDP
+from sb3_olpomdp.score_function import KERNELS_ENV
 
-ENV_ID = "URIS/TargetFollowingFixed-v0"
-PAPER = dict(learning_rate=1e-5, beta=0.999, policy_kwargs=dict(net_arch=[3]))
-
-
-def vector_env(n_envs: int, kernels: str = "auto") -> VecMonitor:
-    """The native URIS vector env as an SB3 VecEnv, with SB3's episode statistics."""
-    venv = gym.make_vec(ENV_ID, num_envs=n_envs, vectorization_mode="vector_entry_point", kernels=kernels)
-    return VecMonitor(GymnasiumVectorEnvAdapter(venv))
+ENVS = ("CartPole-v1", "URIS/TargetFollowing-v0")
+N_ENVS = (1, 8)
 
 
-def contenders():
-    return {
-        "olpomdp n_envs=1": lambda: OLPOMDP("MlpPolicy", make_vec_env(ENV_ID, 1, seed=0), seed=0, **PAPER),
-        "olpomdp n_envs=8": lambda: OLPOMDP("MlpPolicy", make_vec_env(ENV_ID, 8, seed=0), seed=0, **PAPER),
-        "olpomdp n_envs=8 vector": lambda: OLPOMDP("MlpPolicy", vector_env(8), seed=0, **PAPER),
-        "olpomdp n_envs=8 vector array": lambda: OLPOMDP("MlpPolicy", vector_env(8, "array"), seed=0, **PAPER),
-        "olpomdp autograd n_envs=1": lambda: OLPOMDP(
-            "MlpPolicy", make_vec_env(ENV_ID, 1, seed=0), seed=0, closed_form=False, **PAPER
-        ),
-        "ppo n_envs=1": lambda: PPO("MlpPolicy", make_vec_env(ENV_ID, 1, seed=0), seed=0, device="cpu"),
-        "dqn n_envs=1": lambda: DQN("MlpPolicy", make_vec_env(ENV_ID, 1, seed=0), seed=0, device="cpu"),
-    }
+class CountSteps(VecEnvWrapper):
+    """Counts the env steps taken (``num_envs`` per vectorised step)."""
+
+    def __init__(self, venv: VecEnv) -> None:
+        super().__init__(venv)
+        self.steps = 0
+
+    def reset(self) -> Any:
+        return self.venv.reset()
+
+    def step_wait(self) -> Any:
+        self.steps += self.num_envs
+        return self.venv.step_wait()
 
 
-def measure(make, steps: int) -> float:
-    model = make()
-    model.learn(min(steps, 2048), log_interval=None)  # warm-up (allocations, first dump, caches)
+@dataclass
+class Contender:
+    """How to build one learner and warm it up."""
+
+    name: str
+    make: Callable[[VecEnv], Any]
+    #: env steps of the warm-up per env (0: none)
+    warmup: int
+    #: the closed form's implementation (OLPOMDP only): ``SB3_OLPOMDP_KERNELS`` while it learns
+    kernels: str | None = None
+    #: measured --repeats times (the cheap ones) rather than once
+    repeat: bool = False
+    #: --steps (True) or --baseline-steps
+    full_steps: bool = False
+
+
+def contenders() -> list[Contender]:
+    def olpomdp(arch: list[int]) -> Callable[[VecEnv], OLPOMDP]:
+        return lambda env: OLPOMDP("MlpPolicy", env, policy_kwargs=dict(net_arch=arch), seed=0, device="cpu")
+
+    out = []
+    for arch in ([64, 64], [3]):
+        for kernels, label in (("numba", "compiled"), ("numpy", "NumPy, before the kernels")):
+            out.append(Contender(f"OLPOMDP {arch} ({label})", olpomdp(arch), 64, kernels, repeat=True, full_steps=True))
+    out += [
+        Contender("ARS (LinearPolicy, 8 deltas)", lambda env: ARS("LinearPolicy", env, n_delta=8, seed=0), 1,
+                  full_steps=True),  # fmt: skip
+        Contender("A2C", lambda env: A2C("MlpPolicy", env, seed=0, device="cpu"), 20),
+        Contender("PPO", lambda env: PPO("MlpPolicy", env, seed=0, device="cpu"), 0),
+        Contender("DQN", lambda env: DQN("MlpPolicy", env, seed=0, device="cpu"), 200),
+        Contender("QR-DQN", lambda env: QRDQN("MlpPolicy", env, seed=0, device="cpu"), 200),
+    ]
+    return out
+
+
+@contextlib.contextmanager
+def kernels_setting(value: str | None) -> Iterator[None]:
+    """``SB3_OLPOMDP_KERNELS=value`` for the duration (None: left as it is)."""
+    before = os.environ.get(KERNELS_ENV)
+    if value is not None:
+        os.environ[KERNELS_ENV] = value
+    try:
+        yield
+    finally:
+        if before is None:
+            os.environ.pop(KERNELS_ENV, None)
+        else:
+            os.environ[KERNELS_ENV] = before
+
+
+def counted_env(env_id: str, n_envs: int, seed: int) -> CountSteps:
+    return CountSteps(make_vec_env(env_id, n_envs=n_envs, seed=seed))
+
+
+def random_steps_seconds(env: CountSteps, n_steps: int) -> float:
+    """Seconds for ``n_steps`` env steps of ``env`` with random actions drawn beforehand."""
+    env.action_space.seed(0)
+    n_calls = n_steps // env.num_envs
+    actions = [np.array([env.action_space.sample() for _ in range(env.num_envs)]) for _ in range(n_calls)]
+    env.reset()
     start = time.perf_counter()
-    model.learn(steps, log_interval=None, reset_num_timesteps=False)
-    return steps / (time.perf_counter() - start)
+    for action in actions:
+        env.step(action)
+    return time.perf_counter() - start
+
+
+@dataclass
+class Result:
+    learner_us: float
+    steps_per_second: float
+    env_us: float
+
+
+def measure(contender: Contender, env_id: str, n_envs: int, steps: int, repeats: int) -> Result:
+    """Learner microseconds per env step, env-steps/s of learning, and the env's own microseconds per step."""
+    env, twin = counted_env(env_id, n_envs, 0), counted_env(env_id, n_envs, 1)
+    with kernels_setting(contender.kernels):
+        model = contender.make(env)
+        if contender.warmup:
+            model.learn(contender.warmup * n_envs)
+        learn_per_step = env_per_step = float("inf")
+        for _ in range(repeats if contender.repeat else 1):
+            before = env.steps
+            start = time.perf_counter()
+            model.learn(steps - steps % n_envs, reset_num_timesteps=False)
+            seconds = time.perf_counter() - start
+            taken = env.steps - before
+            learn_per_step = min(learn_per_step, seconds / taken)
+            env_per_step = min(env_per_step, random_steps_seconds(twin, taken) / taken)
+    return Result((learn_per_step - env_per_step) * 1e6, 1.0 / learn_per_step, env_per_step * 1e6)
+
+
+def cpu_name() -> str:
+    """The CPU's model name and SIMD flags from ``/proc/cpuinfo`` (Linux), else ``platform.processor()``."""
+    try:
+        with open("/proc/cpuinfo") as f:
+            info = f.read()
+    except OSError:
+        return platform.processor() or platform.machine()
+    name = next((line.split(":", 1)[1].strip() for line in info.splitlines() if line.startswith("model name")), "?")
+    flags = next((line.split(":", 1)[1].split() for line in info.splitlines() if line.startswith("flags")), [])
+    simd = ", ".join(f"{flag} {'yes' if flag in flags else 'no'}" for flag in ("avx2", "avx512f"))
+    return f"{name} ({simd}; {os.cpu_count()} logical CPUs)"
+
+
+def parse() -> argparse.Namespace:
+    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    parser.add_argument("--steps", type=int, default=10_000, help="env steps of OLPOMDP and ARS per measurement")
+    parser.add_argument("--baseline-steps", type=int, default=2_000, help="env steps of A2C, DQN and QR-DQN")
+    parser.add_argument("--repeats", type=int, default=3, help="measurements of each OLPOMDP contender (best kept)")
+    parser.add_argument("--threads", type=int, default=1, help="torch threads for every contender")
+    parser.add_argument("--envs", nargs="+", default=list(ENVS))
+    parser.add_argument("--n-envs", nargs="+", type=int, default=list(N_ENVS))
+    parser.add_argument("--only", nargs="+", default=None, help="contenders whose name starts with one of these")
+    return parser.parse_args()
 
 
 def main() -> None:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--steps", type=int, default=20_000)
-    parser.add_argument("--repeats", type=int, default=3)
-    parser.add_argument("--threads", type=int, default=1, help="torch threads for every contender")
-    args = parser.parse_args()
+    args = parse()
     th.set_num_threads(args.threads)
-    print(f"{args.steps} env steps per contender, best of {args.repeats}, torch threads = {args.threads}")
-    best: dict[str, float] = {}
-    for _ in range(args.repeats):
-        for name, make in contenders().items():
-            steps = args.steps if "autograd" not in name else args.steps // 4
-            best[name] = max(best.get(name, 0.0), measure(make, steps - steps % 8))
-    ppo = best["ppo n_envs=1"]
-    print(f"{'contender':<28} {'env-steps/s':>12} {'x PPO':>7}")
-    for name, fps in best.items():
-        print(f"{name:<28} {fps:>12,.0f} {fps / ppo:>7.2f}")
-    print(f"olpomdp n_envs=8 / n_envs=1: {best['olpomdp n_envs=8'] / best['olpomdp n_envs=1']:.2f}x")
-    for name in ("olpomdp n_envs=8 vector", "olpomdp n_envs=8 vector array"):
-        print(f"{name} / n_envs=1: {best[name] / best['olpomdp n_envs=1']:.2f}x")
-    print(f"olpomdp closed form / autograd: {best['olpomdp n_envs=1'] / best['olpomdp autograd n_envs=1']:.2f}x")
+    chosen = [c for c in contenders() if args.only is None or any(c.name.startswith(p) for p in args.only)]
+    settings = [(env_id, n) for env_id in args.envs for n in args.n_envs]
+    print(f"CPU: {cpu_name()}")
+    print(f"Python {platform.python_version()}, torch {th.__version__} ({args.threads} thread(s)), numba "
+          f"{numba.__version__}; OLPOMDP and ARS {args.steps} env steps (OLPOMDP best of {args.repeats}), "
+          f"A2C/DQN/QR-DQN {args.baseline_steps}, PPO one rollout")  # fmt: skip
+    results: dict[tuple[str, str, int], Result] = {}
+    for env_id, n_envs in settings:
+        for contender in chosen:
+            steps = args.steps if contender.full_steps else args.baseline_steps
+            result = measure(contender, env_id, n_envs, steps, args.repeats)
+            results[contender.name, env_id, n_envs] = result
+            print(f"  {env_id} n_envs={n_envs} {contender.name}: {result.learner_us:,.1f} us/env-step, "
+                  f"{result.steps_per_second:,.0f} env-steps/s", flush=True)  # fmt: skip
+    print()
+    print("Learner microseconds per env step (learn minus random-action env steps) / env-steps per second of learn")
+    print()
+    header = " | ".join(f"{env_id} n_envs={n}" for env_id, n in settings)
+    print(f"| contender | {header} |")
+    print("|---|" + "---:|" * len(settings))
+    for contender in chosen:
+        cells = [results[contender.name, env_id, n] for env_id, n in settings]
+        print(f"| {contender.name} | " + " | ".join(f"{r.learner_us:,.1f} / {r.steps_per_second:,.0f}" for r in cells)
+              + " |")  # fmt: skip
+    env_alone = [min(r.env_us for (_, e, n), r in results.items() if (e, n) == s) for s in settings]
+    print("| the env alone (random actions) | " + " | ".join(f"{us:.1f} / {1e6 / us:,.0f}" for us in env_alone) + " |")
+    for arch in ("[64, 64]", "[3]"):
+        compiled, numpy_path = f"OLPOMDP {arch} (compiled)", f"OLPOMDP {arch} (NumPy, before the kernels)"
+        if any(c.name == compiled for c in chosen) and any(c.name == numpy_path for c in chosen):
+            ratio = {s: results[(numpy_path, *s)].learner_us / results[(compiled, *s)].learner_us for s in settings}
+            ratios = ", ".join(f"{env_id} n_envs={n} {ratio[env_id, n]:.1f}x" for env_id, n in settings)
+            print(f"\nOLPOMDP {arch}: learner time of the NumPy path / the compiled path: {ratios}")
 
 
 if __name__ == "__main__":

@@ -87,7 +87,9 @@ class OLPOMDP(BaseAlgorithm):
         ``rho``, ``eps`` for RMSprop)
     :param closed_form: Compute the score ``grad log mu`` of MLP policies in closed form (eq. 4-6), which is
         several times faster than autograd; ``False`` forces the autograd path (the same numbers, for checking).
-        Policies the closed form does not cover always use autograd.
+        Policies the closed form does not cover always use autograd. The closed form is compiled with numba
+        (:mod:`sb3_olpomdp.kernels`, at the start of ``learn``, cached on disk); ``SB3_OLPOMDP_KERNELS=numpy`` in
+        the environment, or numba missing, gives the same numbers from NumPy, more slowly.
     :param policy_kwargs: Additional arguments to be passed to the policy on creation
     :param stats_window_size: Window size for the rollout logging, specifying the number of episodes to average
         the reported success rate, mean episode length, and mean reward over

@@ -3,9 +3,14 @@
 Table 1, line 7 needs, for every environment ``i``, the ratio (eq. 1)
 ``grad_theta mu_{u_t}(theta, y_t) / mu_{u_t}(theta, y_t) = grad_theta log mu_{u_t}(theta, y_t)``.
 
-Two implementations with one interface (``__call__(obs) -> (actions, env_actions)``, the per-env score
-written into ``self.grad`` of shape ``(n_envs, n_params)``, laid out like the flat parameter vector):
+Three implementations with one interface (``__call__(obs) -> (actions, env_actions)``, the per-env score
+written into ``self.grad`` of shape ``(n_envs, n_params)``, laid out like the flat parameter vector; and
+``step(obs, traces, beta, next_traces)``, which also writes Table 1's line 7, ``beta z + score``):
 
+* :class:`CompiledScore` (the default where numba is installed) for the policies :class:`ClosedFormScore`
+  covers: the same closed form as one compiled call per step for all envs (:mod:`sb3_olpomdp.kernels`), which
+  writes line 7 without storing the score. ``SB3_OLPOMDP_KERNELS=numpy`` (:data:`KERNELS_ENV`) chooses
+  :class:`ClosedFormScore` instead.
 * :class:`ClosedFormScore` for :class:`~sb3_olpomdp.policies.OLPOMDPPolicy` on the CPU with a flattening
   features extractor (``MlpPolicy`` on ``Box``, ``Discrete``, ``MultiDiscrete`` or ``MultiBinary``
   observations, preprocessed as SB3 does) and a known activation: the error ``d log mu_u / d o`` at the
@@ -17,7 +22,7 @@ written into ``self.grad`` of shape ``(n_envs, n_params)``, laid out like the fl
   extractors or activations, a policy off the CPU): the same quantities from ``torch.autograd``, one
   backward pass per environment.
 
-Both draw the action with the same NumPy generator and the same rules (inverse CDF for soft-maxes, a
+All draw the action with the same NumPy generator and the same rules (inverse CDF for soft-maxes, a
 uniform below ``p`` for Bernoullis, ``mean + std * N(0, 1)`` for Gaussians), so for a given seed they
 choose the same actions.
 """
