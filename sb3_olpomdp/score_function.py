@@ -428,6 +428,10 @@ class CompiledScore(ClosedFormScore):
         self.block_bounds = np.cumsum([0, *dims]).astype(np.int64)
         self.log_std_offset = offsets[id(policy.log_std)][0] if self.gaussian else 0
         self._no_traces: np.ndarray | None = None
+        #: The observations are the network's inputs as they are (a Box, no image scaling); what step draws
+        self._flat_box = self.features is None and self.image_scale is None
+        self._draw_shape = self._draw(lambda shape, dtype: np.zeros(shape, dtype)).shape
+        self._generator_draw = self.rng.standard_normal if self.gaussian else self.rng.random
         # compile the kernel, or load it from the cache, now (the draws are zeros: the generator is not used)
         self._call_kernel(np.zeros((n_envs, n_inputs), np.float32), self._draw(np.zeros), self.grad, np.float32(0.0),
                           self.grad)  # fmt: skip
@@ -470,10 +474,16 @@ class CompiledScore(ClosedFormScore):
         self, obs: np.ndarray, traces: np.ndarray, beta: np.float32, next_traces: np.ndarray
     ) -> tuple[np.ndarray, np.ndarray]:
         """Table 1 lines 5 and 7 in one compiled call: the score goes into ``next_traces`` only (not :attr:`grad`)."""
-        x = np.ascontiguousarray(self.inputs(obs), dtype=np.float32)
-        actions, entropy = self._call_kernel(x, self._draw(), traces, beta, next_traces)
+        if self._flat_box:  # a Box of floats: the observations are the inputs (no copy if already float32 rows)
+            x = np.ascontiguousarray(obs, dtype=np.float32)
+            if x.ndim != 2:
+                x = x.reshape(self.n_envs, -1)
+        else:
+            x = np.ascontiguousarray(self.inputs(obs), dtype=np.float32)
+        actions, entropy = self._call_kernel(x, self._generator_draw(self._draw_shape, dtype=np.float32), traces,
+                                             beta, next_traces)  # fmt: skip
         self.entropy_sum += entropy
-        return actions, self.env_actions(actions)
+        return actions, (actions if self._low is None else self.env_actions(actions))
 
     def __call__(self, obs: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """The draw and the score alone (into :attr:`grad`): :meth:`step` from zero traces."""
