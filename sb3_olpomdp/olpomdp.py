@@ -247,7 +247,7 @@ class OLPOMDP(BaseAlgorithm):
             self._rng = np.random.default_rng(seed)
 
     def _excluded_save_params(self) -> list[str]:
-        return [*super()._excluded_save_params(), "_score", "_theta", "_update"]
+        return [*super()._excluded_save_params(), "_score", "_theta"]
 
     def learn(
         self: SelfOLPOMDP,
@@ -294,66 +294,34 @@ class OLPOMDP(BaseAlgorithm):
         return self
 
     def _setup_step(self) -> None:
-        """Point the parameters at one flat vector ``theta`` and build the score function (Table 1 lines 5 and 7)
-        and the update (line 8) for this ``learn``. Compiled kernels are compiled, or loaded from their cache,
-        here: before the callbacks' clock starts."""
-        assert self.traces is not None and self._rng is not None
+        """Point the parameters at one flat vector ``theta`` and build this ``learn``'s score function (Table 1 lines
+        5 and 7). Compiled kernels are compiled, or loaded from their cache, here: before the callbacks' clock."""
+        assert self._rng is not None and self.traces is not None
         self._theta = self.policy.flatten_parameters()
-        # on the CPU theta is a NumPy view of the parameters; elsewhere a host copy, copied to them after each update
-        on_device = self._theta.device.type != "cpu"
-        theta = self._theta.cpu().numpy() if on_device else self._theta.numpy()
+        theta = self._theta.cpu().numpy() if self._theta.device.type != "cpu" else self._theta.numpy()
         self._score = make_score_function(self.policy, theta, self.n_envs, self._rng, self.closed_form)
-        self._update = self._make_update(theta, on_device)
-
-    def _make_update(self, theta: np.ndarray, on_device: bool) -> Callable[[np.ndarray, np.ndarray, float], bool]:
-        """
-        Table 1 line 8 as ``update(traces, signal, alpha) -> finite``: ``theta`` moved by the step rule's step for
-        the ascent direction ``sum_i signal_i z_i`` (eq. 7 summed over envs) -- unless that step is not finite,
-        when nothing changes and it returns False.
-
-        With the compiled score (:class:`~sb3_olpomdp.score_function.CompiledScore`) and SGD, the line is compiled
-        too (:func:`sb3_olpomdp.kernels.sgd_step`).
-
-        :param theta: The flat parameters (a NumPy view of them on the CPU, else a host copy)
-        :param on_device: Whether the policy is off the CPU (``theta`` is then copied to it after each update)
-        :return: The update
-        """
-        assert self.traces is not None and self._step_rule is not None
-        step_rule = self._step_rule
-        direction = np.empty_like(theta)
-        if isinstance(self._score, CompiledScore) and type(step_rule) is SGD:  # line 8 as printed, compiled
-            kernels = self._score.kernels
-            no_signal = np.zeros(self.n_envs, np.float32)
-            kernels.sgd_step(theta.copy(), np.zeros_like(self.traces), no_signal, 0.0, direction)  # compile it now
-
-            def compiled_sgd(traces: np.ndarray, signal: np.ndarray, alpha: float) -> bool:
-                return kernels.sgd_step(theta, traces, signal, alpha, direction)
-
-            return compiled_sgd
-        ascent_direction = ascent_direction_function(*self.traces.shape)
-
-        def update(traces: np.ndarray, signal: np.ndarray, alpha: float) -> bool:
-            ascent_direction(signal, traces, direction)
-            step_delta = step_rule.delta(direction, alpha)
-            if not math.isfinite(float(step_delta.sum())):  # checked before any state changes: all stays usable
-                return False
-            step_rule.commit()
-            theta[...] += step_delta
-            if on_device:
-                self._theta.copy_(th.from_numpy(theta))
-            return True
-
-        return update
+        if isinstance(self._score, CompiledScore) and type(self._step_rule) is SGD:
+            no_signal, zeros = np.zeros(self.n_envs, np.float32), np.zeros_like(self.traces)
+            self._score.kernels.sgd_step(theta.copy(), zeros, no_signal, 0.0, np.empty_like(theta))
 
     def _run(self, total_timesteps: int, callback: BaseCallback, log_interval: int | None) -> None:
         """The loop of Table 1 (lines 3-9), one iteration per vectorised env step."""
-        assert self.env is not None and self.traces is not None
+        assert self.env is not None and self.traces is not None and self._rng is not None
+        # on the CPU theta is a NumPy view of the parameters; elsewhere a host copy, copied to them after each update
+        on_device = self._theta.device.type != "cpu"
+        theta = self._theta.cpu().numpy() if on_device else self._theta.numpy()
         traces = self.traces
         next_traces = np.empty_like(traces)  # line 7 is computed here, adopted once the step proves finite
-        score, update = self._score, self._update
+        score = self._score
         env, beta, n_envs = self.env, np.float32(self.beta), self.n_envs
         constant_lr = isinstance(self.learning_rate, (int, float))
         alpha = float(self.lr_schedule(self._current_progress_remaining))
+        step_rule = self._step_rule
+        assert step_rule is not None
+        # line 8 as printed (SGD) with the compiled score: compiled too (sb3_olpomdp.kernels.sgd_step)
+        compiled_sgd = score.kernels.sgd_step if isinstance(score, CompiledScore) and type(step_rule) is SGD else None
+        direction = np.empty_like(theta)
+        ascent_direction = ascent_direction_function(*traces.shape)
         use_baseline = self.baseline is not None
         self.policy.set_training_mode(False)
         callback.on_rollout_start()
@@ -364,7 +332,7 @@ class OLPOMDP(BaseAlgorithm):
             self._last_alpha = alpha
             obs = self._last_obs
             _check_finite_obs(obs, self.num_timesteps)
-            # Lines 4-5: observe y_t and draw u_t ~ mu(theta, y_t); line 7 (it needs no reward):
+            # Lines 4-5: observe y_t and draw u_t ~ mu(theta, y_t); line 7, which needs no reward:
             # z_{t+1} = beta z_t + grad mu_u / mu_u at theta_t (eq. 2), into next_traces
             actions, env_actions = score.step(obs, traces, beta, next_traces)
             # Line 6: observe r(i_{t+1})
@@ -374,13 +342,25 @@ class OLPOMDP(BaseAlgorithm):
             signal = np.ascontiguousarray(rewards, dtype=np.float32)
             if use_baseline:  # OLGARB: r - b (b takes in this step's rewards once the step proves finite)
                 signal = signal - np.float32(self.baseline_value)
-            if not update(next_traces, signal, alpha):
-                self._raise_non_finite(rewards, alpha)
-            # the step was finite and theta has moved: adopt the new traces and baseline
+            if compiled_sgd is not None:  # the step, its finite test and theta's move in one call
+                if not compiled_sgd(theta, next_traces, signal, alpha, direction):  # theta left as it was
+                    self._raise_non_finite(rewards, alpha)
+                step_delta = None
+            else:
+                ascent_direction(signal, next_traces, direction)
+                step_delta = step_rule.delta(direction, alpha)
+                if not math.isfinite(float(step_delta.sum())):  # checked before any state changes: all stays usable
+                    self._raise_non_finite(rewards, alpha)
+            # the step is finite: adopt the new traces, baseline and step-rule statistics, then move theta
             traces, next_traces = next_traces, traces
             self.traces = traces
             if use_baseline:
                 self._update_baseline(rewards)
+            if step_delta is not None:
+                step_rule.commit()
+                theta += step_delta
+                if on_device:
+                    self._theta.copy_(th.from_numpy(theta))
             self._n_steps_since_dump += 1
             if dones.any():
                 if self.trace_reset:
