@@ -124,6 +124,13 @@ def test_compiled_and_numpy_closed_forms_are_the_same_learner_step_by_step(env_i
         np.testing.assert_allclose(a, b, rtol=0, atol=1e-6, err_msg=f"step {step}")
 
 
+def test_a_kernels_setting_other_than_numba_or_numpy_is_a_value_error_naming_it(monkeypatch):
+    monkeypatch.setenv(KERNELS_ENV, "fast")
+    model = OLPOMDP("MlpPolicy", "CartPole-v1", seed=0)
+    with pytest.raises(ValueError, match=r"SB3_OLPOMDP_KERNELS='fast' is not allowed: use 'numba' .* or 'numpy'"):
+        model.learn(8)
+
+
 def test_same_seed_same_parameters_with_eight_envs():
     """Determinism of the compiled path at SB3's default [64, 64] with 8 envs: bit for bit under one seed."""
     params = []

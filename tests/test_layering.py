@@ -28,3 +28,16 @@ def test_fused_engine_imports_no_torch_or_sb3():
     )
     assert not {m for m in modules if m.split(".")[0] in ("stable_baselines3", "torch")}
     assert "sb3_olpomdp.olpomdp" not in modules
+
+
+def test_the_algorithm_learns_without_numba_on_the_numpy_closed_form():
+    """numba is a dependency, but where it cannot be imported (a platform without its wheels) OLPOMDP runs the
+    NumPy closed form: ``import numba`` made to fail in a fresh interpreter."""
+    code = (
+        "import sys; sys.modules['numba'] = None\n"
+        "from sb3_olpomdp import OLPOMDP\n"
+        "model = OLPOMDP('MlpPolicy', 'CartPole-v1', seed=0).learn(64)\n"
+        "print(type(model._score).__name__, model.num_timesteps, 'numba' in sys.modules and sys.modules['numba'])"
+    )
+    out = subprocess.run([sys.executable, "-c", code], check=True, capture_output=True, text=True).stdout.split()
+    assert out == ["ClosedFormScore", "64", "None"]
