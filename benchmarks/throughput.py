@@ -1,6 +1,6 @@
 """Learner cost per env step of OLPOMDP and SB3's algorithms on the SB3 path, side by side in one process.
 
-    python benchmarks/throughput.py [--steps 10000] [--baseline-steps 2000] [--repeats 3] [--threads 1]
+    python benchmarks/throughput.py [--steps 10000] [--baseline-steps 2000] [--repeats 5] [--clock cpu]
 
 For each env (``CartPole-v1``, ``URIS/TargetFollowing-v0``) and number of envs (1 and 8; SB3's
 ``make_vec_env``, a DummyVecEnv of Monitor-wrapped envs) every contender learns with its defaults on CPU:
@@ -14,17 +14,29 @@ The learner time per env step is the time of ``learn`` minus the time of as many
 of the same vectorised env (built the same way; the random actions drawn before the clock starts), divided by
 the env steps taken (counted at the env: PPO collects whole rollouts, ARS whole episodes). Env-steps/s is env
 steps over the time of ``learn``. Each contender is warmed up first (OLPOMDP's kernels are compiled or loaded
-from their cache there; PPO, whose ``learn`` is at least one 2048-step rollout per env, is not); OLPOMDP, the
-cheapest, is measured ``--repeats`` times and its best learn and best env times are kept, the others once, with
-``--baseline-steps`` (PPO: one rollout). Absolute times depend on the machine and its load: the CPU is printed,
-and the ratios to OLPOMDP's NumPy path, measured in the same run, are what to compare across machines.
+from their cache there; PPO, whose ``learn`` is at least one 2048-step rollout per env, is not). OLPOMDP, the
+cheapest, is measured in ``--repeats`` chunks of ``--steps / --repeats`` env steps, each followed by the env's
+own chunk, and the best learn and the best env chunk are kept; the others are measured once, with
+``--baseline-steps`` (PPO: one rollout).
+
+The clock is this process's CPU time (``--clock cpu``, the default; BLAS and OpenMP are held to one thread, as
+torch is, so it is one thread's time): on an idle machine it is the wall-clock time, and on a shared one it
+leaves out the time other processes hold the cores, which otherwise swamps a learner cost of a few microseconds
+(``--clock wall`` measures wall-clock time). Absolute times still depend on the machine and its load: the CPU and
+the load average are printed, and the ratios to OLPOMDP's NumPy path, measured in the same run, are what to
+compare across machines.
 """
 
+# ruff: noqa: E402  (BLAS and OpenMP are held to one thread before NumPy and torch are imported)
 from __future__ import annotations
+
+import os
+
+for _name in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):  # before NumPy and torch load
+    os.environ.setdefault(_name, "1")
 
 import argparse
 import contextlib
-import os
 import platform
 import time
 from collections.abc import Callable, Iterator
@@ -116,16 +128,20 @@ def counted_env(env_id: str, n_envs: int, seed: int) -> CountSteps:
     return CountSteps(make_vec_env(env_id, n_envs=n_envs, seed=seed))
 
 
+#: The clock of the measurements (set by --clock): this process's CPU time, or wall-clock time
+clock = time.process_time
+
+
 def random_steps_seconds(env: CountSteps, n_steps: int) -> float:
     """Seconds for ``n_steps`` env steps of ``env`` with random actions drawn beforehand."""
     env.action_space.seed(0)
     n_calls = n_steps // env.num_envs
     actions = [np.array([env.action_space.sample() for _ in range(env.num_envs)]) for _ in range(n_calls)]
     env.reset()
-    start = time.perf_counter()
+    start = clock()
     for action in actions:
         env.step(action)
-    return time.perf_counter() - start
+    return clock() - start
 
 
 @dataclass
@@ -143,11 +159,13 @@ def measure(contender: Contender, env_id: str, n_envs: int, steps: int, repeats:
         if contender.warmup:
             model.learn(contender.warmup * n_envs)
         learn_per_step = env_per_step = float("inf")
-        for _ in range(repeats if contender.repeat else 1):
+        chunks = repeats if contender.repeat else 1
+        chunk = max(n_envs, steps // chunks // n_envs * n_envs)
+        for _ in range(chunks):
             before = env.steps
-            start = time.perf_counter()
-            model.learn(steps - steps % n_envs, reset_num_timesteps=False)
-            seconds = time.perf_counter() - start
+            start = clock()
+            model.learn(chunk, reset_num_timesteps=False)
+            seconds = clock() - start
             taken = env.steps - before
             learn_per_step = min(learn_per_step, seconds / taken)
             env_per_step = min(env_per_step, random_steps_seconds(twin, taken) / taken)
@@ -167,11 +185,20 @@ def cpu_name() -> str:
     return f"{name} ({simd}; {os.cpu_count()} logical CPUs)"
 
 
+def load_average() -> str:
+    """The 1-, 5- and 15-minute load averages (other processes competing for the cores)."""
+    try:
+        return ", ".join(f"{x:.2f}" for x in os.getloadavg())
+    except OSError:
+        return "?"
+
+
 def parse() -> argparse.Namespace:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--steps", type=int, default=10_000, help="env steps of OLPOMDP and ARS per measurement")
     parser.add_argument("--baseline-steps", type=int, default=2_000, help="env steps of A2C, DQN and QR-DQN")
-    parser.add_argument("--repeats", type=int, default=3, help="measurements of each OLPOMDP contender (best kept)")
+    parser.add_argument("--repeats", type=int, default=5, help="chunks of each OLPOMDP measurement (best kept)")
+    parser.add_argument("--clock", choices=("cpu", "wall"), default="cpu", help="this process's CPU time, or wall")
     parser.add_argument("--threads", type=int, default=1, help="torch threads for every contender")
     parser.add_argument("--envs", nargs="+", default=list(ENVS))
     parser.add_argument("--n-envs", nargs="+", type=int, default=list(N_ENVS))
@@ -180,13 +207,15 @@ def parse() -> argparse.Namespace:
 
 
 def main() -> None:
+    global clock
     args = parse()
+    clock = time.process_time if args.clock == "cpu" else time.perf_counter
     th.set_num_threads(args.threads)
     chosen = [c for c in contenders() if args.only is None or any(c.name.startswith(p) for p in args.only)]
     settings = [(env_id, n) for env_id in args.envs for n in args.n_envs]
-    print(f"CPU: {cpu_name()}")
+    print(f"CPU: {cpu_name()}; load average {load_average()}; clock: {args.clock} time")
     print(f"Python {platform.python_version()}, torch {th.__version__} ({args.threads} thread(s)), numba "
-          f"{numba.__version__}; OLPOMDP and ARS {args.steps} env steps (OLPOMDP best of {args.repeats}), "
+          f"{numba.__version__}; OLPOMDP and ARS {args.steps} env steps (OLPOMDP: best of {args.repeats} chunks), "
           f"A2C/DQN/QR-DQN {args.baseline_steps}, PPO one rollout")  # fmt: skip
     results: dict[tuple[str, str, int], Result] = {}
     for env_id, n_envs in settings:
@@ -196,7 +225,7 @@ def main() -> None:
             results[contender.name, env_id, n_envs] = result
             print(f"  {env_id} n_envs={n_envs} {contender.name}: {result.learner_us:,.1f} us/env-step, "
                   f"{result.steps_per_second:,.0f} env-steps/s", flush=True)  # fmt: skip
-    print()
+    print(f"\nload average at the end: {load_average()}")
     print("Learner microseconds per env step (learn minus random-action env steps) / env-steps per second of learn")
     print()
     header = " | ".join(f"{env_id} n_envs={n}" for env_id, n in settings)
