@@ -362,11 +362,12 @@ class OLPOMDP(BaseAlgorithm):
                 if on_device:
                     self._theta.copy_(th.from_numpy(theta))
             self._n_steps_since_dump += 1
-            if dones.any():
+            n_done = np.count_nonzero(dones)  # (a third of dones.any()'s cost)
+            if n_done:
                 if self.trace_reset:
                     traces[dones] = 0.0
                 self._update_info_buffer(infos, dones)
-                self._episode_num += int(dones.sum())
+                self._episode_num += n_done
             self._last_obs = new_obs
             self._last_episode_starts = dones
             callback.update_locals(
