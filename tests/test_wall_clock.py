@@ -46,6 +46,19 @@ def test_sb3_clock_starts_when_learning_starts(tmp_path: Path) -> None:
     assert result["wall_seconds"] >= elapsed[2000]
 
 
+def test_sb3_clock_excludes_the_kernels_compilation(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    """With an empty numba cache OLPOMDP's kernels (sb3_olpomdp.kernels) are compiled in ``learn`` before the
+    callbacks' ``on_training_start``, which starts the clock: 1000 steps of learning and two evaluations take a
+    small part of it, the compilation (seconds) counts as start-up."""
+    pytest.importorskip("numba")
+    monkeypatch.setitem(os.environ, "NUMBA_CACHE_DIR", str(tmp_path / "numba-cache"))  # the run process's cache
+    result = run_in_subprocess(_task(tmp_path, "sb3", "CartPole-v1"))
+    assert result["status"] == "ok", result.get("error")
+    assert list((tmp_path / "numba-cache").rglob("kernels*.nbi"))  # it did compile, into the empty cache
+    elapsed = _scalars(tmp_path / "run", "eval/elapsed_seconds")
+    assert elapsed[1000] < 0.25 * result["startup_seconds"]
+
+
 def test_fused_clock_excludes_compilation(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
     """With an empty numba cache the kernels are compiled (seconds) before the clock starts: 1000 steps of
     learning and an evaluation take milliseconds of it, the compilation counts as start-up."""
