@@ -26,8 +26,8 @@ from sb3_olpomdp import model_file
 from sb3_olpomdp.optimizer_step import OptimizerStep, check_optimizer
 from sb3_olpomdp.options import ALGORITHM_OPTIONS, BASELINES, OLPOMDPOptions, check_net_arch
 from sb3_olpomdp.policies import ALLOWED_ACTION_SPACES, CnnPolicy, MlpPolicy, MultiInputPolicy, OLPOMDPPolicy
-from sb3_olpomdp.score_function import make_score_function
-from sb3_olpomdp.step_rules import StepRule, make_step_rule
+from sb3_olpomdp.score_function import CompiledScore, make_score_function
+from sb3_olpomdp.step_rules import SGD, StepRule, make_step_rule
 
 SelfOLPOMDP = TypeVar("SelfOLPOMDP", bound="OLPOMDP")
 
@@ -160,7 +160,9 @@ class OLPOMDP(BaseAlgorithm):
         ``rho``, ``eps`` for RMSprop); a torch optimizer takes ``policy_kwargs``' ``optimizer_kwargs`` instead
     :param closed_form: Compute the score ``grad log mu`` of MLP policies in closed form (eq. 4-6), which is
         several times faster than autograd; ``False`` forces the autograd path (the same numbers, for checking).
-        Policies the closed form does not cover always use autograd.
+        Policies the closed form does not cover always use autograd. The closed form is compiled with numba
+        (:mod:`sb3_olpomdp.kernels`, at the start of ``learn``, cached on disk); ``SB3_OLPOMDP_KERNELS=numpy`` in
+        the environment, or numba missing, gives the same numbers from NumPy, more slowly.
     :param policy_kwargs: Additional arguments to be passed to the policy on creation, as for A2C/PPO:
         ``net_arch`` (a list, or ``dict(pi=..., vf=...)``, whose ``pi`` is the policy network: a ``vf`` part warns
         once that OLPOMDP has no value function), ``activation_fn``, ``ortho_init``, ``features_extractor_class``,
@@ -456,6 +458,7 @@ class OLPOMDP(BaseAlgorithm):
             total_timesteps, callback, reset_num_timesteps, tb_log_name, progress_bar
         )
         self._n_episodes_at_dump = self._episode_num
+        self._setup_step()
         self._start_stats()
         callback.on_training_start(locals(), globals())
         if self.num_timesteps < total_timesteps:
@@ -464,16 +467,26 @@ class OLPOMDP(BaseAlgorithm):
         callback.on_training_end()
         return self
 
+    def _setup_step(self) -> None:
+        """Point the parameters at one flat vector ``theta`` and build this ``learn``'s score function (Table 1 lines
+        5 and 7). Compiled kernels are compiled, or loaded from their cache, here: before the callbacks' clock."""
+        assert self._rng is not None and self.traces is not None
+        self._theta = self.policy.flatten_parameters()
+        theta = self._theta.cpu().numpy() if self._theta.device.type != "cpu" else self._theta.numpy()
+        self._score = make_score_function(self.policy, theta, self.n_envs, self._rng, self.closed_form)
+        if isinstance(self._score, CompiledScore) and type(self._step_rule) is SGD:
+            no_signal, zeros = np.zeros(self.n_envs, np.float32), np.zeros_like(self.traces)
+            self._score.kernels.sgd_step(theta.copy(), zeros, no_signal, 0.0, np.empty_like(theta))
+
     def _run(self, total_timesteps: int, callback: BaseCallback, log_interval: int | None) -> None:
         """The loop of Table 1 (lines 3-9), one iteration per vectorised env step."""
         assert self.env is not None and self.traces is not None and self._rng is not None
-        self._theta = self.policy.flatten_parameters()
         # on the CPU theta is a NumPy view of the parameters; elsewhere a host copy, copied to them after each update
         on_device = self._theta.device.type != "cpu"
         theta = self._theta.cpu().numpy() if on_device else self._theta.numpy()
         traces = self.traces
         next_traces = np.empty_like(traces)  # line 7 is computed here, adopted once the step proves finite
-        self._score = score = make_score_function(self.policy, theta, self.n_envs, self._rng, self.closed_form)
+        score = self._score
         env, beta, n_envs = self.env, np.float32(self.beta), self.n_envs
         constant_lr = isinstance(self.learning_rate, (int, float))
         alpha = float(self.lr_schedule(self._current_progress_remaining))
@@ -481,6 +494,8 @@ class OLPOMDP(BaseAlgorithm):
         optimizer, params = self.policy.optimizer, list(self.policy.parameters())
         optimizer_step = None if optimizer is None else OptimizerStep(optimizer, params, self._theta)
         assert (step_rule is None) != (optimizer_step is None)
+        # line 8 as printed (SGD) with the compiled score: compiled too (sb3_olpomdp.kernels.sgd_step)
+        compiled_sgd = score.kernels.sgd_step if isinstance(score, CompiledScore) and type(step_rule) is SGD else None
         direction = np.empty_like(theta)
         ascent_direction = ascent_direction_function(*traces.shape)
         use_baseline = self.baseline is not None
@@ -493,24 +508,27 @@ class OLPOMDP(BaseAlgorithm):
             self._last_alpha = alpha
             obs = self._last_obs
             _check_finite_obs(obs, self.num_timesteps)
-            # Lines 4-5: observe y_t and draw u_t ~ mu(theta, y_t); the score grad mu_u / mu_u at theta_t
-            actions, env_actions = score(obs)
+            # Lines 4-5: observe y_t and draw u_t ~ mu(theta, y_t); line 7, which needs no reward:
+            # z_{t+1} = beta z_t + grad mu_u / mu_u at theta_t (eq. 2), into next_traces
+            actions, env_actions = score.step(obs, traces, beta, next_traces)
             # Line 6: observe r(i_{t+1})
             new_obs, rewards, dones, infos = env.step(env_actions)
             self.num_timesteps += n_envs
-            # Line 7: z_{t+1} = beta z_t + grad mu_u / mu_u  (eq. 2)
-            np.multiply(traces, beta, out=next_traces)
-            next_traces += score.grad
             # Line 8: theta_{t+1} = theta_t + alpha r(i_{t+1}) z_{t+1}, summed over envs  (eq. 7)
-            signal = rewards.astype(np.float32, copy=False)
+            signal = np.ascontiguousarray(rewards, dtype=np.float32)
             if use_baseline:  # OLGARB: r - b (b takes in this step's rewards once the step proves finite)
                 signal = signal - np.float32(self.baseline_value)
-            ascent_direction(signal, next_traces, direction)
-            if optimizer_step is not None:  # policy_kwargs optimizer_class: a torch optimizer takes the step
+            if compiled_sgd is not None:  # the step, its finite test and theta's move in one call
+                if not compiled_sgd(theta, next_traces, signal, alpha, direction):  # theta left as it was
+                    self._raise_non_finite(rewards, alpha)
+                step_delta = None
+            elif optimizer_step is not None:  # policy_kwargs optimizer_class: a torch optimizer takes the step
+                ascent_direction(signal, next_traces, direction)
                 if not optimizer_step(direction, alpha):  # it left theta and its state as they were
                     self._raise_non_finite(rewards, alpha, optimizer_step.cause)
                 step_delta = None
             else:
+                ascent_direction(signal, next_traces, direction)
                 step_delta = step_rule.delta(direction, alpha)
                 if not step_rule.finite(step_delta):  # checked before any state changes: all stays usable
                     self._raise_non_finite(rewards, alpha, step_rule.overflow())
@@ -525,11 +543,12 @@ class OLPOMDP(BaseAlgorithm):
                 if on_device:
                     self._theta.copy_(th.from_numpy(theta))
             self._n_steps_since_dump += 1
-            if dones.any():
+            n_done = np.count_nonzero(dones)  # (a third of dones.any()'s cost)
+            if n_done:
                 if self.trace_reset:
                     traces[dones] = 0.0
                 self._update_info_buffer(infos, dones)
-                self._episode_num += int(dones.sum())
+                self._episode_num += n_done
             self._last_obs = new_obs
             self._last_episode_starts = dones
             callback.update_locals(
@@ -603,8 +622,11 @@ class OLPOMDP(BaseAlgorithm):
         if self.baseline is not None:
             self.logger.record("train/reward_baseline", self.baseline_value)
         assert self.traces is not None
-        self.logger.record("train/trace_norm", float(np.linalg.norm(self.traces, axis=1).mean()))
-        params = th.cat([p.detach().reshape(-1) for p in self.policy.parameters()])
+        self.logger.record("train/trace_norm", float(np.sqrt(np.einsum("ij,ij->i", self.traces, self.traces)).mean()))
+        # the flat vector the parameters are views of, while they are (concatenating them walks the modules)
+        params = getattr(self, "_theta", None)
+        if params is None or next(self.policy.parameters()).data_ptr() != params.data_ptr():
+            params = th.cat([p.detach().reshape(-1) for p in self.policy.parameters()])
         self.logger.record("train/param_norm", float(th.linalg.vector_norm(params)))
         score = getattr(self, "_score", None)
         if score is not None and self._n_steps_since_dump > 0:

@@ -128,3 +128,15 @@ def test_the_layering_check_sees_imports_inside_functions(tmp_path, monkeypatch)
     (line, module, names), = _imports(probe)
     assert (line, module, names) == (2, "sb3_olpomdp.harness.run", ["runner"])
     assert _package_of(probe) == "sb3_olpomdp.fused"
+
+def test_the_algorithm_learns_without_numba_on_the_numpy_closed_form():
+    """numba is a dependency, but where it cannot be imported (a platform without its wheels) OLPOMDP runs the
+    NumPy closed form: ``import numba`` made to fail in a fresh interpreter."""
+    code = (
+        "import sys; sys.modules['numba'] = None\n"
+        "from sb3_olpomdp import OLPOMDP\n"
+        "model = OLPOMDP('MlpPolicy', 'CartPole-v1', seed=0).learn(64)\n"
+        "print(type(model._score).__name__, model.num_timesteps, 'numba' in sys.modules and sys.modules['numba'])"
+    )
+    out = subprocess.run([sys.executable, "-c", code], check=True, capture_output=True, text=True).stdout.split()
+    assert out == ["ClosedFormScore", "64", "None"]
