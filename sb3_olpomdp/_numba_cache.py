@@ -19,13 +19,17 @@ import stat
 import tempfile
 import warnings
 from collections.abc import Callable
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numba
 from numba.core import caching
 
-#: numba's cache implementation (``CacheImpl`` since numba 0.61, ``_CacheImpl`` before)
-_CACHE_IMPL = getattr(caching, "CacheImpl", None) or caching._CacheImpl
+#: numba's cache implementation (``CacheImpl`` since numba 0.61, ``_CacheImpl`` before; typed as
+#: the numba of constraints.txt names it)
+if TYPE_CHECKING:
+    _CACHE_IMPL = caching.CacheImpl
+else:
+    _CACHE_IMPL = getattr(caching, "CacheImpl", None) or caching._CacheImpl
 
 
 def cache_root() -> str:

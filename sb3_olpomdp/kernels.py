@@ -31,6 +31,7 @@ multiply-adds): results differ from NumPy's in float32 rounding only. NaN and in
 from __future__ import annotations
 
 import math
+from typing import Literal, TypedDict
 
 import numba
 import numpy as np
@@ -69,9 +70,16 @@ def activation_code(module: nn.Module) -> tuple[int, float] | None:
     return code, float(getattr(module, "negative_slope", getattr(module, "alpha", 0.0)))
 
 
+class _KernelOptions(TypedDict):
+    """The ``numba.njit`` keyword arguments of :data:`_OPTIONS` (typed, as numba's stubs type ``njit``'s)."""
+
+    fastmath: set[str]
+    error_model: Literal["python", "numpy"]
+
+
 #: numba's options of every kernel: IEEE division (``error_model="numpy"``: a zero divisor gives inf or NaN, not
 #: an exception, whose test would keep LLVM from vectorising the loops)
-_OPTIONS = dict(fastmath=FASTMATH, error_model="numpy")
+_OPTIONS: _KernelOptions = dict(fastmath=FASTMATH, error_model="numpy")
 #: ``1 / k!`` for k = 13 down to 2: the Taylor coefficients of ``expm1`` after ``x``, highest first
 _EXPM1_TAYLOR = tuple(1.0 / math.factorial(k) for k in range(13, 1, -1))
 #: Above this |x|, float32's tanh is 1 (1 - tanh 10 = 4e-9 is below half a float32 ulp of 1)

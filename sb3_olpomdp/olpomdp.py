@@ -9,8 +9,8 @@ import pathlib
 import sys
 import time
 import warnings
-from collections.abc import Callable, Mapping
-from typing import Any, ClassVar, TypeVar
+from collections.abc import Callable, Iterable, Mapping
+from typing import Any, ClassVar, TypeVar, cast
 
 import numpy as np
 import torch as th
@@ -185,6 +185,7 @@ class OLPOMDP(BaseAlgorithm):
         "MultiInputPolicy": MultiInputPolicy,
     }
     policy: OLPOMDPPolicy
+    policy_class: type[OLPOMDPPolicy]
 
     def __init__(
         self,
@@ -251,9 +252,10 @@ class OLPOMDP(BaseAlgorithm):
     def options(self) -> OLPOMDPOptions:
         """This model's learning rule and policy options as one :class:`~sb3_olpomdp.options.OLPOMDPOptions`
         (what ``FusedOLPOMDP.from_options`` takes); a ``ValueError`` when a torch optimizer takes the steps."""
-        if _optimizer_class(self.policy_kwargs) is not None:
+        optimizer_class = _optimizer_class(self.policy_kwargs)
+        if optimizer_class is not None:
             raise ValueError(
-                f"this model's steps are taken by {_optimizer_class(self.policy_kwargs).__name__} (policy_kwargs "
+                f"this model's steps are taken by {optimizer_class.__name__} (policy_kwargs "
                 "optimizer_class), which OLPOMDPOptions has no step rule for: it has 'sgd', 'adam' and 'rmsprop'"
             )
         algorithm = {name: getattr(self, name) for name in ALGORITHM_OPTIONS}
@@ -306,7 +308,8 @@ class OLPOMDP(BaseAlgorithm):
         elif (
             self._step_rule is None or self._step_rule.n_params != n_params or self._step_rule.name != self.step_rule
         ):
-            self._step_rule = make_step_rule(self.step_rule, n_params, self.step_rule_kwargs)
+            # a name without optimizer_class (__init__ takes check_options's)
+            self._step_rule = make_step_rule(cast(str, self.step_rule), n_params, self.step_rule_kwargs)
 
     def _maybe_recommend_cpu(self) -> None:
         """Warn, as SB3's A2C/PPO do, when an MLP policy is put off the CPU: it loses the closed-form score."""
@@ -322,8 +325,8 @@ class OLPOMDP(BaseAlgorithm):
     def save(
         self,
         path: str | pathlib.Path | io.BufferedIOBase,
-        exclude: list[str] | None = None,
-        include: list[str] | None = None,
+        exclude: Iterable[str] | None = None,
+        include: Iterable[str] | None = None,
     ) -> None:
         """
         SB3's ``save``, with OLPOMDP's own values written as JSON, not pickled (:mod:`sb3_olpomdp.model_file`):
@@ -349,7 +352,7 @@ class OLPOMDP(BaseAlgorithm):
         )
 
     @classmethod
-    def load(  # type: ignore[override]
+    def load(
         cls: type[SelfOLPOMDP],
         path: str | pathlib.Path | io.BufferedIOBase,
         env: GymEnv | None = None,
@@ -494,6 +497,7 @@ class OLPOMDP(BaseAlgorithm):
         optimizer, params = self.policy.optimizer, list(self.policy.parameters())
         optimizer_step = None if optimizer is None else OptimizerStep(optimizer, params, self._theta)
         assert (step_rule is None) != (optimizer_step is None)
+        built_in = cast(StepRule, step_rule)  # the rule of the steps no optimizer takes (the last branch below)
         # line 8 as printed (SGD) with the compiled score: compiled too (sb3_olpomdp.kernels.sgd_step)
         compiled_sgd = score.kernels.sgd_step if isinstance(score, CompiledScore) and type(step_rule) is SGD else None
         direction = np.empty_like(theta)
@@ -506,7 +510,8 @@ class OLPOMDP(BaseAlgorithm):
                 self._update_current_progress_remaining(self.num_timesteps, total_timesteps)
                 alpha = float(self.lr_schedule(self._current_progress_remaining))
             self._last_alpha = alpha
-            obs = self._last_obs
+            # set by _setup_learn; a dict (MultiInputPolicy) only AutogradScore gets, which hands it to obs_to_tensor
+            obs = cast(np.ndarray, self._last_obs)
             _check_finite_obs(obs, self.num_timesteps)
             # Lines 4-5: observe y_t and draw u_t ~ mu(theta, y_t); line 7, which needs no reward:
             # z_{t+1} = beta z_t + grad mu_u / mu_u at theta_t (eq. 2), into next_traces
@@ -529,16 +534,16 @@ class OLPOMDP(BaseAlgorithm):
                 step_delta = None
             else:
                 ascent_direction(signal, next_traces, direction)
-                step_delta = step_rule.delta(direction, alpha)
-                if not step_rule.finite(step_delta):  # checked before any state changes: all stays usable
-                    self._raise_non_finite(rewards, alpha, step_rule.overflow())
+                step_delta = built_in.delta(direction, alpha)
+                if not built_in.finite(step_delta):  # checked before any state changes: all stays usable
+                    self._raise_non_finite(rewards, alpha, built_in.overflow())
             # the step is finite: adopt the new traces, baseline and step-rule statistics, then move theta
             traces, next_traces = next_traces, traces
             self.traces = traces
             if use_baseline:
                 self._update_baseline(rewards)
             if step_delta is not None:
-                step_rule.commit()
+                built_in.commit()
                 theta += step_delta
                 if on_device:
                     self._theta.copy_(th.from_numpy(theta))
@@ -549,7 +554,7 @@ class OLPOMDP(BaseAlgorithm):
                     traces[dones] = 0.0
                 self._update_info_buffer(infos, dones)
                 self._episode_num += n_done
-            self._last_obs = new_obs
+            self._last_obs = cast("np.ndarray | dict[str, np.ndarray]", new_obs)  # no Tuple spaces (_check_spaces)
             self._last_episode_starts = dones
             callback.update_locals(
                 {
@@ -638,9 +643,10 @@ class OLPOMDP(BaseAlgorithm):
         self._start_stats()
 
 
-def ascent_direction_function(n_envs: int, n_params: int) -> Callable[[np.ndarray, np.ndarray, np.ndarray], None]:
+def ascent_direction_function(n_envs: int, n_params: int) -> Callable[[np.ndarray, np.ndarray, np.ndarray], np.ndarray]:
     """
-    ``f(signal, traces, out)`` writing ``sum_i signal_i z_i`` (Table 1, line 8, over envs) into ``out``.
+    ``f(signal, traces, out)`` writing ``sum_i signal_i z_i`` (Table 1, line 8, over envs) into ``out`` (and
+    returning it).
 
     BLAS (``np.dot``) is fastest on normal floats, but the traces of weights that rarely get a gradient (e.g. a
     CNN's on blank image regions) decay into subnormal floats, on which it is 30-500x slower than NumPy's own

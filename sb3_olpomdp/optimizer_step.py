@@ -70,7 +70,8 @@ def check_optimizer(optimizer_class: Any, optimizer_kwargs: Any) -> dict[str, An
             "direction, so it already ascends; maximize=True would descend the reward"
         )
     try:  # the optimizer's own checks (unknown keywords, eps < 0, ...), on a throwaway parameter
-        optimizer_class([nn.Parameter(th.zeros(1))], lr=1e-3, **kwargs)
+        # (torch's stubs type the class as the Optimizer base, whose signature has no lr; its optimizers have one)
+        optimizer_class([nn.Parameter(th.zeros(1))], lr=1e-3, **kwargs)  # type: ignore[call-arg]
     except (TypeError, ValueError) as err:
         raise ValueError(
             f"optimizer_kwargs={optimizer_kwargs!r} do not fit optimizer_class={optimizer_class.__name__}: {err}"
@@ -102,7 +103,7 @@ class OptimizerStep:
             offset += p.numel()
         self._theta_before = th.empty_like(flat_theta)
         # the state before the step: (parameter, key, is a tensor) of every entry, the tensors' copies, the rest
-        self._entries: list[tuple[nn.Parameter, str, bool]] = []
+        self._entries: list[tuple[th.Tensor, str, bool]] = []  # (parameter, state key, is a tensor)
         self._sources: list[th.Tensor] = []
         self._buffers: list[th.Tensor] = []
         self._values: dict[tuple[int, str], Any] = {}
@@ -132,7 +133,9 @@ class OptimizerStep:
         return False
 
     def _save_state(self) -> None:
-        entries, tensors, values = [], [], {}
+        entries: list[tuple[th.Tensor, str, bool]] = []
+        tensors: list[th.Tensor] = []
+        values: dict[tuple[int, str], Any] = {}
         for p, state in self.optimizer.state.items():
             for key, value in state.items():
                 is_tensor = isinstance(value, th.Tensor)

@@ -16,7 +16,7 @@ The layers are kept as explicit ``nn.Linear`` modules (``mlp_extractor`` for the
 from __future__ import annotations
 
 from functools import partial
-from typing import Any
+from typing import Any, cast
 
 import numpy as np
 import torch as th
@@ -93,6 +93,8 @@ class OLPOMDPPolicy(BasePolicy):
 
     #: The features extractor when none is given (SB3's for each policy alias)
     default_features_extractor_class: type[BaseFeaturesExtractor] = FlattenExtractor
+    #: The fixed input scale of ``obs_scale`` (a buffer registered in ``__init__``), or None
+    obs_scale_factors: th.Tensor | None
 
     def __init__(
         self,
@@ -119,7 +121,7 @@ class OLPOMDPPolicy(BasePolicy):
             features_extractor_class=features_extractor_class,
             features_extractor_kwargs=features_extractor_kwargs,
             normalize_images=normalize_images,
-            optimizer_class=optimizer_class,  # type: ignore[arg-type]
+            optimizer_class=optimizer_class,
             optimizer_kwargs=optimizer_kwargs,
         )
         #: The ``torch.optim`` optimizer taking the steps (:meth:`make_optimizer`), or None for the built-in rule
@@ -180,10 +182,11 @@ class OLPOMDPPolicy(BasePolicy):
                     self.init_weights(module, gain=float(np.sqrt(2)))
             self.init_weights(self.action_net, gain=0.01)
         elif self.init == "uniform":
+            scale = cast(float, self.init_scale)  # a number with "uniform" (check_init)
             for module in (*self.mlp_extractor, self.action_net):
                 if isinstance(module, nn.Linear):
-                    nn.init.uniform_(module.weight, -self.init_scale, self.init_scale)
-                    nn.init.uniform_(module.bias, -self.init_scale, self.init_scale)
+                    nn.init.uniform_(module.weight, -scale, scale)
+                    nn.init.uniform_(module.bias, -scale, scale)
 
     def make_features_extractor(self) -> BaseFeaturesExtractor:
         """
@@ -232,12 +235,13 @@ class OLPOMDPPolicy(BasePolicy):
         if self.optimizer_class is None:
             self.optimizer = None
         else:
-            self.optimizer = self.optimizer_class(self.parameters(), lr=learning_rate, **self.optimizer_kwargs)
+            # (torch's stubs type the class as the Optimizer base, whose signature has no lr; its optimizers have one)
+            self.optimizer = self.optimizer_class(  # type: ignore[call-arg]
+                self.parameters(), lr=learning_rate, **self.optimizer_kwargs
+            )
         return self.optimizer
 
-    def extract_features(  # type: ignore[override]
-        self, obs: PyTorchObs, features_extractor: BaseFeaturesExtractor | None = None
-    ) -> th.Tensor:
+    def extract_features(self, obs: PyTorchObs, features_extractor: BaseFeaturesExtractor | None = None) -> th.Tensor:
         """The features extractor's output times ``obs_scale`` (if set): the input ``y`` of Fig. 1."""
         features = super().extract_features(obs, features_extractor or self.features_extractor)
         if self.obs_scale_factors is not None:
@@ -259,8 +263,8 @@ class OLPOMDPPolicy(BasePolicy):
         """
         out = self.action_logits(obs)
         if self.is_gaussian:
-            return self.action_dist.proba_distribution(out, self.log_std)  # type: ignore[call-arg]
-        return self.action_dist.proba_distribution(action_logits=out)  # type: ignore[call-arg]
+            return self.action_dist.proba_distribution(out, self.log_std)
+        return self.action_dist.proba_distribution(action_logits=out)
 
     def forward(self, obs: PyTorchObs, deterministic: bool = False) -> th.Tensor:
         return self._predict(obs, deterministic=deterministic)

@@ -32,6 +32,7 @@ from __future__ import annotations
 import os
 from collections.abc import Callable
 from types import ModuleType
+from typing import TypeGuard, cast
 
 import numpy as np
 import torch as th
@@ -136,7 +137,7 @@ def _softmax(o: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     return e / total, z - np.log(total)
 
 
-def _one_hot_features(space: spaces.Space) -> Callable[[np.ndarray], np.ndarray] | None:
+def _one_hot_features(space: spaces.Space | None) -> Callable[[np.ndarray], np.ndarray] | None:
     """SB3's ``preprocess_obs`` for a non-Box space in NumPy (one-hots, or floats for MultiBinary); None if not
     covered here (a Box, or a space with a non-zero ``start``, which the autograd path handles as SB3 does)."""
     if isinstance(space, spaces.Discrete) and space.start == 0:
@@ -271,7 +272,7 @@ class ClosedFormScore(_Score):
         }[type(dist)]
 
     @staticmethod
-    def supports(policy: nn.Module) -> bool:
+    def supports(policy: nn.Module) -> TypeGuard[OLPOMDPPolicy]:
         """Whether ``policy`` is an MLP on the CPU this class can differentiate in closed form."""
         space = getattr(policy, "observation_space", None)
         return (
@@ -531,7 +532,8 @@ class AutogradScore(_Score):
                     for g, p in zip(grads, self.params)
                 ]
             )
-        self.entropy_sum += float(dist.entropy().mean().detach())
+        entropy = cast(th.Tensor, dist.entropy())  # None only for distributions OLPOMDP does not make
+        self.entropy_sum += float(entropy.mean().detach())
         return actions, self.env_actions(actions)
 
 

@@ -21,7 +21,7 @@ from __future__ import annotations
 import functools
 import warnings
 from collections.abc import Callable, Sequence
-from typing import Any
+from typing import Any, cast
 
 import gymnasium as gym
 import numpy as np
@@ -205,7 +205,8 @@ class GymnasiumVectorEnvAdapter(VecEnv):
     def reset(self) -> VecEnvObs:
         seed = self._seed_argument()
         options = self._options_argument()
-        obs, info = self.venv.reset(seed=seed, options=options)
+        # a list of seeds: Sync/AsyncVectorEnv take one, the VectorEnv base's signature types the seed as an int
+        obs, info = self.venv.reset(seed=seed, options=options)  # type: ignore[arg-type]
         self.reset_infos = split_info(info, self.num_envs)
         self._reset_seeds()
         self._reset_options()
@@ -267,14 +268,16 @@ class GymnasiumVectorEnvAdapter(VecEnv):
             )
             return [None for _ in range(self.num_envs)]
         frames = self.venv.render()
-        return [None for _ in range(self.num_envs)] if frames is None else list(frames)
+        if frames is None:
+            return [None for _ in range(self.num_envs)]
+        return list(cast("tuple[np.ndarray, ...]", frames))  # rgb_array frames (gymnasium types any mode's frame)
 
     # -- attributes and methods --------------------------------------------------------------------
     def get_attr(self, attr_name: str, indices: VecEnvIndices = None) -> list[Any]:
         """The attribute of each indexed sub-env; for a native vector env, its own attribute per index."""
         indices = list(self._get_indices(indices))
         if self._sub_envs:
-            values = self.venv.unwrapped.get_attr(attr_name)
+            values = self._sub_env_vector().get_attr(attr_name)
             return [values[i] for i in indices]
         value = getattr(self._owner(attr_name), attr_name)
         return [value for _ in indices]
@@ -283,11 +286,11 @@ class GymnasiumVectorEnvAdapter(VecEnv):
         """Set the attribute of the indexed sub-envs; a native vector env takes one value for all (indices=None)."""
         indices = list(self._get_indices(indices))
         if self._sub_envs:
-            values = list(self.venv.unwrapped.get_attr(attr_name)) if len(indices) < self.num_envs else []
+            values = list(self._sub_env_vector().get_attr(attr_name)) if len(indices) < self.num_envs else []
             values = values or [None] * self.num_envs
             for i in indices:
                 values[i] = value
-            self.venv.unwrapped.set_attr(attr_name, values)
+            self._sub_env_vector().set_attr(attr_name, values)
             return
         self._require_all(indices, "set_attr", attr_name)
         try:
@@ -319,6 +322,10 @@ class GymnasiumVectorEnvAdapter(VecEnv):
         return [False for _ in indices]
 
     # -- helpers -------------------------------------------------------------------------------------
+    def _sub_env_vector(self) -> SyncVectorEnv | AsyncVectorEnv:
+        """The unwrapped vector env of sub-envs (when ``_sub_envs``), whose ``get_attr``/``set_attr`` reach them."""
+        return cast("SyncVectorEnv | AsyncVectorEnv", self.venv.unwrapped)
+
     def _owner(self, name: str) -> Any:
         """The outermost of the vector wrappers and the vector env that has attribute ``name``."""
         env: Any = self.venv
