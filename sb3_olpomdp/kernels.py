@@ -21,7 +21,7 @@ The network is described by a table of its linear layers (:data:`LAYER_COLUMNS`,
 of its weights and bias in the flat parameter vector ``theta``, its sizes, the offset of its input in the
 per-env work rows and its activation's code, :data:`ACTIVATIONS`). ``theta``, the score and the traces are the
 flat vectors the caller already has (``theta`` a NumPy view of the torch parameters), so the torch policy sees
-every update. The kernels are compiled on first use and cached on disk (:mod:`sb3_olpomdp._numba_cache`).
+every update. The kernels are compiled on first use and cached on disk (:mod:`sb3_olpomdp.numba_cache`).
 
 The score kernels are compiled with ``fastmath`` reassociation and contraction (sums vectorised, fused
 multiply-adds): results differ from NumPy's in float32 rounding only. NaN and infinity keep their IEEE meaning
@@ -37,7 +37,7 @@ import numba
 import numpy as np
 from torch import nn
 
-from sb3_olpomdp._numba_cache import njit_cached
+from sb3_olpomdp.numba_cache import njit_cached
 
 #: fastmath flags of the score kernels: reassociation (vectorised sums) and contraction (fused multiply-adds).
 #: Never ``nnan``/``ninf``, and never ``nsz`` with ``reassoc``: together they let LLVM fold ``x - x`` to 0, and so

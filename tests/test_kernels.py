@@ -26,7 +26,7 @@ from sb3_olpomdp.score_function import KERNELS_ENV, ClosedFormScore, CompiledSco
 
 numba = pytest.importorskip("numba")
 
-from sb3_olpomdp import _numba_cache, kernels  # noqa: E402
+from sb3_olpomdp import kernels, numba_cache  # noqa: E402
 
 
 def test_sgd_step_is_line_8_and_moves_nothing_when_the_step_is_not_finite():
@@ -146,12 +146,12 @@ def test_same_seed_same_parameters_with_eight_envs():
 def test_the_temp_dir_cache_is_declined_when_others_can_write_to_it(tmp_path, monkeypatch):
     """numba loads code from its cache: a root that others can write to is not used."""
     monkeypatch.setattr(tempfile, "tempdir", str(tmp_path))
-    root = _numba_cache.cache_root()
+    root = numba_cache.cache_root()
     assert root.startswith(str(tmp_path))
-    assert _numba_cache.TempDirCacheLocator.from_function(kernels.sgd_step.py_func, kernels.__file__) is not None
+    assert numba_cache.TempDirCacheLocator.from_function(kernels.sgd_step.py_func, kernels.__file__) is not None
     assert stat.S_IMODE(os.stat(root).st_mode) & 0o077 == 0
     os.chmod(root, 0o777)
-    assert _numba_cache.TempDirCacheLocator.from_function(kernels.sgd_step.py_func, kernels.__file__) is None
+    assert numba_cache.TempDirCacheLocator.from_function(kernels.sgd_step.py_func, kernels.__file__) is None
 
 
 LEARN = """
@@ -169,7 +169,7 @@ def test_kernels_are_cached_under_the_temp_dir_when_nothing_else_is_writable(tmp
     compiles the kernels into the temp dir, the second loads them from there."""
     env = {k: v for k, v in os.environ.items() if k not in ("NUMBA_CACHE_DIR", "XDG_CACHE_HOME")}
     env.update(HOME="", TMPDIR=str(tmp_path))
-    env["NUMBA_CACHE_LOCATOR_CLASSES"] = "sb3_olpomdp._numba_cache.TempDirCacheLocator"
+    env["NUMBA_CACHE_LOCATOR_CLASSES"] = "sb3_olpomdp.numba_cache.TempDirCacheLocator"
     outputs = []
     for _ in range(2):
         out = subprocess.run([sys.executable, "-c", LEARN], env=env, capture_output=True, text=True, check=True)

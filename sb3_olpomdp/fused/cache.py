@@ -112,8 +112,8 @@ def engine_sources() -> list[Path]:
 
 def install_engine_cache() -> tuple[str, ...]:
     """Register the engine's tree (:func:`engine_sources`), and the temp-dir fallback for read-only installs
-    (:mod:`sb3_olpomdp._numba_cache`, which numba's own locators wrapped here then include)."""
-    from sb3_olpomdp._numba_cache import install_fallback_locator
+    (:mod:`sb3_olpomdp.numba_cache`, which numba's own locators wrapped here then include)."""
+    from sb3_olpomdp.numba_cache import install_fallback_locator
 
     install_fallback_locator()
     return register_tree(engine_sources())
