@@ -25,7 +25,7 @@ from sb3_olpomdp.harness.run.backends import BACKENDS, run_local, run_ray
 from sb3_olpomdp.harness.run.interrupts import SweepInterrupted, stop_on_signals
 from sb3_olpomdp.harness.run.resume import resume_conflicts, run_conflicts
 from sb3_olpomdp.harness.run.runner import RunTask, clear_run_dir, read_result, run_dir_for, write_text_atomic
-from sb3_olpomdp.harness.spec.comparison import ComparisonSpec, load_spec
+from sb3_olpomdp.harness.spec.comparison import ComparisonSpec
 
 SPEC_COPY = "spec.yml"
 
@@ -41,6 +41,11 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--ray-address", default=None, help="address of a running Ray cluster (default: start a local Ray)")
     p.add_argument("--resume", action="store_true", help="rerun only missing or failed runs")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
+    p.add_argument("--gym-packages", nargs="+", default=[], metavar="MODULE",
+                   help="modules to import before env ids are resolved (they register theirs), as rl-zoo3's flag")
+    p.add_argument("--plan", action="store_true",
+                   help="print the cells, env steps and an estimated wall-clock (from a short calibration run of "
+                        "each cell, for --jobs) and run nothing")  # fmt: skip
     return p
 
 
@@ -71,7 +76,7 @@ def make_tasks(spec: ComparisonSpec, out: Path) -> list[RunTask]:
                     env=spec.env,
                     env_kwargs={**spec.env_kwargs, **entry.env_kwargs},
                     extra=dict(extra),
-                    runtime=multirun.runtime() if multirun is not None else {},
+                    runtime={**(multirun.runtime() if multirun is not None else {}), **_gym_runtime()},
                     eval_env_kwargs=dict(spec.eval_env_kwargs),
                     hyperparams=dict(entry.hyperparams),
                     n_timesteps=entry.n_timesteps,
@@ -83,6 +88,13 @@ def make_tasks(spec: ComparisonSpec, out: Path) -> list[RunTask]:
                 )
             )
     return tasks
+
+
+def _gym_runtime() -> dict[str, Any]:
+    """The ``--gym-packages`` modules a run process imports first (how the run is made, not what it does)."""
+    from sb3_olpomdp.harness.spec.envs import gym_packages
+
+    return {"gym_packages": list(gym_packages())} if gym_packages() else {}
 
 
 def _stored_spec(out: Path) -> dict[str, Any] | None:
@@ -194,15 +206,26 @@ def compare_main(argv: Sequence[str]) -> int:
         raise UsageError(f"--jobs must be >= 1, got {args.jobs}")
     if args.ray_address and args.backend != "ray":
         raise UsageError("--ray-address needs --backend ray")
-    spec = load_spec(resolve_spec_path(args.spec))
+    from sb3_olpomdp.harness.run.suite import run_suite, skipped_cells, suite_tasks
+    from sb3_olpomdp.harness.spec.envs import import_gym_packages
+    from sb3_olpomdp.harness.spec.suite import SuiteSpec, load_any_spec
+
+    import_gym_packages(args.gym_packages)
+    spec = load_any_spec(resolve_spec_path(args.spec))
+    suite = isinstance(spec, SuiteSpec)
+    if suite:
+        print("\n".join(skipped_cells(spec)) or "every (task, algo) cell of the suite runs")
+    if args.plan:
+        from sb3_olpomdp.harness.run.plan import plan_main
+
+        return plan_main(spec, args.jobs)
     out = Path(args.out) if args.out else Path("runs") / spec.name
+    run, tasks_of = (run_suite, suite_tasks) if suite else (run_compare, make_tasks)
     try:
         with stop_on_signals():
-            results = run_compare(
-                spec, out, args.jobs, args.backend, args.ray_address, args.resume, not args.no_progress
-            )
+            results = run(spec, out, args.jobs, args.backend, args.ray_address, args.resume, not args.no_progress)
     except SweepInterrupted as err:
-        print(f"sb3-olpomdp compare: {interrupted_summary(err, make_tasks(spec, out))}; continue with: "
+        print(f"sb3-olpomdp compare: {interrupted_summary(err, tasks_of(spec, out))}; continue with: "
               f"sb3-olpomdp compare {args.spec} --out {out} --resume", file=sys.stderr)  # fmt: skip
         return err.exit_code
     failed = [r for r in results if r.get("status") != "ok"]

@@ -145,30 +145,10 @@ def _make_eval_callback(eval_env: Any, task: RunTask):  # noqa: ANN202
 
 
 def _train_sb3(task: RunTask, t_start: float) -> dict[str, Any]:
-    import gymnasium as gym
     import torch as th
-    import uris_auv  # noqa: F401
-    from stable_baselines3.common.env_util import make_vec_env
-    from stable_baselines3.common.monitor import Monitor
-    from stable_baselines3.common.vec_env import DummyVecEnv, VecNormalize
 
-    from sb3_olpomdp.harness.zoo.commands import algo_class
-    from sb3_olpomdp.harness.zoo.dropin_envs import register_dropin_envs
-    from sb3_olpomdp.harness.zoo.hyperparams import normalize_kwargs, to_model_kwargs
-
-    register_dropin_envs()
     th.set_num_threads(1)
-    policy, n_envs, kwargs = to_model_kwargs(task.hyperparams)
-    normalize = normalize_kwargs(task.hyperparams)
-    env = make_vec_env(task.env, n_envs=n_envs, seed=task.seed, env_kwargs=task.env_kwargs)
-    eval_env = Monitor(gym.make(task.env, **{**task.env_kwargs, **task.eval_env_kwargs}))
-    eval_env.reset(seed=task.seed + 10_000)
-    if normalize is not None:  # rl-zoo3's `normalize`: VecNormalize on the training env, synced to eval
-        env = VecNormalize(env, **normalize)
-        eval_env = VecNormalize(DummyVecEnv([lambda: eval_env]), training=False, norm_reward=False)
-        eval_env.seed(task.seed + 10_000)
-    cls = algo_class(task.algo)
-    model = cls(policy, env, seed=task.seed, tensorboard_log=task.run_dir, verbose=0, device="cpu", **kwargs)
+    model, env, eval_env, normalize = make_sb3_model(task)
     callback = _make_eval_callback(eval_env, task)
     model.learn(task.n_timesteps, callback=callback, tb_log_name="tb", progress_bar=False)
     model.save(Path(task.run_dir) / "model.zip")
@@ -180,6 +160,37 @@ def _train_sb3(task: RunTask, t_start: float) -> dict[str, Any]:
         "startup_seconds": callback.t0 - t_start,
         "last_eval_step": callback.last_eval_step,
     }
+
+
+def make_sb3_model(task: RunTask) -> tuple[Any, Any, Any, dict[str, Any] | None]:
+    """The run's model, training env, evaluation env and ``VecNormalize`` kwargs (``None``: none), as the run
+    makes them (``compare --plan`` calibrates on the same).
+
+    :param task: the run
+    """
+    import gymnasium as gym
+    from stable_baselines3.common.env_util import make_vec_env
+    from stable_baselines3.common.monitor import Monitor
+    from stable_baselines3.common.vec_env import DummyVecEnv, VecNormalize
+
+    from sb3_olpomdp.harness.spec.envs import import_gym_packages, register_project_envs
+    from sb3_olpomdp.harness.zoo.commands import algo_class
+    from sb3_olpomdp.harness.zoo.hyperparams import normalize_kwargs, to_model_kwargs
+
+    register_project_envs()
+    import_gym_packages(task.runtime.get("gym_packages"))
+    policy, n_envs, kwargs = to_model_kwargs(task.hyperparams)
+    normalize = normalize_kwargs(task.hyperparams)
+    env = make_vec_env(task.env, n_envs=n_envs, seed=task.seed, env_kwargs=task.env_kwargs)
+    eval_env = Monitor(gym.make(task.env, **{**task.env_kwargs, **task.eval_env_kwargs}))
+    eval_env.reset(seed=task.seed + 10_000)
+    if normalize is not None:  # rl-zoo3's `normalize`: VecNormalize on the training env, synced to eval
+        env = VecNormalize(env, **normalize)
+        eval_env = VecNormalize(DummyVecEnv([lambda: eval_env]), training=False, norm_reward=False)
+        eval_env.seed(task.seed + 10_000)
+    cls = algo_class(task.algo)
+    model = cls(policy, env, seed=task.seed, tensorboard_log=task.run_dir, verbose=0, device="cpu", **kwargs)
+    return model, env, eval_env, normalize
 
 
 def _train_fused(task: RunTask, t_start: float) -> dict[str, Any]:

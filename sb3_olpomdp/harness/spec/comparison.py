@@ -39,7 +39,7 @@ from sb3_olpomdp.errors import UsageError
 from sb3_olpomdp.harness.spec.checks import check_env_kwargs, check_hyperparameter_names, fused_available
 from sb3_olpomdp.harness.spec.grid import Cell, apply_cell, parse_grid
 from sb3_olpomdp.harness.spec.multirun import MultirunSpec, parse_multirun
-from sb3_olpomdp.harness.zoo.hyperparams import load_section, normalize_kwargs, to_model_kwargs
+from sb3_olpomdp.harness.zoo.hyperparams import find_section, normalize_kwargs, to_model_kwargs
 
 __all__ = ["AlgoSpec", "ComparisonSpec", "EvalSpec", "check_hyperparameter_names", "fused_available", "load_spec",
            "parse_spec"]  # fmt: skip
@@ -77,6 +77,8 @@ class AlgoSpec:
     cell: str = ""
     #: independent runs of the cell in one fused engine (``multirun``; 1 otherwise)
     runs: int = 1
+    #: where the hyperparameters came from: the rl-zoo3-format file and section, and the spec's overrides
+    hyperparams_source: str = ""
 
 
 @dataclass(frozen=True)
@@ -158,12 +160,9 @@ def default_hyperparams_dir() -> Path:
 
 def _parse_env(raw: dict[str, Any], multirun: bool) -> tuple[str, dict[str, Any], dict[str, Any]]:
     """The env id, its kwargs and the evaluation env's overrides (each made once: bad kwargs are spec errors)."""
-    import gymnasium as gym
-    import uris_auv
+    from sb3_olpomdp.harness.spec.envs import check_env_id
 
-    env_id = _check_type("env", raw["env"], str)
-    if env_id not in gym.envs.registry:
-        raise UsageError(f"unknown env {env_id!r}; URIS ids: {', '.join(uris_auv.ENV_IDS)} (or any Gymnasium id)")
+    env_id = check_env_id(_check_type("env", raw["env"], str))
     env_kwargs = _check_type("env_kwargs", raw.get("env_kwargs") or {}, dict)
     eval_env_kwargs = _check_type("eval_env_kwargs", raw.get("eval_env_kwargs") or {}, dict)
     checks = [("env_kwargs", env_kwargs)]
@@ -268,8 +267,10 @@ def _cell_spec(ctx: _Context, entry: str, algo: str, overrides: dict, cell: Cell
     """The :class:`AlgoSpec` of one (algo entry, grid cell), validated."""
     label = entry if not cell.name else (cell.name if n_entries == 1 else f"{entry}_{cell.name}")
     engine = _engine_of(entry, algo, ctx.engine_raw, ctx.multirun)
-    hp = load_section(ctx.hp_dir, algo, ctx.env_id)
+    hp, source = find_section(ctx.hp_dir, algo, ctx.env_id, label=entry)
     hp.update(overrides)
+    if overrides:
+        source += " + spec overrides: " + ", ".join(sorted(overrides))
     hp, cell_env, runs = apply_cell(label, hp, cell)
     if cell_env:
         check_env_kwargs(f"grid.env_kwargs (cell {cell.name})", ctx.env_id, {**ctx.env_kwargs, **cell_env})
@@ -290,7 +291,7 @@ def _cell_spec(ctx: _Context, entry: str, algo: str, overrides: dict, cell: Cell
         raise UsageError(f"n_timesteps for {label!r} ({n_timesteps}) must be a multiple of n_envs ({n_envs})")
     runs = runs or (ctx.multirun.runs if ctx.multirun is not None else 1)
     return AlgoSpec(label=label, algo=algo, hyperparams=hp, n_timesteps=n_timesteps, engine=engine,
-                    env_kwargs=cell_env, cell=cell.name, runs=runs)  # fmt: skip
+                    env_kwargs=cell_env, cell=cell.name, runs=runs, hyperparams_source=source)  # fmt: skip
 
 
 def parse_spec(raw: Any, base_dir: Path | None = None) -> ComparisonSpec:
@@ -341,6 +342,14 @@ def load_spec(path: str | Path) -> ComparisonSpec:
 
     :raises UsageError: the file is missing, is not YAML, or does not validate.
     """
+    return parse_spec(read_spec(path), base_dir=Path(path).parent)
+
+
+def read_spec(path: str | Path) -> Any:
+    """A spec file as read from YAML, not yet validated (a comparison spec or a suite's).
+
+    :raises UsageError: the file is missing or is not YAML.
+    """
     path = Path(path)
     if not path.exists():
         raise UsageError(f"spec file {str(path)!r} does not exist")
@@ -354,4 +363,4 @@ def load_spec(path: str | Path) -> ComparisonSpec:
         raise UsageError(f"spec file {str(path)!r} is not valid YAML: {first}") from None
     except (OSError, UnicodeDecodeError) as err:
         raise UsageError(f"spec file {str(path)!r} cannot be read as text: {err}") from None
-    return parse_spec(raw, base_dir=path.parent)
+    return raw

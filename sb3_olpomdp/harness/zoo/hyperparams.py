@@ -35,28 +35,55 @@ def load_section(folder: Path, algo: str, env_id: str, fallback: bool = True) ->
 
     :raises UsageError: no such file or section.
     """
-    folders = [Path(folder)]
+    return find_section(folder, algo, env_id, fallback)[0]
+
+
+def find_section(
+    folder: Path, algo: str, env_id: str, fallback: bool = True, label: str | None = None
+) -> tuple[dict[str, Any], str]:
+    """The hyperparameter section of (``algo``, ``env_id``) as rl-zoo3 looks it up, and where it was found.
+
+    Files are tried in order: ``folder/<label>.yml`` (an entry labelled apart from its algorithm, e.g.
+    ``olpomdp_variant``, may have its own file), ``folder/<algo>.yml``, then with ``fallback`` rl-zoo3's own
+    ``hyperparams/<algo>.yml``; the first with a section for ``env_id`` wins, else the first with a ``default``
+    section.
+
+    :param folder: the spec's hyperparameter folder
+    :param algo: the rl-zoo3 algorithm name
+    :param env_id: the env id (a ``module:EnvId`` id is looked up as ``EnvId`` too)
+    :param fallback: also try rl-zoo3's own files
+    :param label: the spec entry's label
+    :return: ``(section, source)``, the source as ``"<folder name>/<file> [<section>]"`` (rl-zoo3's folder named
+        ``rl-zoo3 <version>``)
+    :raises UsageError: no such file or section.
+    """
+    folders = [(Path(folder), Path(folder).name)]
     zoo = rl_zoo3_hyperparams_dir() if fallback else None
     if zoo is not None and zoo.resolve() != Path(folder).resolve():
-        folders.append(zoo)
-    tried = []
-    for d in folders:
-        path = d / f"{algo}.yml"
-        tried.append(str(path))
-        if not path.is_file():
-            continue
-        with open(path) as f:
-            sections = yaml.safe_load(f) or {}
-        if env_id in sections:
-            return dict(sections[env_id])
-    for d in folders:  # no exact section anywhere: a "default" section, if one exists
-        path = d / f"{algo}.yml"
+        folders.append((zoo, f"rl-zoo3 {_zoo_version()}"))
+    names = ([label] if label and label != algo else []) + [algo]
+    files = [(d / f"{name}.yml", where) for d, where in folders for name in names if name == algo or d == folders[0][0]]
+    keys = [env_id] + ([env_id.partition(":")[2]] if ":" in env_id else [])
+    loaded = []
+    for path, where in files:
         if path.is_file():
             with open(path) as f:
-                sections = yaml.safe_load(f) or {}
-            if "default" in sections:
-                return dict(sections["default"])
-    raise UsageError(f"no hyperparameters for algo {algo!r} on env {env_id!r} in {' or '.join(tried)}")
+                loaded.append((path, where, yaml.safe_load(f) or {}))
+    for key in [*keys, "default"]:  # no exact section anywhere: a "default" section, if one exists
+        for path, where, sections in loaded:
+            if isinstance(sections, dict) and key in sections:
+                return dict(sections[key]), f"{where}/{path.name} [{key}]"
+    tried = " or ".join(str(path) for path, _ in files)
+    raise UsageError(f"no hyperparameters for algo {algo!r} on env {env_id!r} in {tried}")
+
+
+def _zoo_version() -> str:
+    from importlib.metadata import PackageNotFoundError, version
+
+    try:
+        return version("rl_zoo3")
+    except PackageNotFoundError:  # pragma: no cover - rl-zoo3 found but not installed as a distribution
+        return "hyperparams"
 
 
 def _linear(initial: float):  # noqa: ANN202 - an SB3 schedule
