@@ -1,0 +1,214 @@
+"""Suite specs: tasks shared by one set of algorithms, cells that cannot run named before anything starts, the
+normalising scores measured once and kept, hyperparameters from zoo files per (algo, env id) with their source,
+the OUT/<task>/<algo>/seed-<k>/ layout, --resume, and compare --plan's arithmetic."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import gymnasium as gym
+import numpy as np
+import pytest
+import yaml
+
+from sb3_olpomdp.errors import UsageError
+from sb3_olpomdp.harness.run.compare import compare_main
+from sb3_olpomdp.harness.run.plan import makespan, n_evaluations
+from sb3_olpomdp.harness.run.runner import RunTask
+from sb3_olpomdp.harness.run.scores import RANDOM_FILE, REFERENCE_FILE, task_scores
+from sb3_olpomdp.harness.spec.comparison import ComparisonSpec
+from sb3_olpomdp.harness.spec.suite import SuiteSpec, cannot_run, load_any_spec, parse_suite
+from sb3_olpomdp.harness.zoo.hyperparams import find_section
+
+SUITE = {
+    "name": "two",
+    "algos": {"ppo": {"n_envs": 1, "n_steps": 128, "batch_size": 64, "n_epochs": 1}, "dqn": {"learning_starts": 0}},
+    "seeds": 1,
+    "eval": {"freq": 128, "n_episodes": 1, "deterministic": False},
+    "tasks": {
+        "cartpole": {
+            "env": "CartPole-v1",
+            "n_timesteps": 256,
+            "threshold": 30,
+            "reference": "reward_threshold",
+            "random": {"episodes": 5, "seed": 3},
+        },
+        "pendulum": {
+            "env": "Pendulum-v1",
+            "n_timesteps": {"default": 256},
+            "threshold": -1000,
+            "reference": {"score": -150, "note": "a good policy"},
+            "random": {"episodes": 2},
+        },
+    },
+}
+
+
+def _suite(**changes: object) -> dict:
+    raw = json.loads(json.dumps(SUITE))
+    raw.update(changes)
+    return raw
+
+
+def test_cells_an_algorithm_cannot_run_are_named_with_the_reason() -> None:
+    suite = parse_suite(_suite())
+    by_name = {t.name: t for t in suite.tasks}
+    assert [a.label for a in by_name["cartpole"].spec.algos] == ["ppo", "dqn"]
+    assert [a.label for a in by_name["pendulum"].spec.algos] == ["ppo"]
+    why = by_name["pendulum"].not_applicable["dqn"]
+    assert "Discrete" in why and "Box" in why
+    assert by_name["cartpole"].not_applicable == {}
+    stored = suite.to_dict()["tasks"]["pendulum"]
+    assert stored["not_applicable"] == {"dqn": why} and stored["algos"] == ["ppo"]
+
+
+@pytest.mark.parametrize(
+    ("algo", "env_id", "runs"),
+    [("dqn", "Pendulum-v1", False), ("qrdqn", "Pendulum-v1", False), ("ppo", "Pendulum-v1", True),
+     ("ars", "CartPole-v1", True), ("olpomdp", "Pendulum-v1", True), ("ppo_lstm", "CartPole-v1", True)],
+)  # fmt: skip
+def test_applicability_is_the_algorithms_own_action_space_check(algo: str, env_id: str, runs: bool) -> None:
+    env = gym.make(env_id)
+    try:
+        assert (cannot_run(algo, env) is None) is runs
+    finally:
+        env.close()
+
+
+def test_hyperparameters_per_algo_and_env_id_with_their_source(tmp_path: Path) -> None:
+    suite = parse_suite(_suite())
+    sources = suite.to_dict()["tasks"]["cartpole"]["hyperparams_source"]
+    assert sources["ppo"].startswith("rl-zoo3 ") and sources["ppo"].split("/")[1].startswith("ppo.yml [CartPole-v1]")
+    assert "spec overrides: batch_size, n_envs, n_epochs, n_steps" in sources["ppo"]
+    cartpole = next(t for t in suite.tasks if t.name == "cartpole").spec
+    ppo = next(a for a in cartpole.algos if a.label == "ppo")
+    assert ppo.hyperparams["gae_lambda"] == 0.8  # rl-zoo3's tuned CartPole value, under the spec's overrides
+    # an entry labelled apart from its algorithm may have its own file, tried first
+    (tmp_path / "olpomdp_variant.yml").write_text(yaml.safe_dump({"CartPole-v1": {"learning_rate": 0.5}}))
+    (tmp_path / "olpomdp.yml").write_text(yaml.safe_dump({"CartPole-v1": {"learning_rate": 0.1}}))
+    section, source = find_section(tmp_path, "olpomdp", "CartPole-v1", label="olpomdp_variant")
+    assert section == {"learning_rate": 0.5} and source == f"{tmp_path.name}/olpomdp_variant.yml [CartPole-v1]"
+    section, source = find_section(tmp_path, "olpomdp", "CartPole-v1", label="olpomdp")
+    assert section == {"learning_rate": 0.1} and source == f"{tmp_path.name}/olpomdp.yml [CartPole-v1]"
+
+
+def test_a_single_env_spec_is_still_a_comparison_spec(tmp_path: Path) -> None:
+    from test_harness_compare import TINY
+
+    path = tmp_path / "one.yml"
+    path.write_text(yaml.safe_dump(TINY))
+    assert isinstance(load_any_spec(path), ComparisonSpec)
+    path.write_text(yaml.safe_dump(_suite()))
+    assert isinstance(load_any_spec(path), SuiteSpec)
+
+
+def test_random_and_reference_scores_measured_as_stated_and_reused(tmp_path: Path) -> None:
+    task = next(t for t in parse_suite(_suite()).tasks if t.name == "cartpole")
+    scores = task_scores(task, tmp_path)
+    env = gym.make("CartPole-v1")  # independently: 5 episodes of uniform actions, first reset and actions seeded 3
+    env.action_space.seed(3)
+    returns = []
+    for i in range(5):
+        env.reset(seed=3 if i == 0 else None)
+        total, done = 0.0, False
+        while not done:
+            _, r, terminated, truncated, _ = env.step(env.action_space.sample())
+            total, done = total + r, terminated or truncated
+        returns.append(total)
+    assert scores["random"]["returns"] == returns and scores["random"]["score"] == np.mean(returns)
+    assert scores["reference"]["score"] == gym.spec("CartPole-v1").reward_threshold == 475.0
+    # written files are read back, not measured again, while the settings are the same
+    from sb3_olpomdp.harness.run.scores import write_scores
+
+    scores["random"]["score"] = -12345.0
+    write_scores(tmp_path, scores)
+    assert task_scores(task, tmp_path)["random"]["score"] == -12345.0
+    other = next(t for t in parse_suite(_suite(tasks={"cartpole": {**SUITE["tasks"]["cartpole"],
+                                                                     "random": {"episodes": 4, "seed": 3}}})).tasks)  # fmt: skip
+    assert task_scores(other, tmp_path)["random"]["score"] == np.mean(returns[:4])
+
+
+def test_a_reference_controller_is_scored_by_the_harness(tmp_path: Path) -> None:
+    import uris_auv
+    from uris_auv.controllers import PursuitController
+
+    raw = _suite(algos=["ppo"], tasks={"uris": {
+        "env": "URIS/TargetFollowing-v0", "n_timesteps": 256, "threshold": -130, "random": {"episodes": 2},
+        "reference": {"controller": "uris_auv.controllers.PursuitController", "episodes": 3, "seed": 7}}})  # fmt: skip
+    task = parse_suite(raw).tasks[0]
+    scores = task_scores(task, tmp_path)
+    expected = uris_auv.evaluate("URIS/TargetFollowing-v0", PursuitController(), n_episodes=3, seed=7)
+    assert scores["reference"]["returns"] == expected.tolist()
+    assert scores["reference"]["score"] > scores["random"]["score"]
+
+
+@pytest.mark.parametrize(
+    ("reference", "words"),
+    [({"controller": "os.system"}, ["tasks.cartpole.reference.controller", "os.system", "allowed names"]),
+     ({"optimum": "builtins.exec"}, ["tasks.cartpole.reference.optimum", "builtins.exec"]),
+     ("best", ["tasks.cartpole.reference", "reward_threshold"])],
+)  # fmt: skip
+def test_references_only_from_the_allow_lists(reference: object, words: list[str]) -> None:
+    raw = _suite()
+    raw["tasks"]["cartpole"]["reference"] = reference
+    with pytest.raises(UsageError) as err:
+        parse_suite(raw)
+    assert all(w in str(err.value) for w in words), str(err.value)
+
+
+def test_a_reference_not_above_random_is_refused(tmp_path: Path) -> None:
+    raw = _suite()
+    raw["tasks"]["cartpole"]["reference"] = 5  # a random CartPole policy lasts about 20 steps
+    task = next(t for t in parse_suite(raw).tasks if t.name == "cartpole")
+    with pytest.raises(UsageError, match="must be above the random policy"):
+        task_scores(task, tmp_path)
+
+
+def test_makespan_and_evaluation_count() -> None:
+    assert makespan([3.0, 1.0, 1.0, 1.0], 2) == 3.0
+    assert makespan([1.0, 1.0, 1.0], 2) == 2.0
+    assert makespan([2.0, 2.0], 1) == 4.0
+    task = RunTask("a", "ppo", 0, "CartPole-v1", {}, {}, 1000, 300, 1, True, "x")
+    assert n_evaluations(task) == 5  # 0, 300, 600, 900 and the end (1000)
+    assert n_evaluations(RunTask("a", "ppo", 0, "CartPole-v1", {}, {}, 900, 300, 1, True, "x")) == 4
+
+
+@pytest.fixture(scope="module")
+def suite_out(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    root = tmp_path_factory.mktemp("suite")
+    (root / "two.yml").write_text(yaml.safe_dump(SUITE, sort_keys=False))
+    out = root / "out"
+    assert compare_main([str(root / "two.yml"), "--out", str(out), "--jobs", "2", "--no-progress"]) == 0
+    return out
+
+
+def test_suite_layout_and_stored_specs(suite_out: Path) -> None:
+    from tensorboard.backend.event_processing.event_accumulator import EventAccumulator
+
+    for task, labels in (("cartpole", ["ppo", "dqn"]), ("pendulum", ["ppo"])):
+        stored = yaml.safe_load((suite_out / task / "spec.yml").read_text())
+        assert [a["label"] for a in stored["algos"]] == labels and stored["task"] == task
+        for label in labels:
+            run = suite_out / task / label / "seed-0"
+            result = json.loads((run / "result.json").read_text())
+            assert result["status"] == "ok" and result["env"] == stored["env"]
+            task_json = json.loads((run / "task.json").read_text())
+            events = [EventAccumulator(str(p.parent)) for p in run.rglob("events.out.tfevents.*")]
+            steps = sorted({e.step for acc in events for e in (acc.Reload() and acc.Scalars("eval/mean_reward"))})
+            assert len(steps) == n_evaluations(RunTask(**task_json))  # --plan counts the evaluations a run makes
+        assert (suite_out / task / RANDOM_FILE).is_file() and (suite_out / task / REFERENCE_FILE).is_file()
+    assert not (suite_out / "dqn").exists() and not (suite_out / "pendulum" / "dqn").exists()
+    assert set(yaml.safe_load((suite_out / "spec.yml").read_text())["tasks"]) == {"cartpole", "pendulum"}
+
+
+def test_resume_runs_nothing_more_and_refuses_a_dropped_task(suite_out: Path, tmp_path: Path) -> None:
+    results = sorted(suite_out.rglob("result.json"))
+    before = [p.stat().st_mtime_ns for p in results]
+    spec = tmp_path / "two.yml"
+    spec.write_text(yaml.safe_dump(SUITE, sort_keys=False))
+    assert compare_main([str(spec), "--out", str(suite_out), "--resume", "--no-progress"]) == 0
+    assert [p.stat().st_mtime_ns for p in results] == before
+    spec.write_text(yaml.safe_dump(_suite(tasks={"cartpole": SUITE["tasks"]["cartpole"]})))
+    with pytest.raises(UsageError, match=r"tasks\.pendulum \(dropped\)"):
+        compare_main([str(spec), "--out", str(suite_out), "--resume", "--no-progress"])
