@@ -124,8 +124,8 @@ def test_random_and_reference_scores_measured_as_stated_and_reused(tmp_path: Pat
     scores["random"]["score"] = -12345.0
     write_scores(tmp_path, scores)
     assert task_scores(task, tmp_path)["random"]["score"] == -12345.0
-    other = next(t for t in parse_suite(_suite(tasks={"cartpole": {**SUITE["tasks"]["cartpole"],
-                                                                     "random": {"episodes": 4, "seed": 3}}})).tasks)  # fmt: skip
+    fewer = {**SUITE["tasks"]["cartpole"], "random": {"episodes": 4, "seed": 3}}
+    other = parse_suite(_suite(tasks={"cartpole": fewer})).tasks[0]
     assert task_scores(other, tmp_path)["random"]["score"] == np.mean(returns[:4])
 
 

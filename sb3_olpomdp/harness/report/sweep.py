@@ -375,7 +375,12 @@ def report_main(argv: Sequence[str]) -> int:
     )  # fmt: skip
     p.add_argument("--out", dest="compare_out", metavar="OUT", help="with --compare: the report goes to OUT/report/")
     p.add_argument("--strict", action="store_true", help="fail (exit 2) if any run could not be read in full")
+    p.add_argument("--gym-packages", nargs="+", default=[], metavar="MODULE",
+                   help="modules to import first (the env packages of the sweep), as compare's flag")  # fmt: skip
     args = p.parse_args(list(argv))
+    from sb3_olpomdp.harness.spec.envs import import_gym_packages
+
+    import_gym_packages(args.gym_packages)
     problems: list[RunProblem] = []
     if args.compare:
         if args.out is not None or args.compare_out is None:

@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import argparse
 import contextlib
+import itertools
 import os
 import sys
 from collections.abc import Iterator, Sequence
@@ -151,22 +152,38 @@ def _argv(prog: str, argv: Sequence[str]) -> Iterator[None]:
         sys.argv = saved
 
 
-def _check_algo_env(algos: dict[str, type], argv: Sequence[str], default_algo: str = "ppo") -> tuple[str, str]:
-    import gymnasium as gym
+def _option_values(argv: Sequence[str], name: str) -> list[str]:
+    """The values of every ``name V1 V2 ...`` (up to the next option) and ``name=V`` in ``argv``."""
+    values: list[str] = []
+    for i, arg in enumerate(argv):
+        if arg == name:
+            values += list(itertools.takewhile(lambda a: not a.startswith("-"), argv[i + 1 :]))
+        elif arg.startswith(name + "="):
+            values.append(arg.split("=", 1)[1])
+    return values
+
+
+def _check_algo_env(algos: dict[str, type], argv: list[str], default_algo: str = "ppo") -> tuple[str, str]:
+    """Check ``--algo`` and ``--env`` once the ``--gym-packages`` modules are imported; an ``--env module:EnvId``
+    (Gymnasium's form; its module is named on the command line) imports ``module`` and is handed to rl-zoo3 as
+    ``EnvId`` (``argv`` is changed in place). Returns ``(algo, env id)``."""
+    from sb3_olpomdp.harness.spec.envs import check_env_id, import_gym_packages, registered_id
 
     algo = _option(argv, "--algo") or default_algo
     env_id = _option(argv, "--env") or "CartPole-v1"
     if algo not in algos:
         raise UsageError(f"unknown algo {algo!r}; allowed: {', '.join(sorted(algos))}")
-    if env_id not in gym.envs.registry:
-        raise UsageError(f"unknown env {env_id!r}; registered URIS ids: {', '.join(_uris_ids())} (or any Gymnasium id)")
-    return algo, env_id
-
-
-def _uris_ids() -> list[str]:
-    import uris_auv
-
-    return list(uris_auv.ENV_IDS)
+    import_gym_packages(_option_values(argv, "--gym-packages"))
+    if ":" in env_id:
+        import_gym_packages([env_id.partition(":")[0]])
+    check_env_id(env_id, "--env")
+    if ":" in env_id:
+        for i, arg in enumerate(argv):
+            if arg == "--env" and i + 1 < len(argv) and argv[i + 1] == env_id:
+                argv[i + 1] = registered_id(env_id)
+            elif arg == f"--env={env_id}":
+                argv[i] = f"--env={registered_id(env_id)}"
+    return algo, registered_id(env_id)
 
 
 def train_main(argv: Sequence[str]) -> int:
