@@ -129,7 +129,7 @@ def test_tensorboard_lists_the_report_runs_beside_the_sweep_runs(sweep: Path, bo
     families = {f"{f}/{t}" for f in ("vs_env_steps", "vs_wallclock_ms") for t in tags_of_a_family}
     for algo in ALGOS:
         assert set(tags[f"report/tb/mean/{algo}"]) == families
-    assert set(tags["report/tb/threshold"]) == {"vs_env_steps/mean_return", "vs_wallclock_ms/mean_return"}
+    assert set(tags["report/tb/threshold"]) == {"vs_env_steps/threshold", "vs_wallclock_ms/threshold"}
 
 
 def _scalars(board: TensorBoard, run: str, tag: str) -> pd.DataFrame:
@@ -156,7 +156,7 @@ def test_mean_curves_are_the_mean_over_seeds_of_the_evaluations(sweep: Path, boa
         # TensorBoard's "Relative" axis reads the same wall-clock time
         relative = ms["wall_time"] - ms["wall_time"].iloc[0]
         np.testing.assert_allclose(relative, (ms["step"] - ms["step"].iloc[0]) / 1000, atol=2e-3)
-    line = _scalars(board, "report/tb/threshold", "vs_env_steps/mean_return")
+    line = _scalars(board, "report/tb/threshold", "vs_env_steps/threshold")
     assert len(line) >= 2 and np.allclose(line["value"], threshold)
     assert line["step"].max() == tidy["step"].max()
 
@@ -203,11 +203,49 @@ def test_custom_scalars_layout_puts_every_mean_curve_on_one_chart(board: TensorB
     layout = board.get("/data/plugin/custom_scalars/layout")
     charts = [c for cat in layout["category"] for c in cat["chart"]]
     multiline = [c["multiline"]["tag"] for c in charts if "multiline" in c]
-    assert ["^vs_env_steps/mean_return$"] in multiline and ["^vs_wallclock_ms/mean_return$"] in multiline
+    assert ["^vs_env_steps/(mean_return|threshold)$"] in multiline
+    assert ["^vs_wallclock_ms/(mean_return|threshold)$"] in multiline
     margins = [c["margin"]["series"][0] for c in charts if "margin" in c]
     expected = {"value": "vs_env_steps/mean_return", "lower": "vs_env_steps/ci95_low"}
     expected["upper"] = "vs_env_steps/ci95_high"
     assert expected in margins
+
+
+def unresolved_charts(board: TensorBoard) -> list[str]:
+    """Every problem TensorBoard's custom-scalars dashboard would show, by its own rules: a multiline chart
+    whose tag regexes match no tag of any run, a margin chart with no run holding all three of a series' tags,
+    and "Missing Tags" -- a run holding some of a series' tags but not all (the margin card's check), or
+    steps that differ between them."""
+    layout = board.get("/data/plugin/custom_scalars/layout")
+    tags = board.get("/data/plugin/scalars/tags")
+    problems = []
+    for category in layout["category"]:
+        for chart in category["chart"]:
+            title = f"{category['title']} / {chart['title']}"
+            if "multiline" in chart:
+                for regex in chart["multiline"]["tag"]:
+                    if not any(re.search(regex, tag) for run_tags in tags.values() for tag in run_tags):
+                        problems.append(f"{title}: no tag matches {regex!r}")
+                continue
+            for series in chart["margin"]["series"]:
+                wanted = [series["value"], series["lower"], series["upper"]]
+                complete = [run for run, run_tags in tags.items() if all(t in run_tags for t in wanted)]
+                if not complete:
+                    problems.append(f"{title}: no run has all of {wanted}")
+                for run, run_tags in tags.items():
+                    held = [t for t in wanted if t in run_tags]
+                    if held and len(held) < 3:
+                        problems.append(f"{title}: Missing Tags in run {run!r}: {sorted(set(wanted) - set(held))}")
+                for run in complete:
+                    steps = [[p[1] for p in board.get("/data/plugin/scalars/scalars", run=run, tag=t)] for t in wanted]
+                    if not steps[0] == steps[1] == steps[2]:
+                        problems.append(f"{title}: steps differ between {wanted} in run {run!r}")
+    return problems
+
+
+def test_every_custom_scalars_chart_resolves_its_tags(board: TensorBoard) -> None:
+    board.wait_for_runs({"report/tb/threshold"} | {f"report/tb/mean/{a}" for a in ALGOS})
+    assert unresolved_charts(board) == []
 
 
 # ------------------------------------------------------------------------------------- figures and tables

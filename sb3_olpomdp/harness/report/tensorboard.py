@@ -8,19 +8,25 @@ Runs written (TensorBoard names them by their path under the log dir):
   ``vs_wallclock_ms/`` (the same; step = wall-clock milliseconds since the runs started, as a step must be an
   integer). TensorBoard's own time axes are set to match: each point's wall time is the report's start plus
   the run's elapsed seconds there, so the "Relative" axis reads wall-clock time too;
-* ``report/tb/threshold``: the threshold on the same two tags, so that it is drawn on the same charts, and the
-  custom-scalars layout (one chart of every algo's mean curve with the threshold, per x axis, and the mean with
-  its CI as margin charts);
+* ``report/tb/threshold``: the threshold as the tags ``vs_env_steps/threshold`` and ``vs_wallclock_ms/threshold``,
+  and the custom-scalars layout: one chart of every algo's mean curve with the threshold per x axis (a regex of
+  both tags), and the mean with its CI as margin charts (the three tags of the mean runs: TensorBoard shows
+  "Missing Tags" for a run that has some of a margin chart's tags but not all, so the threshold has its own tag);
 * ``report/tb/hparams`` (the HParams experiment: hyperparameters and metrics) and
   ``report/tb/hparams/<algo>/seed-<k>`` (one session per run: ``algo``, ``seed``, ``engine``, ``n_timesteps``
   and the run's hyperparameters, with the metrics ``final_return``, ``steps_to_threshold``,
   ``seconds_to_threshold`` and ``converged``; a run that never converged has no ``*_to_threshold`` value).
+
+In a suite (the stored spec names its ``task``) every tag is prefixed with ``<task>/`` and the layout's categories
+are the task's, so that ``tensorboard --logdir OUT`` of the whole suite shows each task's charts with its own runs
+only; the runs' own curves are then one category of the cross-task report's layout.
 
 Written with PyTorch's ``SummaryWriter`` (the writer SB3 logs with) and TensorBoard's own HParams summaries.
 """
 
 from __future__ import annotations
 
+import re
 import shutil
 import time
 from pathlib import Path
@@ -35,6 +41,7 @@ TB_DIR = "tb"
 STEPS_FAMILY = "vs_env_steps"
 SECONDS_FAMILY = "vs_wallclock_ms"
 MEAN_TAG, LOW_TAG, HIGH_TAG = "mean_return", "ci95_low", "ci95_high"
+THRESHOLD_TAG = "threshold"
 METRICS = {
     "final_return": "the run's last evaluation return",
     "steps_to_threshold": "env steps at the run's first evaluation >= the threshold (empty: never)",
@@ -73,24 +80,35 @@ def _ms(seconds: float) -> int:
     return int(round(1000.0 * seconds))
 
 
-def _layout(name: str) -> dict[str, dict[str, list[Any]]]:
+def tag_prefix(spec: dict[str, Any]) -> str:
+    """``<task>/`` for a task of a suite (its stored spec names the task), else ``""``."""
+    return f"{spec['task']}/" if spec.get("task") else ""
+
+
+def _layout(name: str, prefix: str = "") -> dict[str, dict[str, list[Any]]]:
     """The custom-scalars layout: every algo's mean curve with the threshold on one chart per x axis, the mean
-    with its CI (margin charts), and every run's own evaluation curve."""
+    with its CI (margin charts), and (outside a suite) every run's own evaluation curve."""
     means, margins = {}, {}
-    for family, axis in ((STEPS_FAMILY, "env steps"), (SECONDS_FAMILY, "wall-clock ms")):
+    for family, axis in ((f"{prefix}{STEPS_FAMILY}", "env steps"), (f"{prefix}{SECONDS_FAMILY}", "wall-clock ms")):
         means[f"mean evaluation return vs {axis}: every algo, and the threshold"] = [
             "Multiline",
-            [rf"^{family}/{MEAN_TAG}$"],
+            [rf"^{re.escape(family)}/({MEAN_TAG}|{THRESHOLD_TAG})$"],
         ]
         margins[f"mean and 95% CI vs {axis}"] = ["Margin", [f"{family}/{t}" for t in (MEAN_TAG, LOW_TAG, HIGH_TAG)]]
-    return {
-        f"comparison: {name}": {**means, **margins},
-        "runs": {"every run: eval/mean_reward vs env steps": ["Multiline", [r"^eval/mean_reward$"]]},
-    }
+    layout = {f"comparison: {name}": {**means, **margins}}
+    if not prefix:
+        layout["runs"] = {"every run: eval/mean_reward vs env steps": ["Multiline", [r"^eval/mean_reward$"]]}
+    return layout
 
 
 def _write_threshold(
-    tb: Path, steps_curve: pd.DataFrame, seconds_curve: pd.DataFrame, threshold: float, name: str, base: float
+    tb: Path,
+    steps_curve: pd.DataFrame,
+    seconds_curve: pd.DataFrame,
+    threshold: float,
+    name: str,
+    base: float,
+    prefix: str = "",
 ) -> None:
     """The run ``threshold``: the threshold on both tag families, over the x range of the curves, and the layout."""
     writer = tensorboard_writer(tb / "threshold")
@@ -101,8 +119,8 @@ def _write_threshold(
         positive = x[x > 0]
         grid = time_grid(float(x.max()), float(positive.min()) if len(positive) else 0.0)
         for step in sorted({to_step(xv) for xv in grid}):
-            writer.add_scalar(f"{family}/{MEAN_TAG}", float(threshold), step, walltime=base)
-    writer.add_custom_scalars(_layout(name))
+            writer.add_scalar(f"{prefix}{family}/{THRESHOLD_TAG}", float(threshold), step, walltime=base)
+    writer.add_custom_scalars(_layout(name, prefix))
     writer.close()
 
 
@@ -212,12 +230,13 @@ def write_tensorboard(
     tb = Path(report_dir) / TB_DIR
     shutil.rmtree(tb, ignore_errors=True)
     base = time.time()
+    prefix = tag_prefix(spec)
     for algo in sorted(steps_curve["algo"].unique()):
         writer = tensorboard_writer(tb / "mean" / str(algo))
-        _write_curve(writer, steps_curve[steps_curve["algo"] == algo], STEPS_FAMILY, int, base)
+        _write_curve(writer, steps_curve[steps_curve["algo"] == algo], f"{prefix}{STEPS_FAMILY}", int, base)
         seconds = seconds_curve[seconds_curve["algo"] == algo].assign(elapsed_seconds=lambda d: d["x"])
-        _write_curve(writer, seconds, SECONDS_FAMILY, _ms, base)
+        _write_curve(writer, seconds, f"{prefix}{SECONDS_FAMILY}", _ms, base)
         writer.close()
-    _write_threshold(tb, steps_curve, seconds_curve, threshold, str(spec.get("name", "")), base)
+    _write_threshold(tb, steps_curve, seconds_curve, threshold, str(spec.get("name", "")), base, prefix)
     _write_hparams(tb, per_seed, algo_entries(spec), base)
     return tb
