@@ -25,7 +25,6 @@ Written files:
 
 from __future__ import annotations
 
-import itertools
 from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
@@ -136,67 +135,11 @@ def convergence_table(per_seed: pd.DataFrame) -> pd.DataFrame:
 
 # ---------------------------------------------------------------------------------------------- rliable
 def rliable_tables(per_seed: pd.DataFrame) -> tuple[pd.DataFrame, pd.DataFrame]:
-    """IQM of final returns (stratified bootstrap CIs) and pairwise probability of improvement."""
-    from sb3_olpomdp.harness.report import rliable_compat
+    """IQM of final returns (stratified bootstrap CIs) and pairwise probability of improvement: rliable's
+    estimates, vectorised (:mod:`~sb3_olpomdp.harness.report.final_returns`)."""
+    from sb3_olpomdp.harness.report.final_returns import final_return_tables
 
-    rliable_compat.patch()
-    from rliable import library as rly
-    from rliable import metrics
-
-    # rliable/arch draw partly from NumPy's global generator: seed it (and restore it) so reports are reproducible.
-    saved_state = np.random.get_state()
-    np.random.seed(BOOT_SEED)
-    try:
-        return _rliable_tables(per_seed, rly, metrics)
-    finally:
-        np.random.set_state(saved_state)
-
-
-def _rliable_tables(per_seed: pd.DataFrame, rly: Any, metrics: Any) -> tuple[pd.DataFrame, pd.DataFrame]:
-    scores = {
-        algo: g.sort_values("seed")["final_mean_reward"].to_numpy(dtype=float)[:, None]
-        for algo, g in per_seed.groupby("algo", sort=True)
-    }
-    point, ci = rly.get_interval_estimates(
-        scores,
-        lambda x: np.array([metrics.aggregate_iqm(x), metrics.aggregate_mean(x), metrics.aggregate_median(x)]),
-        reps=N_BOOT,
-        random_state=np.random.RandomState(BOOT_SEED),
-    )
-    agg = pd.DataFrame(
-        [
-            {
-                "algo": a,
-                "n_seeds": scores[a].shape[0],
-                "iqm": point[a][0],
-                "iqm_ci_low": ci[a][0][0],
-                "iqm_ci_high": ci[a][1][0],
-                "mean": point[a][1],
-                "mean_ci_low": ci[a][0][1],
-                "mean_ci_high": ci[a][1][1],
-                "median": point[a][2],
-            }
-            for a in scores
-        ]
-    )
-    pairs = {f"{x} > {y}": (scores[x], scores[y]) for x, y in itertools.permutations(scores, 2)}
-    rows = []
-    if pairs:
-        p_point, p_ci = rly.get_interval_estimates(
-            pairs, metrics.probability_of_improvement, reps=N_BOOT, random_state=np.random.RandomState(BOOT_SEED)
-        )
-        for key in pairs:
-            x, y = key.split(" > ")
-            rows.append(
-                {
-                    "algo_x": x,
-                    "algo_y": y,
-                    "p_x_better": float(np.squeeze(p_point[key])),
-                    "ci_low": float(np.squeeze(p_ci[key])[0]),
-                    "ci_high": float(np.squeeze(p_ci[key])[1]),
-                }
-            )
-    return agg, pd.DataFrame(rows, columns=["algo_x", "algo_y", "p_x_better", "ci_low", "ci_high"])
+    return final_return_tables(per_seed)
 
 
 # ---------------------------------------------------------------------------------------------- writing
