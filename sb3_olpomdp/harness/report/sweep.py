@@ -174,6 +174,10 @@ def _write_report(out: Path, strict: bool) -> tuple[Path, list[RunProblem]]:
     if not out.is_dir():
         raise UsageError(f"{str(out)!r} is not a folder (pass the --out folder of 'sb3-olpomdp compare')")
     spec = load_spec_copy(out)
+    if spec.get("tasks"):  # a suite: every task's report, then the cross-task one
+        from sb3_olpomdp.harness.report.cross_task import write_suite_report
+
+        return write_suite_report(out, spec, strict)
     if spec.get("multirun"):  # cells of R runs each: reproduce's tables, curves and figures
         from sb3_olpomdp.harness.report.multirun import write_sweep_report
 

@@ -189,7 +189,7 @@ def cannot_run(algo: str, env: Any) -> str | None:
         cls(policy, env, _init_setup_model=False, device="cpu")
     except AssertionError as err:
         message = str(err).strip().splitlines()[0] if str(err).strip() else f"it refuses {env.action_space}"
-        return f"{algo}: " + re.sub(r"<class '(?:[\w]+\.)*(\w+)'>", r"\1", message)
+        return re.sub(r"<class '(?:[\w]+\.)*(\w+)'>", r"\1", message)
     except Exception:  # noqa: BLE001 - anything else is about hyperparameters: parse_spec names it
         return None
     return None
