@@ -24,7 +24,7 @@ from sb3_olpomdp.harness.zoo.hyperparams import find_section
 SUITE = {
     "name": "two",
     "algos": {"ppo": {"n_envs": 1, "n_steps": 128, "batch_size": 64, "n_epochs": 1}, "dqn": {"learning_starts": 0}},
-    "seeds": 1,
+    "seeds": 2,
     "eval": {"freq": 128, "n_episodes": 1, "deterministic": False},
     "tasks": {
         "cartpole": {
@@ -189,8 +189,8 @@ def test_suite_layout_and_stored_specs(suite_out: Path) -> None:
     for task, labels in (("cartpole", ["ppo", "dqn"]), ("pendulum", ["ppo"])):
         stored = yaml.safe_load((suite_out / task / "spec.yml").read_text())
         assert [a["label"] for a in stored["algos"]] == labels and stored["task"] == task
-        for label in labels:
-            run = suite_out / task / label / "seed-0"
+        for label, seed in ((label, seed) for label in labels for seed in (0, 1)):
+            run = suite_out / task / label / f"seed-{seed}"
             result = json.loads((run / "result.json").read_text())
             assert result["status"] == "ok" and result["env"] == stored["env"]
             task_json = json.loads((run / "task.json").read_text())
@@ -212,3 +212,96 @@ def test_resume_runs_nothing_more_and_refuses_a_dropped_task(suite_out: Path, tm
     spec.write_text(yaml.safe_dump(_suite(tasks={"cartpole": SUITE["tasks"]["cartpole"]})))
     with pytest.raises(UsageError, match=r"tasks\.pendulum \(dropped\)"):
         compare_main([str(spec), "--out", str(suite_out), "--resume", "--no-progress"])
+
+
+# ------------------------------------------------------------------------------------------ cross-task report
+def _final_returns(run: Path) -> float:
+    """The run's last evaluation, read with TensorBoard's own EventAccumulator."""
+    from tensorboard.backend.event_processing.event_accumulator import EventAccumulator
+
+    (events,) = {p.parent for p in run.rglob("events.out.tfevents.*")}
+    acc = EventAccumulator(str(events))
+    acc.Reload()
+    return float(max(acc.Scalars("eval/mean_reward"), key=lambda e: e.step).value)
+
+
+@pytest.fixture(scope="module")
+def suite_report(suite_out: Path) -> Path:
+    from sb3_olpomdp.harness.report.sweep import write_report
+
+    return write_report(suite_out)
+
+
+def _normalised(suite_out: Path) -> dict[str, dict[str, np.ndarray]]:
+    """algo -> task -> normalised final scores by seed, from the event files and the stored scores."""
+    out: dict[str, dict[str, np.ndarray]] = {}
+    for task in ("cartpole", "pendulum"):
+        random = np.mean(json.loads((suite_out / task / RANDOM_FILE).read_text())["returns"])
+        reference = json.loads((suite_out / task / REFERENCE_FILE).read_text())["score"]
+        for algo_dir in sorted(p for p in (suite_out / task).iterdir() if p.is_dir() and p.name != "report"):
+            finals = [_final_returns(algo_dir / f"seed-{s}") for s in (0, 1)]
+            out.setdefault(algo_dir.name, {})[task] = (np.array(finals) - random) / (reference - random)
+    return out
+
+
+def test_cross_task_numbers_are_rliables_on_the_event_files(suite_out: Path, suite_report: Path) -> None:
+    import pandas as pd
+
+    from sb3_olpomdp.harness.report import rliable_compat
+    from sb3_olpomdp.harness.report.curves import BOOT_SEED, N_BOOT
+
+    rliable_compat.patch()
+    from rliable import library, metrics
+
+    normalised = _normalised(suite_out)
+    scores = pd.read_csv(suite_report / "scores.csv")
+    for algo, by_task in normalised.items():
+        for task, values in by_task.items():
+            got = scores[(scores["algo"] == algo) & (scores["task"] == task)].sort_values("seed")["normalized"]
+            np.testing.assert_allclose(got, values, rtol=1e-6)  # event files hold float32
+    arrays = {a: np.stack([by_task[t] for t in ("cartpole", "pendulum") if t in by_task], axis=1)
+              for a, by_task in ((a, normalised[a]) for a in ("ppo", "dqn"))}  # fmt: skip
+
+    def four(s: np.ndarray) -> np.ndarray:
+        return np.array([metrics.aggregate_median(s), metrics.aggregate_iqm(s), metrics.aggregate_mean(s),
+                         metrics.aggregate_optimality_gap(s)])  # fmt: skip
+
+    np.random.seed(BOOT_SEED)
+    point, ci = library.get_interval_estimates(arrays, four, reps=N_BOOT)
+    agg = pd.read_csv(suite_report / "aggregates.csv").set_index(["group", "algo"])
+    for algo in arrays:
+        row = agg.loc[("all tasks", algo)]
+        assert row["n_tasks"] == arrays[algo].shape[1] and row["n_runs"] == arrays[algo].size
+        for i, metric in enumerate(("median", "iqm", "mean", "optimality_gap")):
+            assert row[metric] == pytest.approx(point[algo][i], abs=1e-6)
+            assert (row[f"{metric}_ci_low"], row[f"{metric}_ci_high"]) == pytest.approx(tuple(ci[algo][:, i]), abs=1e-6)
+    poi = pd.read_csv(suite_report / "probability_of_improvement.csv").set_index(["algo_x", "algo_y"])
+    assert poi.loc[("ppo", "dqn"), "n_tasks"] == 1  # only CartPole has both
+    x, y = normalised["ppo"]["cartpole"][:, None], normalised["dqn"]["cartpole"][:, None]
+    assert poi.loc[("ppo", "dqn"), "p_x_better"] == metrics.probability_of_improvement(x, y)
+    for name in ("aggregates.png", "performance_profiles.png", "sample_efficiency.png", "tasks.md", "summary.md"):
+        assert (suite_report / name).stat().st_size > 0
+    tasks_md = (suite_report / "tasks.md").read_text()
+    assert "rl-zoo3 " in tasks_md and "not applicable: dqn" in tasks_md and "### pendulum: `Pendulum-v1`" in tasks_md
+
+
+def test_suite_tensorboard_resolves_every_chart_and_carries_the_aggregates(suite_out: Path, suite_report: Path) -> None:
+    import pandas as pd
+    from test_report_comparison import TensorBoard, unresolved_charts
+
+    board = TensorBoard(suite_out)
+    try:
+        runs = {"report/tb/suite/ppo", "report/tb/suite/dqn", "report/tb/suite_tables", "cartpole/report/tb/threshold",
+                "pendulum/report/tb/threshold"}  # fmt: skip
+        assert runs <= set(board.wait_for_runs(runs))
+        assert unresolved_charts(board) == []
+        agg = pd.read_csv(suite_report / "aggregates.csv").set_index(["group", "algo"])
+        for algo in ("ppo", "dqn"):
+            (point,) = board.get("/data/plugin/scalars/scalars", run=f"report/tb/suite/{algo}", tag="suite/final/iqm")
+            assert point[2] == pytest.approx(agg.loc[("all tasks", algo), "iqm"], rel=1e-6)
+        layout = board.get("/data/plugin/custom_scalars/layout")
+        titles = [c["title"] for c in layout["category"]]
+        assert "suite: two" in titles and titles.count("runs") == 1
+        assert any(t.startswith("comparison: two/cartpole") for t in titles)
+    finally:
+        board.close()
