@@ -39,23 +39,50 @@ def bootstrap_ci(values: np.ndarray, n_boot: int = N_BOOT, seed: int = BOOT_SEED
     return float(low), float(high)
 
 
+#: curve points bootstrapped at once (bounds the memory: chunk x N_BOOT x runs)
+CHUNK = 64
+
+
+def bootstrap_cis(groups: list[np.ndarray], n_boot: int = N_BOOT, seed: int = BOOT_SEED) -> np.ndarray:
+    """:func:`bootstrap_ci` of every array of ``groups`` at once, ``(len(groups), 2)``: the same numbers, since every
+    call draws the same indices for the same number of values (its generator is seeded alike), so points with as
+    many values share one draw.
+
+    :param groups: the values of each point (NaNs are dropped)
+    :param n_boot: bootstrap resamples
+    :param seed: seed of the resampling generator
+    """
+    out = np.full((len(groups), 2), np.nan)
+    clean = [np.asarray(g, dtype=float)[~np.isnan(np.asarray(g, dtype=float))] for g in groups]
+    by_size: dict[int, list[int]] = {}
+    for i, values in enumerate(clean):
+        by_size.setdefault(len(values), []).append(i)
+    for n, members in by_size.items():
+        if n == 0:
+            continue
+        if n == 1:
+            out[members] = np.array([clean[i][0] for i in members])[:, None]
+            continue
+        idx = np.random.default_rng(seed).integers(0, n, size=(n_boot, n))
+        for start in range(0, len(members), CHUNK):
+            chunk = members[start : start + CHUNK]
+            means = np.stack([clean[i] for i in chunk])[:, idx].mean(axis=2)
+            out[chunk] = np.percentile(means, [2.5, 97.5], axis=1).T
+    return out
+
+
 def _aggregate(samples: pd.DataFrame, x: str) -> pd.DataFrame:
     """``samples`` (algo, seed, ``x``, mean_reward, elapsed_seconds) -> a row of :data:`CURVE_COLUMNS` per (algo, x)."""
-    rows = []
-    for (algo, xv), g in samples.groupby(["algo", x], sort=True):
-        low, high = bootstrap_ci(g["mean_reward"].to_numpy())
-        rows.append(
-            {
-                "algo": algo,
-                "x": float(xv),
-                "mean": float(g["mean_reward"].mean()),
-                "ci_low": low,
-                "ci_high": high,
-                "n_runs": int(g["seed"].nunique()),
-                "elapsed_seconds": float(g["elapsed_seconds"].mean()),
-            }
-        )
-    return pd.DataFrame(rows, columns=CURVE_COLUMNS)
+    if samples.empty:
+        return pd.DataFrame(columns=CURVE_COLUMNS)
+    grouped = samples.groupby(["algo", x], sort=True)
+    stats = grouped.agg(mean=("mean_reward", "mean"), n_runs=("seed", "nunique"),
+                        elapsed_seconds=("elapsed_seconds", "mean")).reset_index()  # fmt: skip
+    cis = bootstrap_cis([g.to_numpy() for _, g in grouped["mean_reward"]])
+    out = pd.DataFrame({"algo": stats["algo"], "x": stats[x].astype(float), "mean": stats["mean"].astype(float),
+                        "ci_low": cis[:, 0], "ci_high": cis[:, 1], "n_runs": stats["n_runs"].astype(int),
+                        "elapsed_seconds": stats["elapsed_seconds"].astype(float)})  # fmt: skip
+    return out[CURVE_COLUMNS]
 
 
 def curve_vs_steps(table: pd.DataFrame) -> pd.DataFrame:

@@ -52,9 +52,9 @@ def _plot_one(
     data = curves[curves["x"] > 0] if log else curves
     palette = dict(zip(order, sns.color_palette(n_colors=len(order))))
     fig, ax = plt.subplots(figsize=(10, 4.6))
-    sns.lineplot(data=data, x="x", y="mean", hue="algo", hue_order=order, palette=palette, ax=ax, legend=False)
     for algo in order:
         c = data[data["algo"] == algo]
+        ax.plot(c["x"], c["mean"], color=palette[algo], lw=1.5)
         ax.fill_between(c["x"], c["ci_low"], c["ci_high"], color=palette[algo], alpha=0.2, lw=0)
         med = medians.get(algo, np.nan)
         reached = f"{converged[algo]} seeds" if np.isnan(med) else f"{converged[algo]}, median {fmt(med)}"

@@ -10,7 +10,6 @@ and is listed by ``report`` (``--strict``: an error).
 
 from __future__ import annotations
 
-import struct
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -42,39 +41,17 @@ class RunProblem:
 
 def event_file_problem(path: Path) -> str | None:
     """Why the TFRecord file ``path`` is not whole (empty, truncated, a bad CRC), or ``None`` if it is."""
-    from tensorboard.compat.tensorflow_stub.pywrap_tensorflow import masked_crc32c
+    from sb3_olpomdp.harness.report.event_reader import records
 
-    data = Path(path).read_bytes()
-    if not data:
-        return f"event file {Path(path).name} is empty"
-    name, size, pos = Path(path).name, len(data), 0
-    truncated = f"event file {name} is truncated (a record at byte {{}} of {size} is cut off)"
-    corrupt = f"event file {name} is corrupt (bad CRC in the record at byte {{}})"
-    while pos < size:  # TFRecord: uint64 length, uint32 masked CRC of it, payload, uint32 masked CRC of it
-        if size - pos < 12:
-            return truncated.format(pos)
-        (length,) = struct.unpack_from("<Q", data, pos)
-        (length_crc,) = struct.unpack_from("<I", data, pos + 8)
-        if masked_crc32c(data[pos : pos + 8]) != length_crc:
-            return corrupt.format(pos)
-        end = pos + 12 + length + 4
-        if end > size:
-            return truncated.format(pos)
-        (payload_crc,) = struct.unpack_from("<I", data, end - 4)
-        if masked_crc32c(data[pos + 12 : end - 4]) != payload_crc:
-            return corrupt.format(pos)
-        pos = end
-    return None
+    return records(Path(path).read_bytes(), Path(path).name)[1]
 
 
-def _read_curve(run_dir: Path) -> pd.DataFrame:
-    from tbparse import SummaryReader
+def _read_curve(run_dir: Path) -> tuple[pd.DataFrame, str | None]:
+    """The run's evaluation scalars (one pass over its event files, checking each is whole: see
+    :mod:`~sb3_olpomdp.harness.report.event_reader`), and why a file is not whole."""
+    from sb3_olpomdp.harness.report.event_reader import read_run_scalars
 
-    df = SummaryReader(str(run_dir), event_types={"scalars"}).scalars
-    if df.empty or not df["tag"].isin(EVAL_TAGS).any():
-        return pd.DataFrame()
-    df = df[df["tag"].isin(EVAL_TAGS)].drop_duplicates(["step", "tag"], keep="last")
-    return df.pivot(index="step", columns="tag", values="value").rename(columns=EVAL_TAGS).reset_index()
+    return read_run_scalars(run_dir, EVAL_TAGS)
 
 
 def read_run(run_dir: Path) -> tuple[pd.DataFrame, str | None]:
@@ -86,15 +63,12 @@ def read_run(run_dir: Path) -> tuple[pd.DataFrame, str | None]:
         return pd.DataFrame(), "no result.json (unfinished, interrupted or killed)"
     if result.get("status") != "ok":
         return pd.DataFrame(), f"{result.get('status')}: {result.get('error')}"
-    event_files = sorted(run_dir.rglob("events.out.tfevents.*"))
-    if not event_files:
+    if not any(run_dir.rglob("events.out.tfevents.*")):
         return pd.DataFrame(), "no event file"
-    for path in event_files:
-        problem = event_file_problem(path)
-        if problem is not None:
-            return pd.DataFrame(), problem
-    curve = _read_curve(run_dir)
-    if curve.empty:
+    curve, problem = _read_curve(run_dir)
+    if problem is not None:
+        return pd.DataFrame(), problem
+    if curve.empty or "mean_reward" not in curve:
         return curve, "no evaluation scalars (eval/mean_reward) in its event files"
     last, expected = int(curve["step"].max()), result.get("last_eval_step")
     if expected is not None and last < int(expected):
