@@ -19,6 +19,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
 import platform
 import resource
 import shutil
@@ -132,6 +133,16 @@ def _child(out: str) -> None:
     print(f"peak_rss_mb {resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024:.1f}")
 
 
+def _cpu() -> str:
+    try:
+        for line in Path("/proc/cpuinfo").read_text().splitlines():
+            if line.startswith("model name"):
+                return line.split(":", 1)[1].strip()
+    except OSError:
+        pass
+    return platform.processor() or platform.machine()
+
+
 def main() -> None:
     if len(sys.argv) == 3 and sys.argv[1] == "--child":
         _child(sys.argv[2])
@@ -143,7 +154,7 @@ def main() -> None:
     p.add_argument("--dump-every", type=int, default=500, help="env steps between SB3 logger dumps")
     p.add_argument("--dump-keys", type=int, default=12, help="SB3 logger keys per dump (at most 12)")
     args = p.parse_args()
-    print(f"CPU: {platform.processor() or platform.machine()}, {len(__import__('os').sched_getaffinity(0))} cores; "
+    print(f"CPU: {_cpu()}, {len(os.sched_getaffinity(0))} cores; "
           f"Python {platform.python_version()}; {args.steps} steps/run, evaluation every {args.eval_every}, "
           f"{args.dump_keys} SB3 keys every {args.dump_every}")  # fmt: skip
     print(f"{'tasks x algos x seeds':>22} {'runs':>6} {'event MB':>9} {'seconds':>8} {'s/run':>7} {'peak RSS MB':>12}")

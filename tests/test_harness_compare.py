@@ -29,7 +29,7 @@ TINY = {
 
 
 def _read_events(run_dir: Path) -> pd.DataFrame:
-    """Independent reader: TensorBoard's own EventAccumulator (the report uses tbparse)."""
+    """Independent reader: TensorBoard's own EventAccumulator (the report has its own record reader)."""
     from tensorboard.backend.event_processing.event_accumulator import EventAccumulator
 
     rows: dict[int, dict[str, float]] = {}

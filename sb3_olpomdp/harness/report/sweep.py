@@ -4,7 +4,7 @@
 Written files:
 
 * ``eval.csv`` — the tidy table (algo, seed, step, elapsed_seconds, mean_reward, std_reward), one row per
-  evaluation, read back from the event files with tbparse;
+  evaluation, read back from the event files (:mod:`~sb3_olpomdp.harness.report.event_reader`);
 * ``curve_steps.csv`` / ``curve_seconds.csv`` and ``learning_curves_steps.png`` / ``learning_curves_seconds.png``
   — the evaluation mean over seeds with its 95% bootstrap CI vs env steps and vs wall-clock seconds
   (:mod:`~sb3_olpomdp.harness.report.curves`), drawn with the threshold and each algo's median time to it, on a
