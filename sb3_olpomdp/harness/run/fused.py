@@ -15,6 +15,7 @@ from typing import Any
 import numpy as np
 from uris_auv import PROTOCOL_ENV_IDS
 from uris_auv.dynamics import EPISODE_STEPS
+from uris_auv.sensing import SENSING_DEFAULTS, sensing_kwargs
 from uris_auv.target_following import make_coefficients
 
 from sb3_olpomdp.fused import EngineConfig, FusedOLPOMDP, URISTask, evaluate
@@ -48,6 +49,9 @@ def engine_config(env_id: str, env_kwargs: dict, hyperparams: dict) -> EngineCon
     if env_id not in ENV_PROTOCOLS:
         raise ValueError(f"engine 'fused' runs only the URIS discrete envs {list(ENV_PROTOCOLS)}, got env {env_id!r}")
     kwargs = dict(env_kwargs or {})
+    if sensing := sensing_kwargs(kwargs):  # the engine simulates the paper's exact observation only
+        raise ValueError(f"engine 'fused' takes no sensing env_kwargs {list(SENSING_DEFAULTS)}, got {sensing}; "
+                         "use engine 'sb3'")  # fmt: skip
     protocol = kwargs.pop("protocol", ENV_PROTOCOLS[env_id])
     if kwargs.pop("continuous", False):
         raise ValueError("engine 'fused' supports Discrete(4) actions only, got env_kwargs continuous=True")
