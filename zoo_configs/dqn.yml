@@ -21,3 +21,11 @@ URIS/TargetFollowing-v0: &uris
   policy_kwargs: "dict(net_arch=[64, 64])"
 URIS/TargetFollowingFixed-v0: *uris
 URIS/TargetFollowingChase-v0: *uris
+
+# The aliased tasks (envs/aliased_tasks): SB3's defaults, untuned (a smaller replay buffer for DQN); the study
+# (issue 27) tunes every cell with optuna.
+Aliased/ShortCorridor-v0: &aliased
+  policy: MlpPolicy
+  n_timesteps: !!float 1e5
+  buffer_size: 50000
+Aliased/Gridworld-v0: *aliased

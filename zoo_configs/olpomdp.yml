@@ -92,3 +92,17 @@ DropIn/BitFlipping-v0:
   trace_reset: true
   baseline: average
   step_rule: adam
+
+# Suite tasks without a tuned section yet (comparisons/suite_quick.yml): the CartPole/Acrobot setting (episodic
+# tasks: trace reset at episode ends, Adam), untuned here; the study (issue 27) tunes every cell with optuna.
+MountainCar-v0: &episodic
+  policy: MlpPolicy
+  n_envs: 4
+  n_timesteps: !!float 2e5
+  learning_rate: !!float 1e-4
+  beta: 0.99
+  trace_reset: true
+  step_rule: adam
+  policy_kwargs: "dict(net_arch=[64])"
+Aliased/ShortCorridor-v0: *episodic
+Aliased/Gridworld-v0: *episodic

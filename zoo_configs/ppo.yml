@@ -30,3 +30,10 @@ DropIn/IdentityImage-v0:
 DropIn/BitFlipping-v0:
   policy: MultiInputPolicy
   n_timesteps: !!float 10240
+
+# The aliased tasks (envs/aliased_tasks): SB3's defaults, untuned (a smaller replay buffer for DQN); the study
+# (issue 27) tunes every cell with optuna.
+Aliased/ShortCorridor-v0: &aliased
+  policy: MlpPolicy
+  n_timesteps: !!float 1e5
+Aliased/Gridworld-v0: *aliased

@@ -30,6 +30,24 @@ def _gridworld_optimum() -> float:
     return float(gridworld_optimum()[1])
 
 
+def _uniform_return(task: str, env_id: str) -> float:
+    import gymnasium as gym
+    import numpy as np
+    from aliased_tasks import memoryless_return
+    from aliased_tasks.optimum import TASKS
+
+    n_observations, n_actions = TASKS[task]
+    policy = np.full((n_observations, n_actions), 1.0 / n_actions)
+    return float(memoryless_return(task, policy, horizon=gym.spec(env_id).max_episode_steps))
+
+
+#: task name -> the exact expected return of the uniformly random policy within the registered time limit (where
+#: it is known exactly; a Monte Carlo mean can land on the wrong side of a near-random optimum)
+RANDOM_RETURNS: dict[str, Callable[[], float]] = {
+    "aliased_tasks.short_corridor": lambda: _uniform_return("short_corridor", "Aliased/ShortCorridor-v0"),
+    "aliased_tasks.gridworld": lambda: _uniform_return("gridworld", "Aliased/Gridworld-v0"),
+}
+
 #: optimum name -> the expected return of the best policy of its task (exact)
 OPTIMA: dict[str, Callable[[], float]] = {
     "aliased_tasks.short_corridor_optimum": _short_corridor_optimum,
@@ -58,9 +76,10 @@ CONTROLLERS: dict[str, Callable[[Any], Any]] = {
 class ScoreSpec:
     """How one normalising score of a task is obtained.
 
-    ``kind`` is ``random`` (a uniformly random policy, measured), ``number`` (given), ``reward_threshold`` (the
-    env's registered solved threshold), ``optimum`` (:data:`OPTIMA`) or ``controller`` (:data:`CONTROLLERS`,
-    measured). ``value`` is known at parse time for every kind but the measured ones.
+    ``kind`` is ``random`` (a uniformly random policy, measured), ``random_exact`` (its exact expected return,
+    :data:`RANDOM_RETURNS`), ``number`` (given), ``reward_threshold`` (the env's registered solved threshold),
+    ``optimum`` (:data:`OPTIMA`) or ``controller`` (:data:`CONTROLLERS`, measured). ``value`` is known at parse
+    time for every kind but the measured ones.
     """
 
     kind: str
@@ -81,6 +100,8 @@ class ScoreSpec:
         """One phrase for tables: ``random policy (100 episodes)``, ``PursuitController``, ``reward_threshold``."""
         if self.kind == "random":
             return f"random policy ({self.episodes} episodes)"
+        if self.kind == "random_exact":
+            return "random policy (exact expected return)"
         if self.kind == "controller":
             return f"{self.name.rsplit('.', 1)[-1]} ({self.episodes} episodes)"
         if self.kind == "optimum":
@@ -114,7 +135,8 @@ def _measure_options(where: str, raw: dict[str, Any]) -> dict[str, Any]:
 
 
 def parse_random(where: str, raw: Any) -> ScoreSpec:
-    """The task's ``random:`` entry (optional): ``{episodes: N, seed: S}``.
+    """The task's ``random:`` entry (optional): ``{episodes: N, seed: S}`` (measured), or ``{exact: NAME}`` (the
+    uniformly random policy's exact expected return, :data:`RANDOM_RETURNS`).
 
     :param where: the spec key (``tasks.<name>.random``)
     :param raw: the entry as read (``None``: the defaults)
@@ -122,9 +144,17 @@ def parse_random(where: str, raw: Any) -> ScoreSpec:
     raw = {} if raw is None else raw
     if not isinstance(raw, dict):
         raise UsageError(f"spec key {where!r} must be a mapping like {{episodes: 100}}, got {raw!r}")
+    if "exact" in raw:
+        _only(where, raw, ("exact",))
+        name = _allowed(f"{where}.exact", raw["exact"], RANDOM_RETURNS)
+        try:
+            value = RANDOM_RETURNS[name]()
+        except ImportError as err:
+            raise UsageError(f"spec key {where + '.exact'!r}: {name} needs a package that is missing: {err}") from None
+        return ScoreSpec(kind="random_exact", value=value, name=name)
     unknown = sorted(set(raw) - {"episodes", "seed"})
     if unknown:
-        raise UsageError(f"unknown key {where}.{unknown[0]!r} in spec; allowed: episodes, seed")
+        raise UsageError(f"unknown key {where}.{unknown[0]!r} in spec; allowed: episodes, seed (or exact)")
     return ScoreSpec(kind="random", **_measure_options(where, raw))
 
 
