@@ -45,8 +45,8 @@ __all__ = ["SuiteSpec", "TaskSpec", "cannot_run", "is_suite", "load_any_spec", "
 
 TOP_KEYS_REQUIRED = ("name", "tasks", "algos", "seeds")
 TOP_KEYS_OPTIONAL = ("eval", "hyperparams", "engine")
-TASK_KEYS_REQUIRED = ("env", "n_timesteps", "threshold", "reference")
-TASK_KEYS_OPTIONAL = ("env_kwargs", "eval_env_kwargs", "eval", "random", "algos", "group")
+TASK_KEYS_REQUIRED = ("env", "n_timesteps", "threshold")
+TASK_KEYS_OPTIONAL = ("reference", "env_kwargs", "eval_env_kwargs", "eval", "random", "algos", "group")
 #: a task's name is a folder name under OUT
 TASK_NAME = re.compile(r"^[A-Za-z0-9][A-Za-z0-9_.-]{0,63}$")
 #: names a task may not have (folders of OUT the harness writes itself)
@@ -233,6 +233,8 @@ def _parse_task(
     if not isinstance(raw_task, dict):
         raise UsageError(f"spec key {where!r} must be a mapping (env, n_timesteps, threshold, reference ...)")
     _check_keys(f"{where}.", raw_task, TASK_KEYS_REQUIRED, TASK_KEYS_OPTIONAL)
+    if "reference" not in raw_task:  # required too: its error says which forms it may take
+        parse_reference(f"{where}.reference", None, "")
     if "eval" not in raw_task and "eval" not in raw:
         raise UsageError(f"missing key {where}.'eval' in spec (or a suite-wide 'eval')")
     import gymnasium as gym
