@@ -21,9 +21,10 @@ algos:
   ppo: {}
   dqn: {}
   qrdqn: {}
-  ppo_lstm: {}                      # RecurrentPPO: on the partially observable tasks only (their algos: lists)
+  ppo_lstm: {n_epochs: 1}           # RecurrentPPO: on the partially observable tasks only (the others' algos: lists);
+                                    # one epoch per rollout here: its LSTM updates are most of this suite's time
 seeds: 2
-eval: {freq: 1024, n_episodes: 2, deterministic: false}   # each policy as it acts
+eval: {freq: 2048, n_episodes: 2, deterministic: false}   # at the start and the end; each policy as it acts
 tasks:
   # ---- fully observable
   uris:

@@ -181,7 +181,10 @@ def make_sb3_model(task: RunTask) -> tuple[Any, Any, Any, dict[str, Any] | None]
     import_gym_packages(task.runtime.get("gym_packages"))
     policy, n_envs, kwargs = to_model_kwargs(task.hyperparams)
     normalize = normalize_kwargs(task.hyperparams)
-    env = make_vec_env(task.env, n_envs=n_envs, seed=task.seed, env_kwargs=task.env_kwargs)
+    env_kwargs = dict(task.env_kwargs)
+    if "render_mode" not in env_kwargs and "rgb_array" not in _render_modes(task.env):
+        env_kwargs["render_mode"] = None  # make_vec_env asks for rgb_array, which such an env refuses
+    env = make_vec_env(task.env, n_envs=n_envs, seed=task.seed, env_kwargs=env_kwargs)
     eval_env = Monitor(gym.make(task.env, **{**task.env_kwargs, **task.eval_env_kwargs}))
     eval_env.reset(seed=task.seed + 10_000)
     if normalize is not None:  # rl-zoo3's `normalize`: VecNormalize on the training env, synced to eval
@@ -191,6 +194,19 @@ def make_sb3_model(task: RunTask) -> tuple[Any, Any, Any, dict[str, Any] | None]
     cls = algo_class(task.algo)
     model = cls(policy, env, seed=task.seed, tensorboard_log=task.run_dir, verbose=0, device="cpu", **kwargs)
     return model, env, eval_env, normalize
+
+
+def _render_modes(env_id: str) -> list[str]:
+    """The render modes the env's class declares (all are assumed for an entry point that is a function)."""
+    import gymnasium as gym
+    from gymnasium.envs.registration import load_env_creator
+
+    from sb3_olpomdp.harness.spec.envs import registered_id
+
+    entry_point = gym.spec(registered_id(env_id)).entry_point
+    creator = load_env_creator(entry_point) if isinstance(entry_point, str) else entry_point
+    metadata = getattr(creator, "metadata", None)
+    return list(metadata.get("render_modes", [])) if isinstance(metadata, dict) else ["rgb_array"]
 
 
 def _train_fused(task: RunTask, t_start: float) -> dict[str, Any]:
