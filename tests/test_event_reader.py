@@ -32,8 +32,8 @@ def run_dir(tmp_path: Path) -> Path:
         writer.add_scalar("train/loss", 0.5, step)
     writer.add_scalar("eval/mean_reward", 7.25, 40)  # logged twice at step 40: the later one counts
     tensor = tensor_util.make_tensor_proto(np.float32(3.5))  # the TF2 form: a scalar tensor, not simple_value
-    writer.file_writer.add_summary(summary_pb2.Summary(value=[summary_pb2.Summary.Value(tag="eval/std_reward",
-                                                                                           tensor=tensor)]), 50)  # fmt: skip
+    value = summary_pb2.Summary.Value(tag="eval/std_reward", tensor=tensor)
+    writer.file_writer.add_summary(summary_pb2.Summary(value=[value]), 50)
     writer.close()
     return tmp_path
 

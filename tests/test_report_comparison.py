@@ -95,6 +95,15 @@ class TensorBoard:
                 return listed
             time.sleep(0.5)
 
+    def wait_for_tags(self, runs: set[str], timeout: float = 120.0) -> dict[str, Any]:
+        """The scalars' tags once every run of ``runs`` has some (TensorBoard lists a run before it has read it)."""
+        deadline = time.monotonic() + timeout
+        while True:
+            tags = self.get("/data/plugin/scalars/tags")
+            if all(tags.get(run) for run in runs) or time.monotonic() > deadline:
+                return tags
+            time.sleep(0.5)
+
     def close(self) -> None:
         self.proc.terminate()
         try:
@@ -218,7 +227,7 @@ def unresolved_charts(board: TensorBoard) -> list[str]:
     steps that differ between them."""
     layout = board.get("/data/plugin/custom_scalars/layout")
     tags = board.get("/data/plugin/scalars/tags")
-    problems = []
+    problems = [] if layout.get("category") else ["no custom-scalars layout"]
     for category in layout["category"]:
         for chart in category["chart"]:
             title = f"{category['title']} / {chart['title']}"
@@ -244,7 +253,9 @@ def unresolved_charts(board: TensorBoard) -> list[str]:
 
 
 def test_every_custom_scalars_chart_resolves_its_tags(board: TensorBoard) -> None:
-    board.wait_for_runs({"report/tb/threshold"} | {f"report/tb/mean/{a}" for a in ALGOS})
+    runs = {"report/tb/threshold"} | {f"report/tb/mean/{a}" for a in ALGOS}
+    board.wait_for_runs(runs)
+    board.wait_for_tags(runs)
     assert unresolved_charts(board) == []
 
 

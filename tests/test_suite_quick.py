@@ -72,6 +72,7 @@ def test_tensorboard_shows_the_suite(quick: Path) -> None:
     try:
         runs = {f"report/tb/suite/{a}" for a in ALGOS} | {"report/tb/suite_tables", "uris/report/tb/threshold"}
         assert runs <= set(board.wait_for_runs(runs, timeout=120))
+        board.wait_for_tags(runs - {"report/tb/suite_tables"}, timeout=180)
         assert unresolved_charts(board) == []
         agg = pd.read_csv(quick / "report" / "aggregates.csv").set_index(["group", "algo"])
         for algo in ALGOS:

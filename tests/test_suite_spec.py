@@ -294,6 +294,7 @@ def test_suite_tensorboard_resolves_every_chart_and_carries_the_aggregates(suite
         runs = {"report/tb/suite/ppo", "report/tb/suite/dqn", "report/tb/suite_tables", "cartpole/report/tb/threshold",
                 "pendulum/report/tb/threshold"}  # fmt: skip
         assert runs <= set(board.wait_for_runs(runs))
+        board.wait_for_tags(runs - {"report/tb/suite_tables"}, timeout=180)
         assert unresolved_charts(board) == []
         agg = pd.read_csv(suite_report / "aggregates.csv").set_index(["group", "algo"])
         for algo in ("ppo", "dqn"):
@@ -305,3 +306,20 @@ def test_suite_tensorboard_resolves_every_chart_and_carries_the_aggregates(suite
         assert any(t.startswith("comparison: two/cartpole") for t in titles)
     finally:
         board.close()
+
+
+def test_plan_calibrates_every_cell_and_counts_its_steps() -> None:
+    from sb3_olpomdp.harness.run.plan import plan, render
+
+    suite = parse_suite(_suite())
+    result = plan(suite, jobs=2, seconds=0.2, progress=False)
+    cells = result["cells"]
+    assert list(zip(cells["task"], cells["algo"])) == [("cartpole", "ppo"), ("cartpole", "dqn"), ("pendulum", "ppo")]
+    assert list(cells["env_steps"]) == [512, 512, 512] and result["env_steps"] == 1536 and result["runs"] == 6
+    assert (cells["steps_per_second"] > 0).all() and (cells["seconds_per_run"] > result["startup_seconds"]).all()
+    # six runs on two workers: at least half their sum, at most their sum
+    assert result["run_seconds"] / 2 <= result["seconds"] <= result["run_seconds"]
+    text = render(result)
+    rows = [[c.strip() for c in line.split("|")[1:3]] for line in text.splitlines() if line.startswith("| ")]
+    assert [["cartpole", "ppo"], ["cartpole", "dqn"], ["pendulum", "ppo"]] == rows[1:]
+    assert "6 runs, 1.54k env steps" in text and "--jobs 2" in text

@@ -232,8 +232,10 @@ def compare_main(argv: Sequence[str]) -> int:
     n = len(results)
     hint = f"; report with: sb3-olpomdp report {out}" if not failed else ""
     print(f"{n - len(failed)}/{n} runs ok in {out}{hint}")
+    task_of = {id(r): f"{Path(t.run_dir).parts[-3]}/" if suite else "" for t, r in zip(tasks_of(spec, out), results)}
     for r in failed:
-        print(f"  failed: {r.get('label')} seed {r.get('seed')}: {r.get('error') or r.get('status')}")
+        name = f"{task_of.get(id(r), '')}{r.get('label')}"
+        print(f"  failed: {name} seed {r.get('seed')}: {r.get('error') or r.get('status')}")
     if failed:
         print(f"rerun the failed/missing runs with: sb3-olpomdp compare {args.spec} --out {out} --resume")
     return 1 if failed else 0
