@@ -198,9 +198,15 @@ def improvement_table(scores: pd.DataFrame, algos: list[str], groups: dict[str, 
     return pd.DataFrame(rows, columns=["group", "algo_x", "algo_y", "n_tasks", "p_x_better", "ci_low", "ci_high"])
 
 
+#: the performance profiles start no lower than this normalised score (a run far below the random policy, as a
+#: deterministic policy in the short corridor, is below every tau shown either way)
+PROFILE_FLOOR = -1.0
+
+
 def profile_taus(scores: pd.DataFrame) -> np.ndarray:
-    """The thresholds of the performance profiles: from min(0, lowest score) to max(1, highest score)."""
-    low = min(0.0, float(scores["normalized"].min()))
+    """The thresholds of the performance profiles: from min(0, lowest score), but not below
+    :data:`PROFILE_FLOOR`, to max(1, highest score)."""
+    low = max(min(0.0, float(scores["normalized"].min())), PROFILE_FLOOR)
     high = max(1.0, float(scores["normalized"].max()))
     return np.linspace(low, high, N_TAUS)
 
