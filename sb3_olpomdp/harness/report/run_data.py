@@ -40,34 +40,18 @@ class RunProblem:
 
 
 def event_file_problem(path: Path) -> str | None:
-    """Why the TFRecord file ``path`` is not whole (empty, truncated, a bad CRC), or ``None`` if it is: every
-    record read with TensorBoard's own record reader, which checks both CRCs of each."""
-    from tensorboard.compat.tensorflow_stub import errors
-    from tensorboard.compat.tensorflow_stub.pywrap_tensorflow import PyRecordReader_New
+    """Why the TFRecord file ``path`` is not whole (empty, truncated, a bad CRC), or ``None`` if it is."""
+    from sb3_olpomdp.harness.report.event_reader import records
 
-    name = Path(path).name
-    if Path(path).stat().st_size == 0:
-        return f"event file {name} is empty"
-    reader, whole = PyRecordReader_New(str(path)), 0
-    while True:
-        try:
-            reader.GetNext()
-        except errors.OutOfRangeError:
-            return None
-        except errors.DataLossError as err:
-            kind = "truncated" if "truncated record" in str(err) else "corrupt (bad CRC)"
-            return f"event file {name} is {kind} after {whole} whole records"
-        whole += 1
+    return records(Path(path).read_bytes(), Path(path).name)[1]
 
 
-def _read_curve(run_dir: Path) -> pd.DataFrame:
-    from tbparse import SummaryReader
+def _read_curve(run_dir: Path) -> tuple[pd.DataFrame, str | None]:
+    """The run's evaluation scalars (one pass over its event files, checking each is whole: see
+    :mod:`~sb3_olpomdp.harness.report.event_reader`), and why a file is not whole."""
+    from sb3_olpomdp.harness.report.event_reader import read_run_scalars
 
-    df = SummaryReader(str(run_dir), event_types={"scalars"}).scalars
-    if df.empty or not df["tag"].isin(EVAL_TAGS).any():
-        return pd.DataFrame()
-    df = df[df["tag"].isin(EVAL_TAGS)].drop_duplicates(["step", "tag"], keep="last")
-    return df.pivot(index="step", columns="tag", values="value").rename(columns=EVAL_TAGS).reset_index()
+    return read_run_scalars(run_dir, EVAL_TAGS)
 
 
 def read_run(run_dir: Path) -> tuple[pd.DataFrame, str | None]:
@@ -81,15 +65,12 @@ def read_run(run_dir: Path) -> tuple[pd.DataFrame, str | None]:
         return pd.DataFrame(), "no result.json (unfinished, interrupted or killed)"
     if result.get("status") != "ok":
         return pd.DataFrame(), f"{result.get('status')}: {result.get('error')}"
-    event_files = sorted(run_dir.rglob("events.out.tfevents.*"))
-    if not event_files:
+    if not any(run_dir.rglob("events.out.tfevents.*")):
         return pd.DataFrame(), "no event file"
-    for path in event_files:
-        problem = event_file_problem(path)
-        if problem is not None:
-            return pd.DataFrame(), problem
-    curve = _read_curve(run_dir)
-    if curve.empty:
+    curve, problem = _read_curve(run_dir)
+    if problem is not None:
+        return pd.DataFrame(), problem
+    if curve.empty or "mean_reward" not in curve:
         return curve, "no evaluation scalars (eval/mean_reward) in its event files"
     problem = curve_problem(curve)
     if problem is not None:

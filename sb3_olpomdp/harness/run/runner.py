@@ -146,30 +146,10 @@ def _make_eval_callback(eval_env: Any, task: RunTask):  # noqa: ANN202
 
 
 def _train_sb3(task: RunTask, t_start: float) -> dict[str, Any]:
-    import gymnasium as gym
     import torch as th
-    import uris_auv  # noqa: F401
-    from stable_baselines3.common.env_util import make_vec_env
-    from stable_baselines3.common.monitor import Monitor
-    from stable_baselines3.common.vec_env import DummyVecEnv, VecNormalize
 
-    from sb3_olpomdp.harness.zoo.commands import algo_class
-    from sb3_olpomdp.harness.zoo.dropin_envs import register_dropin_envs
-    from sb3_olpomdp.harness.zoo.hyperparams import normalize_kwargs, to_model_kwargs
-
-    register_dropin_envs()
     th.set_num_threads(1)
-    policy, n_envs, kwargs = to_model_kwargs(task.hyperparams)
-    normalize = normalize_kwargs(task.hyperparams)
-    env = make_vec_env(task.env, n_envs=n_envs, seed=task.seed, env_kwargs=task.env_kwargs)
-    eval_env = Monitor(gym.make(task.env, **{**task.env_kwargs, **task.eval_env_kwargs}))
-    eval_env.reset(seed=task.seed + 10_000)
-    if normalize is not None:  # rl-zoo3's `normalize`: VecNormalize on the training env, synced to eval
-        env = VecNormalize(env, **normalize)
-        eval_env = VecNormalize(DummyVecEnv([lambda: eval_env]), training=False, norm_reward=False)
-        eval_env.seed(task.seed + 10_000)
-    cls = algo_class(task.algo)
-    model = cls(policy, env, seed=task.seed, tensorboard_log=task.run_dir, verbose=0, device="cpu", **kwargs)
+    model, env, eval_env, normalize = make_sb3_model(task)
     callback = _make_eval_callback(eval_env, task)
     model.learn(task.n_timesteps, callback=callback, tb_log_name="tb", progress_bar=False)
     model.save(Path(task.run_dir) / "model.zip")
@@ -181,6 +161,53 @@ def _train_sb3(task: RunTask, t_start: float) -> dict[str, Any]:
         "startup_seconds": callback.t0 - t_start,
         "last_eval_step": callback.last_eval_step,
     }
+
+
+def make_sb3_model(task: RunTask) -> tuple[Any, Any, Any, dict[str, Any] | None]:
+    """The run's model, training env, evaluation env and ``VecNormalize`` kwargs (``None``: none), as the run
+    makes them (``compare --plan`` calibrates on the same).
+
+    :param task: the run
+    """
+    import gymnasium as gym
+    from stable_baselines3.common.env_util import make_vec_env
+    from stable_baselines3.common.monitor import Monitor
+    from stable_baselines3.common.vec_env import DummyVecEnv, VecNormalize
+
+    from sb3_olpomdp.harness.spec.envs import import_gym_packages, register_project_envs
+    from sb3_olpomdp.harness.zoo.commands import algo_class
+    from sb3_olpomdp.harness.zoo.hyperparams import normalize_kwargs, to_model_kwargs
+
+    register_project_envs()
+    import_gym_packages(task.runtime.get("gym_packages"))
+    policy, n_envs, kwargs = to_model_kwargs(task.hyperparams)
+    normalize = normalize_kwargs(task.hyperparams)
+    env_kwargs = dict(task.env_kwargs)
+    if "render_mode" not in env_kwargs and "rgb_array" not in _render_modes(task.env):
+        env_kwargs["render_mode"] = None  # make_vec_env asks for rgb_array, which such an env refuses
+    env = make_vec_env(task.env, n_envs=n_envs, seed=task.seed, env_kwargs=env_kwargs)
+    eval_env = Monitor(gym.make(task.env, **{**task.env_kwargs, **task.eval_env_kwargs}))
+    eval_env.reset(seed=task.seed + 10_000)
+    if normalize is not None:  # rl-zoo3's `normalize`: VecNormalize on the training env, synced to eval
+        env = VecNormalize(env, **normalize)
+        eval_env = VecNormalize(DummyVecEnv([lambda: eval_env]), training=False, norm_reward=False)
+        eval_env.seed(task.seed + 10_000)
+    cls = algo_class(task.algo)
+    model = cls(policy, env, seed=task.seed, tensorboard_log=task.run_dir, verbose=0, device="cpu", **kwargs)
+    return model, env, eval_env, normalize
+
+
+def _render_modes(env_id: str) -> list[str]:
+    """The render modes the env's class declares (all are assumed for an entry point that is a function)."""
+    import gymnasium as gym
+    from gymnasium.envs.registration import load_env_creator
+
+    from sb3_olpomdp.harness.spec.envs import registered_id
+
+    entry_point = gym.spec(registered_id(env_id)).entry_point
+    creator = load_env_creator(entry_point) if isinstance(entry_point, str) else entry_point
+    metadata = getattr(creator, "metadata", None)
+    return list(metadata.get("render_modes", [])) if isinstance(metadata, dict) else ["rgb_array"]
 
 
 def _train_fused(task: RunTask, t_start: float) -> dict[str, Any]:
