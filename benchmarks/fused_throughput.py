@@ -74,8 +74,7 @@ def engine_throughput(package: str, n_runs: int, n_steps: int, block: int | None
     """
     fused = importlib.import_module(f"{package}.fused")
     layout = {} if block is None else {"block": block}
-    engine = fused.FusedOLPOMDP(n_runs=n_runs, learning_rate=1e-5, beta=0.999, net_arch=[3], protocol="fixed",
-                                **layout)  # fmt: skip
+    engine = fused.FusedOLPOMDP(n_runs=n_runs, learning_rate=1e-5, beta=0.999, net_arch=[3], protocol="fixed", **layout)
     engine.learn_steps(1000)  # compile / load, warm up
     return _timed(n_runs * n_steps, lambda: engine.learn_steps(n_steps))
 
@@ -104,8 +103,14 @@ def sb3_throughput(n_steps: int) -> tuple[float, float]:
 
     from sb3_olpomdp import OLPOMDP
 
-    model = OLPOMDP("MlpPolicy", "URIS/TargetFollowingFixed-v0", learning_rate=1e-5, beta=0.999,
-                    policy_kwargs={"net_arch": [3]}, seed=0)  # fmt: skip
+    model = OLPOMDP(
+        "MlpPolicy",
+        "URIS/TargetFollowingFixed-v0",
+        learning_rate=1e-5,
+        beta=0.999,
+        policy_kwargs={"net_arch": [3]},
+        seed=0,
+    )
     model.learn(1000)
     return _timed(n_steps, lambda: model.learn(n_steps, reset_num_timesteps=False))
 
@@ -116,14 +121,17 @@ def _contenders(args: argparse.Namespace, package: str, tag: str) -> list[tuple[
     out = [
         (f"{tag}{args.runs} runs (default blocks)", lambda: engine_throughput(package, args.runs, args.steps)),
         (f"{tag}{args.runs} runs (one loop per run)", lambda: engine_throughput(package, args.runs, args.steps, 1)),
-        (f"{tag}{args.protocol_runs} runs (a setting)",
-         lambda: engine_throughput(package, args.protocol_runs, args.steps)),
+        (
+            f"{tag}{args.protocol_runs} runs (a setting)",
+            lambda: engine_throughput(package, args.protocol_runs, args.steps),
+        ),
         (f"{tag}1 run, training", lambda: engine_throughput(package, 1, one)),
         (f"{tag}1 run, evaluate", lambda: evaluate_throughput(package, one // EPISODE_STEPS)),
-    ]  # fmt: skip
+    ]
     for b in sorted(set(args.blocks) - {1}):
-        out.append((f"{tag}{args.runs} runs (blocks of {b})", lambda b=b: engine_throughput(package, args.runs,
-                                                                                          args.steps, b)))
+        out.append(
+            (f"{tag}{args.runs} runs (blocks of {b})", lambda b=b: engine_throughput(package, args.runs, args.steps, b))
+        )
     return out
 
 
@@ -133,16 +141,25 @@ def _parse() -> argparse.Namespace:
     parser.add_argument("--steps", type=int, default=100_000, help="env steps per run")
     parser.add_argument("--sb3-steps", type=int, default=20_000)
     parser.add_argument("--protocol-runs", type=int, default=PAPER_RUNS, help="runs of one setting")
-    parser.add_argument("--setting-episodes", type=int, default=0,
-                        help="also train one setting of --protocol-runs runs for this many episodes (100000: whole)")
+    parser.add_argument(
+        "--setting-episodes",
+        type=int,
+        default=0,
+        help="also train one setting of --protocol-runs runs for this many episodes (100000: whole)",
+    )
     parser.add_argument("--threads", type=int, default=None)
     parser.add_argument("--skip-startup", action="store_true")
     parser.add_argument("--repeats", type=int, default=1, help="interleaved repeats; the best of each is kept")
-    parser.add_argument("--blocks", type=int, nargs="*", default=[],
-                        help="other lock-step block sizes to run alongside the default and 1")
+    parser.add_argument(
+        "--blocks",
+        type=int,
+        nargs="*",
+        default=[],
+        help="other lock-step block sizes to run alongside the default and 1",
+    )
     parser.add_argument("--baseline-path", default=None, help="directory holding --baseline-package")
     parser.add_argument("--baseline-package", default=None, help="a renamed copy of sb3_olpomdp to compare with")
-    return parser.parse_args()  # fmt: skip
+    return parser.parse_args()
 
 
 def main() -> None:
@@ -159,8 +176,10 @@ def main() -> None:
             with tempfile.TemporaryDirectory() as cache:
                 cold = startup_seconds(cache, package, args.baseline_path)
                 warm = startup_seconds(cache, package, args.baseline_path)
-            print(f"{package} start-up: first (compiling) {cold[0]:.1f} s ({cold[1]:.1f} s CPU), "
-                  f"second (cached) {warm[0]:.1f} s ({warm[1]:.1f} s CPU)")  # fmt: skip
+            print(
+                f"{package} start-up: first (compiling) {cold[0]:.1f} s ({cold[1]:.1f} s CPU), "
+                f"second (cached) {warm[0]:.1f} s ({warm[1]:.1f} s CPU)"
+            )
     contenders = _contenders(args, "sb3_olpomdp", "")
     if args.baseline_package:
         contenders += _contenders(args, args.baseline_package, "baseline: ")
@@ -188,16 +207,20 @@ def _report(args: argparse.Namespace, best: dict[str, tuple[float, float]]) -> N
             new, old = best[name], best[f"baseline: {name}"]
             print(f"new / baseline, {name}: {new[0] / old[0]:.2f}x wall-clock, {new[1] / old[1]:.2f}x per CPU-second")
     setting = best[f"{args.protocol_runs} runs (a setting)"]
-    print(f"the paper's full protocol ({PAPER_STEPS:.1e} env steps) at the {args.protocol_runs}-run rate: "
-          f"{PAPER_STEPS / setting[0] / 60:.1f} min on the wall clock "
-          f"({PAPER_STEPS / setting[1] / 60:.1f} CPU-minutes)")  # fmt: skip
+    print(
+        f"the paper's full protocol ({PAPER_STEPS:.1e} env steps) at the {args.protocol_runs}-run rate: "
+        f"{PAPER_STEPS / setting[0] / 60:.1f} min on the wall clock "
+        f"({PAPER_STEPS / setting[1] / 60:.1f} CPU-minutes)"
+    )
     if args.setting_episodes:
         wall, cpu = setting_seconds(args.protocol_runs, args.setting_episodes)
         steps = args.protocol_runs * args.setting_episodes * EPISODE_STEPS
         scale = PAPER_SETTINGS * PAPER_EPISODES / args.setting_episodes
-        print(f"measured: {args.protocol_runs} runs x {args.setting_episodes} episodes ({steps:.1e} env steps) in "
-              f"{wall:.0f} s wall, {cpu:.0f} s CPU ({steps / wall:,.0f} env-steps/s); the full protocol at this "
-              f"rate: {wall * scale / 60:.1f} min")  # fmt: skip
+        print(
+            f"measured: {args.protocol_runs} runs x {args.setting_episodes} episodes ({steps:.1e} env steps) in "
+            f"{wall:.0f} s wall, {cpu:.0f} s CPU ({steps / wall:,.0f} env-steps/s); the full protocol at this "
+            f"rate: {wall * scale / 60:.1f} min"
+        )
 
 
 if __name__ == "__main__":

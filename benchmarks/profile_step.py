@@ -106,12 +106,16 @@ def main() -> None:
     engine.learn_steps(1000)  # compile / load
     ips, rate = sample(engine, args.steps, args.out / "perf.data")
     rows, inside = annotate(ips, args.out)
-    print(f"{args.runs} runs, {args.threads} thread(s): {rate / 1e6:.1f}M env-steps/s while sampled; {len(ips)} "
-          f"samples, {inside} ({100 * inside / len(ips):.0f}%) in the compiled step's mapping")  # fmt: skip
+    print(
+        f"{args.runs} runs, {args.threads} thread(s): {rate / 1e6:.1f}M env-steps/s while sampled; {len(ips)} "
+        f"samples, {inside} ({100 * inside / len(ips):.0f}%) in the compiled step's mapping"
+    )
     for s, k in hottest_windows(rows, args.window, args.top):
         hot = max(rows[k : k + args.window])
-        print(f"{100 * s / len(ips):5.1f}%  rows {k}-{k + args.window} of {args.out / 'annotated.txt'}"
-              f"  (hottest: {hot[1]})")  # fmt: skip
+        print(
+            f"{100 * s / len(ips):5.1f}%  rows {k}-{k + args.window} of {args.out / 'annotated.txt'}"
+            f"  (hottest: {hot[1]})"
+        )
 
 
 if __name__ == "__main__":

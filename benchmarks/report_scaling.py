@@ -34,9 +34,20 @@ import numpy as np
 import yaml
 
 DEFAULT_GRID = ("1x3x10", "1x6x10", "1x7x10", "3x7x10", "10x7x5", "10x7x10")
-SB3_KEYS = ("rollout/ep_rew_mean", "rollout/ep_len_mean", "time/fps", "time/iterations", "time/time_elapsed",
-            "time/total_timesteps", "train/loss", "train/learning_rate", "train/entropy_loss", "train/value_loss",
-            "train/approx_kl", "train/clip_fraction")  # fmt: skip
+SB3_KEYS = (
+    "rollout/ep_rew_mean",
+    "rollout/ep_len_mean",
+    "time/fps",
+    "time/iterations",
+    "time/time_elapsed",
+    "time/total_timesteps",
+    "train/loss",
+    "train/learning_rate",
+    "train/entropy_loss",
+    "train/value_loss",
+    "train/approx_kl",
+    "train/clip_fraction",
+)
 
 
 def _record(payload: bytes) -> bytes:
@@ -53,8 +64,15 @@ def _event(step: int, wall: float, tag: str, value: float) -> bytes:
     return _record(event_pb2.Event(step=step, wall_time=wall, summary=summary).SerializeToString())
 
 
-def write_run(run_dir: Path, rng: np.random.Generator, n_timesteps: int, eval_every: int, dump_every: int,
-              dump_keys: int, level: float) -> None:  # fmt: skip
+def write_run(
+    run_dir: Path,
+    rng: np.random.Generator,
+    n_timesteps: int,
+    eval_every: int,
+    dump_every: int,
+    dump_keys: int,
+    level: float,
+) -> None:
     """One run's ``result.json`` and event file (a noisy learning curve rising towards ``level``)."""
     from tensorboard.compat.proto import event_pb2
 
@@ -75,8 +93,13 @@ def write_run(run_dir: Path, rng: np.random.Generator, n_timesteps: int, eval_ev
         if step:
             chunks += [_event(step, wall, key, float(rng.normal())) for key in SB3_KEYS[:dump_keys]]
     (tb / "events.out.tfevents.1700000000.bench.1.0").write_bytes(b"".join(chunks))
-    result = {"status": "ok", "error": None, "last_eval_step": n_timesteps - n_timesteps % eval_every,
-              "startup_seconds": 2.0, "wall_seconds": n_timesteps * seconds_per_step}  # fmt: skip
+    result = {
+        "status": "ok",
+        "error": None,
+        "last_eval_step": n_timesteps - n_timesteps % eval_every,
+        "startup_seconds": 2.0,
+        "wall_seconds": n_timesteps * seconds_per_step,
+    }
     (run_dir / "result.json").write_text(json.dumps(result))
 
 
@@ -84,27 +107,58 @@ def make_suite(out: Path, tasks: int, algos: int, seeds: int, args: argparse.Nam
     """A synthetic suite under ``out``; returns the number of runs."""
     rng = np.random.default_rng(0)
     labels = [f"algo{a}" for a in range(algos)]
-    entries = [{"label": label, "algo": "ppo", "hyperparams": {"learning_rate": 3e-4}, "n_timesteps": args.steps,
-                "engine": "sb3", "hyperparams_source": "synthetic"} for label in labels]  # fmt: skip
+    entries = [
+        {
+            "label": label,
+            "algo": "ppo",
+            "hyperparams": {"learning_rate": 3e-4},
+            "n_timesteps": args.steps,
+            "engine": "sb3",
+            "hyperparams_source": "synthetic",
+        }
+        for label in labels
+    ]
     task_specs = {}
     for t in range(tasks):
         name = f"task{t}"
-        spec = {"name": f"bench/{name}", "env": "CartPole-v1", "env_kwargs": {}, "eval_env_kwargs": {},
-                "algos": entries, "seeds": list(range(seeds)), "threshold": -150.0,
-                "eval": {"freq": args.eval_every, "n_episodes": 10, "deterministic": True}, "task": name,
-                "group": "", "not_applicable": {}, "left_out": [],
-                "random": {"kind": "random"}, "reference": {"kind": "number", "value": 0.0}}  # fmt: skip
+        spec = {
+            "name": f"bench/{name}",
+            "env": "CartPole-v1",
+            "env_kwargs": {},
+            "eval_env_kwargs": {},
+            "algos": entries,
+            "seeds": list(range(seeds)),
+            "threshold": -150.0,
+            "eval": {"freq": args.eval_every, "n_episodes": 10, "deterministic": True},
+            "task": name,
+            "group": "",
+            "not_applicable": {},
+            "left_out": [],
+            "random": {"kind": "random"},
+            "reference": {"kind": "number", "value": 0.0},
+        }
         (out / name).mkdir(parents=True)
         (out / name / "spec.yml").write_text(yaml.safe_dump(spec, sort_keys=False))
         (out / name / "random_score.json").write_text(json.dumps({"score": -500.0}))
         (out / name / "reference_score.json").write_text(json.dumps({"score": 0.0}))
         for a, label in enumerate(labels):
             for seed in range(seeds):
-                write_run(out / name / label / f"seed-{seed}", rng, args.steps, args.eval_every, args.dump_every,
-                          args.dump_keys, level=-300 + 40 * a)  # fmt: skip
+                write_run(
+                    out / name / label / f"seed-{seed}",
+                    rng,
+                    args.steps,
+                    args.eval_every,
+                    args.dump_every,
+                    args.dump_keys,
+                    level=-300 + 40 * a,
+                )
         task_specs[name] = {"env": "CartPole-v1", "algos": labels}
-    suite = {"name": "bench", "algos": [{"label": label, "algo": "ppo"} for label in labels],
-             "seeds": list(range(seeds)), "tasks": task_specs}  # fmt: skip
+    suite = {
+        "name": "bench",
+        "algos": [{"label": label, "algo": "ppo"} for label in labels],
+        "seeds": list(range(seeds)),
+        "tasks": task_specs,
+    }
     (out / "spec.yml").write_text(yaml.safe_dump(suite, sort_keys=False))
     return tasks * algos * seeds
 
@@ -154,9 +208,11 @@ def main() -> None:
     p.add_argument("--dump-every", type=int, default=500, help="env steps between SB3 logger dumps")
     p.add_argument("--dump-keys", type=int, default=12, help="SB3 logger keys per dump (at most 12)")
     args = p.parse_args()
-    print(f"CPU: {_cpu()}, {len(os.sched_getaffinity(0))} cores; "
-          f"Python {platform.python_version()}; {args.steps} steps/run, evaluation every {args.eval_every}, "
-          f"{args.dump_keys} SB3 keys every {args.dump_every}")  # fmt: skip
+    print(
+        f"CPU: {_cpu()}, {len(os.sched_getaffinity(0))} cores; "
+        f"Python {platform.python_version()}; {args.steps} steps/run, evaluation every {args.eval_every}, "
+        f"{args.dump_keys} SB3 keys every {args.dump_every}"
+    )
     print(f"{'tasks x algos x seeds':>22} {'runs':>6} {'event MB':>9} {'seconds':>8} {'s/run':>7} {'peak RSS MB':>12}")
     for point in args.grid:
         tasks, algos, seeds = (int(v) for v in point.split("x"))

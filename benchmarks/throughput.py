@@ -99,8 +99,9 @@ def contenders() -> list[Contender]:
         for kernels, label in (("numba", "compiled"), ("numpy", "NumPy, before the kernels")):
             out.append(Contender(f"OLPOMDP {arch} ({label})", olpomdp(arch), 64, kernels, repeat=True, full_steps=True))
     out += [
-        Contender("ARS (LinearPolicy, 8 deltas)", lambda env: ARS("LinearPolicy", env, n_delta=8, seed=0), 1,
-                  full_steps=True),  # fmt: skip
+        Contender(
+            "ARS (LinearPolicy, 8 deltas)", lambda env: ARS("LinearPolicy", env, n_delta=8, seed=0), 1, full_steps=True
+        ),
         Contender("A2C", lambda env: A2C("MlpPolicy", env, seed=0, device="cpu"), 20),
         Contender("PPO", lambda env: PPO("MlpPolicy", env, seed=0, device="cpu"), 0),
         Contender("DQN", lambda env: DQN("MlpPolicy", env, seed=0, device="cpu"), 200),
@@ -214,17 +215,22 @@ def main() -> None:
     chosen = [c for c in contenders() if args.only is None or any(c.name.startswith(p) for p in args.only)]
     settings = [(env_id, n) for env_id in args.envs for n in args.n_envs]
     print(f"CPU: {cpu_name()}; load average {load_average()}; clock: {args.clock} time")
-    print(f"Python {platform.python_version()}, torch {th.__version__} ({args.threads} thread(s)), numba "
-          f"{numba.__version__}; OLPOMDP and ARS {args.steps} env steps (OLPOMDP: best of {args.repeats} chunks), "
-          f"A2C/DQN/QR-DQN {args.baseline_steps}, PPO one rollout")  # fmt: skip
+    print(
+        f"Python {platform.python_version()}, torch {th.__version__} ({args.threads} thread(s)), numba "
+        f"{numba.__version__}; OLPOMDP and ARS {args.steps} env steps (OLPOMDP: best of {args.repeats} chunks), "
+        f"A2C/DQN/QR-DQN {args.baseline_steps}, PPO one rollout"
+    )
     results: dict[tuple[str, str, int], Result] = {}
     for env_id, n_envs in settings:
         for contender in chosen:
             steps = args.steps if contender.full_steps else args.baseline_steps
             result = measure(contender, env_id, n_envs, steps, args.repeats)
             results[contender.name, env_id, n_envs] = result
-            print(f"  {env_id} n_envs={n_envs} {contender.name}: {result.learner_us:,.1f} us/env-step, "
-                  f"{result.steps_per_second:,.0f} env-steps/s", flush=True)  # fmt: skip
+            print(
+                f"  {env_id} n_envs={n_envs} {contender.name}: {result.learner_us:,.1f} us/env-step, "
+                f"{result.steps_per_second:,.0f} env-steps/s",
+                flush=True,
+            )
     print(f"\nload average at the end: {load_average()}")
     print("Learner microseconds per env step (learn minus random-action env steps) / env-steps per second of learn")
     print()
@@ -233,8 +239,11 @@ def main() -> None:
     print("|---|" + "---:|" * len(settings))
     for contender in chosen:
         cells = [results[contender.name, env_id, n] for env_id, n in settings]
-        print(f"| {contender.name} | " + " | ".join(f"{r.learner_us:,.1f} / {r.steps_per_second:,.0f}" for r in cells)
-              + " |")  # fmt: skip
+        print(
+            f"| {contender.name} | "
+            + " | ".join(f"{r.learner_us:,.1f} / {r.steps_per_second:,.0f}" for r in cells)
+            + " |"
+        )
     env_alone = [min(r.env_us for (_, e, n), r in results.items() if (e, n) == s) for s in settings]
     print("| the env alone (random actions) | " + " | ".join(f"{us:.1f} / {1e6 / us:,.0f}" for us in env_alone) + " |")
     for arch in ("[64, 64]", "[3]"):

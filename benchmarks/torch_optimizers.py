@@ -30,8 +30,13 @@ CONTENDERS = {
     "th.optim.AdamW": dict(policy_kwargs=dict(optimizer_class=th.optim.AdamW)),
 }
 #: The built-in rule each torch optimizer is compared with
-BUILTIN = {"th.optim.SGD": "sgd", "th.optim.Adam": "adam", "th.optim.RMSprop": "rmsprop",
-           "th.optim.Adagrad": "sgd", "th.optim.AdamW": "adam"}  # fmt: skip
+BUILTIN = {
+    "th.optim.SGD": "sgd",
+    "th.optim.Adam": "adam",
+    "th.optim.RMSprop": "rmsprop",
+    "th.optim.Adagrad": "sgd",
+    "th.optim.AdamW": "adam",
+}
 
 
 def _cpu() -> str:
@@ -54,8 +59,9 @@ def main() -> None:
         for name, kwargs in CONTENDERS.items():
             kwargs = dict(kwargs)
             policy_kwargs = dict(kwargs.pop("policy_kwargs", {}), net_arch=args.net)
-            model = OLPOMDP("MlpPolicy", "CartPole-v1", learning_rate=1e-3, policy_kwargs=policy_kwargs, seed=0,
-                            **kwargs)  # fmt: skip
+            model = OLPOMDP(
+                "MlpPolicy", "CartPole-v1", learning_rate=1e-3, policy_kwargs=policy_kwargs, seed=0, **kwargs
+            )
             start = time.perf_counter()
             model.learn(args.steps)
             best[name] = min(best[name], time.perf_counter() - start)

@@ -55,9 +55,19 @@ def _subclasses_in(module: Any, base: type) -> list[type]:
 #: The classes a saved entry may name: OLPOMDP's policies, torch's activations and optimizers, SB3's features
 #: extractors and RMSpropTFLike. A name is looked up here, never imported.
 CLASSES: dict[str, type] = _named(
-    [OLPOMDPPolicy, CnnPolicy, MultiInputPolicy, FlattenExtractor, NatureCNN, CombinedExtractor, RMSpropTFLike,
-     nn.Identity, *_subclasses_in(nn.modules.activation, nn.Module), *_subclasses_in(th.optim, th.optim.Optimizer)]
-)  # fmt: skip
+    [
+        OLPOMDPPolicy,
+        CnnPolicy,
+        MultiInputPolicy,
+        FlattenExtractor,
+        NatureCNN,
+        CombinedExtractor,
+        RMSpropTFLike,
+        nn.Identity,
+        *_subclasses_in(nn.modules.activation, nn.Module),
+        *_subclasses_in(th.optim, th.optim.Optimizer),
+    ]
+)
 #: SB3's schedule classes (``learning_rate`` may be one) and their float fields
 _SCHEDULES: dict[str, tuple[type, tuple[str, ...]]] = {
     name: (getattr(sb3_utils, name), fields)
@@ -136,8 +146,12 @@ def _encode_space(space: spaces.Space) -> dict[str, Any]:
     if type(space) is spaces.Discrete:
         return {TAG: "Discrete", "n": int(space.n), "start": int(space.start)}
     if type(space) is spaces.MultiDiscrete:
-        return {TAG: "MultiDiscrete", "nvec": _array(space.nvec), "start": _array(space.start),
-                "dtype": np.dtype(space.dtype).str}  # fmt: skip
+        return {
+            TAG: "MultiDiscrete",
+            "nvec": _array(space.nvec),
+            "start": _array(space.start),
+            "dtype": np.dtype(space.dtype).str,
+        }
     if type(space) is spaces.MultiBinary:
         return {TAG: "MultiBinary", "n": _encode(space.n)}
     if type(space) is spaces.Dict:

@@ -90,9 +90,11 @@ def check_options(
     if not warn and "net_arch" in policy_kwargs:
         policy_kwargs["net_arch"] = check_net_arch(policy_kwargs["net_arch"])  # the pi sizes: no warning again
     return OLPOMDPOptions.from_sb3_kwargs(
-        policy_kwargs, step_rule="sgd" if step_rule is None else step_rule, step_rule_kwargs=step_rule_kwargs,
+        policy_kwargs,
+        step_rule="sgd" if step_rule is None else step_rule,
+        step_rule_kwargs=step_rule_kwargs,
         **algorithm,
-    )  # fmt: skip
+    )
 
 
 def _optimizer_class(policy_kwargs: Mapping[str, Any] | None) -> type[th.optim.Optimizer] | None:
@@ -211,10 +213,17 @@ class OLPOMDP(BaseAlgorithm):
             raise ForeignPolicyError(policy)
         # every option checked once (OLPOMDPOptions), before the env and the policy are built
         options = check_options(
-            policy_kwargs, learning_rate=learning_rate, beta=beta, baseline=baseline, baseline_rate=baseline_rate,
-            trace_reset=trace_reset, step_rule=step_rule, step_rule_kwargs=step_rule_kwargs, closed_form=closed_form,
+            policy_kwargs,
+            learning_rate=learning_rate,
+            beta=beta,
+            baseline=baseline,
+            baseline_rate=baseline_rate,
+            trace_reset=trace_reset,
+            step_rule=step_rule,
+            step_rule_kwargs=step_rule_kwargs,
+            closed_form=closed_form,
             warn=True,
-        )  # fmt: skip
+        )
         if _optimizer_class(policy_kwargs) is None:
             step_rule = options.step_rule  # None is Table 1's plain step
         _check_device(device)
@@ -305,9 +314,7 @@ class OLPOMDP(BaseAlgorithm):
             self.traces = np.zeros(shape, dtype=np.float32)  # Table 1, line 2: z_0 = 0
         if self.policy.make_optimizer(float(self.lr_schedule(1.0))) is not None:
             self._step_rule = None  # policy_kwargs optimizer_class takes the steps
-        elif (
-            self._step_rule is None or self._step_rule.n_params != n_params or self._step_rule.name != self.step_rule
-        ):
+        elif self._step_rule is None or self._step_rule.n_params != n_params or self._step_rule.name != self.step_rule:
             # a name without optimizer_class (__init__ takes check_options's)
             self._step_rule = make_step_rule(cast(str, self.step_rule), n_params, self.step_rule_kwargs)
 

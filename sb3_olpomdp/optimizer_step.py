@@ -173,8 +173,12 @@ class OptimizerStep:
                 state[key] = buffer.clone()
 
     def _floating_state(self) -> list[tuple[str, th.Tensor]]:
-        return [(key, value) for state in self.optimizer.state.values() for key, value in state.items()
-                if isinstance(value, th.Tensor) and value.is_floating_point()]  # fmt: skip
+        return [
+            (key, value)
+            for state in self.optimizer.state.values()
+            for key, value in state.items()
+            if isinstance(value, th.Tensor) and value.is_floating_point()
+        ]
 
     def _all_finite(self) -> bool:
         """One ``foreach`` 2-norm of theta and every state tensor: finite iff all is (an inf or NaN makes it so;

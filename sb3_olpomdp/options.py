@@ -34,8 +34,14 @@ INITS: tuple[str, ...] = ("ortho", "default", "uniform")
 STEP_RULE_KWARGS: dict[str, tuple[str, ...]] = {"sgd": (), "adam": ("beta1", "beta2", "eps"), "rmsprop": ("rho", "eps")}
 #: Options of :class:`OLPOMDPOptions` that are keyword arguments of ``OLPOMDP`` itself.
 ALGORITHM_OPTIONS = (
-    "learning_rate", "beta", "baseline", "baseline_rate", "trace_reset", "step_rule", "step_rule_kwargs",
-)  # fmt: skip
+    "learning_rate",
+    "beta",
+    "baseline",
+    "baseline_rate",
+    "trace_reset",
+    "step_rule",
+    "step_rule_kwargs",
+)
 #: Options of :class:`OLPOMDPOptions` that live in ``policy_kwargs`` on the SB3 path (and ``init``, which
 #: ``ortho_init`` may give instead).
 POLICY_OPTIONS = ("net_arch", "init_scale", "obs_scale")
@@ -136,9 +142,11 @@ def parse_net_arch(net_arch: Any) -> tuple[list[int], bool, bool]:
     :return: ``(pi sizes, whether a vf part was given, whether it was the pre-1.8 list form)``
     """
     old_form = (
-        isinstance(net_arch, Sequence) and not isinstance(net_arch, str) and len(net_arch) > 0
+        isinstance(net_arch, Sequence)
+        and not isinstance(net_arch, str)
+        and len(net_arch) > 0
         and isinstance(net_arch[0], Mapping)
-    )  # fmt: skip
+    )
     spec = net_arch
     if old_form:
         if len(net_arch) != 1:

@@ -434,8 +434,9 @@ class CompiledScore(ClosedFormScore):
         self._draw_shape = self._draw(lambda shape, dtype: np.zeros(shape, dtype)).shape
         self._generator_draw = self.rng.standard_normal if self.gaussian else self.rng.random
         # compile the kernel, or load it from the cache, now (the draws are zeros: the generator is not used)
-        self._call_kernel(np.zeros((n_envs, n_inputs), np.float32), self._draw(np.zeros), self.grad, np.float32(0.0),
-                          self.grad)  # fmt: skip
+        self._call_kernel(
+            np.zeros((n_envs, n_inputs), np.float32), self._draw(np.zeros), self.grad, np.float32(0.0), self.grad
+        )
 
     @staticmethod
     def supports(policy: nn.Module, kernels: ModuleType) -> bool:  # type: ignore[override]
@@ -460,15 +461,36 @@ class CompiledScore(ClosedFormScore):
         if self.softmax:
             actions = np.empty(draws.shape, dtype=np.int64)
             entropy = k.softmax_score(
-                self.theta, self.table, self.activation_params, x, self.scale, draws, self.block_bounds, traces,
-                beta, out, self.work, actions,
-            )  # fmt: skip
+                self.theta,
+                self.table,
+                self.activation_params,
+                x,
+                self.scale,
+                draws,
+                self.block_bounds,
+                traces,
+                beta,
+                out,
+                self.work,
+                actions,
+            )
             return (actions.reshape(self.n_envs) if self.discrete else actions), entropy
         actions = np.empty(draws.shape, dtype=np.float32)
         entropy = k.float_score(
-            self.theta, self.table, self.activation_params, x, self.scale, draws, self.gaussian, self.log_std_offset,
-            traces, beta, out, self.work, actions,
-        )  # fmt: skip
+            self.theta,
+            self.table,
+            self.activation_params,
+            x,
+            self.scale,
+            draws,
+            self.gaussian,
+            self.log_std_offset,
+            traces,
+            beta,
+            out,
+            self.work,
+            actions,
+        )
         return actions, entropy
 
     def step(
@@ -481,8 +503,9 @@ class CompiledScore(ClosedFormScore):
                 x = x.reshape(self.n_envs, -1)
         else:
             x = np.ascontiguousarray(self.inputs(obs), dtype=np.float32)
-        actions, entropy = self._call_kernel(x, self._generator_draw(self._draw_shape, dtype=np.float32), traces,
-                                             beta, next_traces)  # fmt: skip
+        actions, entropy = self._call_kernel(
+            x, self._generator_draw(self._draw_shape, dtype=np.float32), traces, beta, next_traces
+        )
         self.entropy_sum += entropy
         return actions, (actions if self._low is None else self.env_actions(actions))
 
@@ -491,6 +514,7 @@ class CompiledScore(ClosedFormScore):
         if self._no_traces is None:
             self._no_traces = np.zeros_like(self.grad)
         return self.step(obs, self._no_traces, np.float32(0.0), self.grad)
+
 
 #: Batch norm in train mode over one value per channel (PyTorch refuses it: the variance of one sample)
 _ONE_SAMPLE_BATCH_NORM = (

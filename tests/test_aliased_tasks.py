@@ -266,16 +266,24 @@ def test_gridworld_no_memoryless_policy_beats_the_optimum() -> None:
     for a0, a2, a4 in itertools.product((E, S), (E, S, W), (W, S)):
 
         def table(q, a0=a0, a2=a2, a4=a4):
-            return [[int(a == a0) for a in range(4)], [0, q, 0, 1 - q], [int(a == a2) for a in range(4)],
-                    [int(a == a4) for a in range(4)]]  # fmt: skip
+            return [
+                [int(a == a0) for a in range(4)],
+                [0, q, 0, 1 - q],
+                [int(a == a2) for a in range(4)],
+                [int(a == a4) for a in range(4)],
+            ]
 
         if memoryless_return("gridworld", np.array(table(0.5), dtype=float)) == -math.inf:
             supremum[a0, a2, a4] = -sp.oo  # some start never ends (cell 2 not going south)
             continue
         v = sp.symbols("v0:5")
-        eqs = [sp.Eq(v[c], sum(prob * (sp.Rational(reward) + (0 if nxt is None else v[nxt]))
-                               for prob, nxt, reward in outcomes))
-               for c, outcomes in enumerate(grid_chain(table(p)))]  # fmt: skip
+        eqs = [
+            sp.Eq(
+                v[c],
+                sum(prob * (sp.Rational(reward) + (0 if nxt is None else v[nxt])) for prob, nxt, reward in outcomes),
+            )
+            for c, outcomes in enumerate(grid_chain(table(p)))
+        ]
         J = sp.simplify(sum(sp.solve(eqs, v)[x] for x in v) / 5)
         candidates = [sp.limit(J, p, 0, "+"), sp.limit(J, p, 1, "-")]
         candidates += [J.subs(p, c) for c in sp.solve(sp.diff(J, p), p) if c.is_real and 0 < c < 1]

@@ -62,8 +62,15 @@ def allowed_keys(spec: dict, tmp_path: Path, capsys: pytest.CaptureFixture[str])
     return err.rsplit("allowed: ", 1)[1].split(", ")
 
 
-BASE = {"name": "s", "env": "URIS/TargetFollowing-v0", "algos": ["olpomdp"], "seeds": 1, "n_timesteps": 1000,
-        "eval": {"freq": 500}, "threshold": -150}  # fmt: skip
+BASE = {
+    "name": "s",
+    "env": "URIS/TargetFollowing-v0",
+    "algos": ["olpomdp"],
+    "seeds": 1,
+    "n_timesteps": 1000,
+    "eval": {"freq": 500},
+    "threshold": -150,
+}
 
 
 @pytest.mark.parametrize(
@@ -71,11 +78,19 @@ BASE = {"name": "s", "env": "URIS/TargetFollowing-v0", "algos": ["olpomdp"], "se
     [
         ("## Top-level keys", {**BASE, "bogus": 1}),
         ("## `eval`", {**BASE, "eval": {"freq": 500, "bogus": 1}}),
-        ("## `multirun`", {"name": "s", "env": "URIS/TargetFollowing-v0", "algos": ["olpomdp"], "seeds": 1,
-                           "multirun": {"runs": 2, "episodes": 50, "bogus": 1}}),
+        (
+            "## `multirun`",
+            {
+                "name": "s",
+                "env": "URIS/TargetFollowing-v0",
+                "algos": ["olpomdp"],
+                "seeds": 1,
+                "multirun": {"runs": 2, "episodes": 50, "bogus": 1},
+            },
+        ),
     ],
     ids=["top-level", "eval", "multirun"],
-)  # fmt: skip
+)
 def test_spec_page_lists_every_key_the_parser_allows(
     heading: str, spec: dict, tmp_path: Path, capsys: pytest.CaptureFixture[str]
 ) -> None:

@@ -84,8 +84,24 @@ def test_compare_cells_are_the_engine_driven_directly_with_any_jobs(tmp_path, ex
 
 def test_reproduce_gives_the_cells_of_the_spec(tmp_path, expected):
     out = tmp_path / "r"
-    argv = ["--alpha", "1e-3", "--beta", "0.9", "--runs", str(RUNS), "--episodes", str(EPISODES), "--seed", str(SEED),
-            "--chunk", "100", "--out", str(out), "--no-progress", "--no-figures"]  # fmt: skip
+    argv = [
+        "--alpha",
+        "1e-3",
+        "--beta",
+        "0.9",
+        "--runs",
+        str(RUNS),
+        "--episodes",
+        str(EPISODES),
+        "--seed",
+        str(SEED),
+        "--chunk",
+        "100",
+        "--out",
+        str(out),
+        "--no-progress",
+        "--no-figures",
+    ]
     assert main(["reproduce", *argv]) == 0
     meta, binned, theta = load_cell(out / "settings" / "a0.001_b0.9.npz")
     np.testing.assert_array_equal(binned, expected["a0.001_b0.9"][0])
@@ -171,9 +187,13 @@ def test_sigterm_to_compare_checkpoints_the_running_cell_and_resume_ends_with_th
     raw["grid"] = {"learning_rate": [1.0e-3], "beta": [0.9]}
     path, out = _spec_file(tmp_path, raw), tmp_path / "out"
     run_dir = out / "a0.001_b0.9" / f"seed-{SEED}"
-    proc = subprocess.Popen([sys.executable, "-m", "sb3_olpomdp.cli", "compare", str(path), "--out", str(out),
-                             "--no-progress"], start_new_session=True, stdout=subprocess.PIPE,
-                            stderr=subprocess.PIPE, text=True)  # fmt: skip
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "sb3_olpomdp.cli", "compare", str(path), "--out", str(out), "--no-progress"],
+        start_new_session=True,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+    )
     try:
         deadline = time.monotonic() + 240  # a safety net, not a measurement
         while not (run_dir / PARTIAL_FILE).exists() and proc.poll() is None and time.monotonic() < deadline:
@@ -200,8 +220,28 @@ def test_sigterm_to_compare_checkpoints_the_running_cell_and_resume_ends_with_th
 def test_reproduce_on_a_local_ray_gives_the_same_cells(tmp_path, expected):
     pytest.importorskip("ray")
     out = tmp_path / "ray"
-    argv = ["reproduce", "--alpha", "1e-3", "1e-4", "--beta", "0.9", "--runs", str(RUNS), "--episodes", str(EPISODES),
-            "--seed", str(SEED), "--out", str(out), "--backend", "ray", "--jobs", "2", "--no-progress", "--no-figures"]
+    argv = [
+        "reproduce",
+        "--alpha",
+        "1e-3",
+        "1e-4",
+        "--beta",
+        "0.9",
+        "--runs",
+        str(RUNS),
+        "--episodes",
+        str(EPISODES),
+        "--seed",
+        str(SEED),
+        "--out",
+        str(out),
+        "--backend",
+        "ray",
+        "--jobs",
+        "2",
+        "--no-progress",
+        "--no-figures",
+    ]
     assert main(argv) == 0
     pids = set()
     for label, (binned, theta) in expected.items():
@@ -215,8 +255,11 @@ def test_reproduce_on_a_local_ray_gives_the_same_cells(tmp_path, expected):
 def test_a_grid_over_an_env_kwarg_names_its_cells_in_the_report(tmp_path):
     """Cells that share alpha and beta (a grid over the action set) are told apart by name in curves.csv,
     summary.csv/.md and the figure's legend, not merged into one (alpha, beta) row."""
-    raw = dict(SPEC, grid={"env_kwargs.actions": ["single", "combined"]},
-               multirun={"runs": 2, "episodes": 100, "bin": 50, "chunk": 50})  # fmt: skip
+    raw = dict(
+        SPEC,
+        grid={"env_kwargs.actions": ["single", "combined"]},
+        multirun={"runs": 2, "episodes": 100, "bin": 50, "chunk": 50},
+    )
     raw["algos"] = {"olpomdp": {"learning_rate": 1e-3, "beta": 0.9, "policy_kwargs": {"net_arch": [3]}}}
     sweep = tmp_path / "sweep"
     assert main(["compare", str(_spec_file(tmp_path, raw)), "--out", str(sweep), "--jobs", "2", "--no-progress"]) == 0

@@ -53,7 +53,11 @@ def test_the_grid_is_the_cartesian_product_with_the_papers_names(tmp_path):
     spec = parse_spec(MULTIRUN)
     assert [a.label for a in spec.algos] == ["a0.001_b0.9", "a0.001_b0.99", "a0.0001_b0.9", "a0.0001_b0.99"]
     assert [(a.hyperparams["learning_rate"], a.hyperparams["beta"]) for a in spec.algos] == [
-        (1e-3, 0.9), (1e-3, 0.99), (1e-4, 0.9), (1e-4, 0.99)]  # fmt: skip
+        (1e-3, 0.9),
+        (1e-3, 0.99),
+        (1e-4, 0.9),
+        (1e-4, 0.99),
+    ]
     tasks = make_tasks(spec, tmp_path)
     assert [Path(t.run_dir).relative_to(tmp_path.resolve()).as_posix() for t in tasks][0] == "a0.001_b0.9/seed-2"
     assert all(t.engine == "fused" and t.extra["multirun"]["runs"] == 3 for t in tasks)
@@ -65,8 +69,12 @@ def test_cells_override_runs_and_grids_take_env_and_policy_kwargs(tmp_path):
     cells = {"actions-combined_net_arch-4x2": {"runs": 5, "learning_rate": 1.0e-2}}
     raw = _with(MULTIRUN, grid=grid, cells=cells)
     spec = parse_spec(raw)
-    labels = ["actions-single_net_arch-3", "actions-single_net_arch-4x2", "actions-combined_net_arch-3",
-              "actions-combined_net_arch-4x2"]  # fmt: skip
+    labels = [
+        "actions-single_net_arch-3",
+        "actions-single_net_arch-4x2",
+        "actions-combined_net_arch-3",
+        "actions-combined_net_arch-4x2",
+    ]
     assert [a.label for a in spec.algos] == labels
     last = make_tasks(spec, tmp_path)[-1]
     assert last.env_kwargs == {"actions": "combined"} and last.extra["multirun"]["runs"] == 5
@@ -80,7 +88,9 @@ def test_a_grid_over_a_comparison_labels_every_algo_and_cell(tmp_path):
     assert labels == ["olpomdp_a0.001", "olpomdp_a0.0001", "ppo_a0.001", "ppo_a0.0001"]
     single = make_tasks(parse_spec(SB3), tmp_path)
     assert [(t.label, t.hyperparams["learning_rate"], t.engine) for t in single] == [
-        ("a0.001", 1e-3, "sb3"), ("a0.0001", 1e-4, "sb3")]  # fmt: skip
+        ("a0.001", 1e-3, "sb3"),
+        ("a0.0001", 1e-4, "sb3"),
+    ]
 
 
 @pytest.mark.parametrize(
@@ -126,25 +136,67 @@ def test_a_bad_grid_exits_2_with_one_line(tmp_path, capsys):
 
 VARIANTS = [
     [],
-    ["--baseline", "average", "--baseline-rate", "0.1", "--trace-reset", "--step-rule", "adam", "--step-rule-kwargs",
-     '{"beta1": 0.8, "beta2": 0.999}', "--init", "default", "--obs-scale", "0.05", "0.25", "0.5", "0.5"],
-    ["--protocol", "random", "--eval-protocol", "fixed", "--eval-every", "50", "--actions", "combined", "--init",
-     "uniform", "--init-scale", "2", "--coefficients", '{"gamma_x": 6.0}', "--net-arch", "4", "2"],
-]  # fmt: skip
+    [
+        "--baseline",
+        "average",
+        "--baseline-rate",
+        "0.1",
+        "--trace-reset",
+        "--step-rule",
+        "adam",
+        "--step-rule-kwargs",
+        '{"beta1": 0.8, "beta2": 0.999}',
+        "--init",
+        "default",
+        "--obs-scale",
+        "0.05",
+        "0.25",
+        "0.5",
+        "0.5",
+    ],
+    [
+        "--protocol",
+        "random",
+        "--eval-protocol",
+        "fixed",
+        "--eval-every",
+        "50",
+        "--actions",
+        "combined",
+        "--init",
+        "uniform",
+        "--init-scale",
+        "2",
+        "--coefficients",
+        '{"gamma_x": 6.0}',
+        "--net-arch",
+        "4",
+        "2",
+    ],
+]
 
 
 @pytest.mark.parametrize("argv", VARIANTS)
 def test_the_spec_of_the_flags_records_what_reproduce_always_recorded(tmp_path, argv):
     """The meta of every cell of the spec that ``reproduce`` builds is ``setting_meta`` of its arguments (so settings
     saved before the spec existed are recognised, and new ones read as they always did)."""
-    args = build_parser().parse_args(["--alpha", "1e-4", "1e-5", "--beta", "0.99", "--runs", "4", "--episodes",
-                                      "100", "--out", str(tmp_path), *argv])  # fmt: skip
+    args = build_parser().parse_args(
+        ["--alpha", "1e-4", "1e-5", "--beta", "0.99", "--runs", "4", "--episodes", "100", "--out", str(tmp_path), *argv]
+    )
     tasks = reproduce_tasks(args, tmp_path)
     assert [t.label for t in tasks] == ["a0.0001_b0.99", "a1e-05_b0.99"]
     for task, alpha in zip(tasks, (1e-4, 1e-5), strict=True):
         assert cell_meta(task) == setting_meta(args, alpha, 0.99)
-    assert set(VARIANT_DEFAULTS) >= set(cell_meta(tasks[0])) - {"alpha", "beta", "runs", "episodes", "protocol",
-                                                                 "seed", "bin", "net_arch"}  # fmt: skip
+    assert set(VARIANT_DEFAULTS) >= set(cell_meta(tasks[0])) - {
+        "alpha",
+        "beta",
+        "runs",
+        "episodes",
+        "protocol",
+        "seed",
+        "bin",
+        "net_arch",
+    }
 
 
 def test_the_paper_spec_describes_the_committed_settings():

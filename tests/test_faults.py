@@ -48,8 +48,14 @@ REPORT_SPEC = {
 
 def _cli(*args: str, **kwargs) -> subprocess.Popen:  # noqa: ANN003
     """``sb3-olpomdp ARGS`` as a real process in its own session (like a shell's foreground job)."""
-    return subprocess.Popen([sys.executable, "-m", "sb3_olpomdp.cli", *args], start_new_session=True,
-                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, **kwargs)  # fmt: skip
+    return subprocess.Popen(
+        [sys.executable, "-m", "sb3_olpomdp.cli", *args],
+        start_new_session=True,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+        **kwargs,
+    )
 
 
 def _main(*args: str) -> tuple[int, str, str]:
@@ -270,8 +276,19 @@ def test_report_lists_counts_and_strict_refuses(sweep: Path) -> None:
 def _resume(sweep: Path, spec: dict) -> subprocess.CompletedProcess:
     path = sweep.parent / "edited.yml"
     path.write_text(yaml.safe_dump(spec))
-    cmd = [sys.executable, "-m", "sb3_olpomdp.cli", "compare", str(path), "--out", str(sweep), "--resume",
-           "--jobs", "2", "--no-progress"]  # fmt: skip
+    cmd = [
+        sys.executable,
+        "-m",
+        "sb3_olpomdp.cli",
+        "compare",
+        str(path),
+        "--out",
+        str(sweep),
+        "--resume",
+        "--jobs",
+        "2",
+        "--no-progress",
+    ]
     return subprocess.run(cmd, capture_output=True, text=True, timeout=300)
 
 

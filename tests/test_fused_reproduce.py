@@ -132,9 +132,22 @@ def test_train_fused_rejects_what_it_cannot_run(tmp_path, env_id, env_kwargs, hp
 
 #: The meta keys of a setting of the paper's algorithm (the settings already saved have these, and only these).
 PAPER_META = {"alpha", "beta", "runs", "episodes", "protocol", "seed", "bin", "net_arch"}
-VARIANT_ARGS = ["--baseline", "average", "--trace-reset", "--step-rule", "adam", "--step-rule-kwargs",
-                '{"beta1": 0.8, "eps": 1e-8}', "--init", "default",
-                "--obs-scale", "0.05", "0.25", "0.5", "0.5"]  # fmt: skip
+VARIANT_ARGS = [
+    "--baseline",
+    "average",
+    "--trace-reset",
+    "--step-rule",
+    "adam",
+    "--step-rule-kwargs",
+    '{"beta1": 0.8, "eps": 1e-8}',
+    "--init",
+    "default",
+    "--obs-scale",
+    "0.05",
+    "0.25",
+    "0.5",
+    "0.5",
+]
 
 
 def test_meta_gets_variant_keys_only_when_they_differ_from_the_paper():
@@ -143,14 +156,26 @@ def test_meta_gets_variant_keys_only_when_they_differ_from_the_paper():
     assert set(setting_meta(build_parser().parse_args(explicit), 1e-5, 0.999)) == PAPER_META
     same_as_default = ["--step-rule", "adam", "--step-rule-kwargs", '{"beta2": 0.999}']
     assert setting_meta(build_parser().parse_args(same_as_default), 1e-5, 0.999) == {
-        "alpha": 1e-5, "beta": 0.999, "runs": 100, "episodes": 100_000, "protocol": "fixed", "seed": 0, "bin": 50,
-        "net_arch": [3], "step_rule": "adam",
-    }  # fmt: skip
+        "alpha": 1e-5,
+        "beta": 0.999,
+        "runs": 100,
+        "episodes": 100_000,
+        "protocol": "fixed",
+        "seed": 0,
+        "bin": 50,
+        "net_arch": [3],
+        "step_rule": "adam",
+    }
     meta = setting_meta(build_parser().parse_args([*VARIANT_ARGS, "--baseline-rate", "0.1"]), 1e-5, 0.999)
     assert {k: v for k, v in meta.items() if k not in PAPER_META} == {
-        "baseline": "average", "baseline_rate": 0.1, "trace_reset": True, "step_rule": "adam",
-        "step_rule_kwargs": {"beta1": 0.8}, "init": "default", "obs_scale": [0.05, 0.25, 0.5, 0.5],
-    }  # fmt: skip
+        "baseline": "average",
+        "baseline_rate": 0.1,
+        "trace_reset": True,
+        "step_rule": "adam",
+        "step_rule_kwargs": {"beta1": 0.8},
+        "init": "default",
+        "obs_scale": [0.05, 0.25, 0.5, 0.5],
+    }
 
 
 def test_reproduce_a_variant_records_it_and_keeps_variants_apart(tmp_path, capsys):
@@ -161,9 +186,16 @@ def test_reproduce_a_variant_records_it_and_keeps_variants_apart(tmp_path, capsy
         theta = data["theta"]
     assert meta["step_rule"] == "adam" and meta["init"] == "default" and meta["trace_reset"] is True
     engine = FusedOLPOMDP(
-        n_runs=2, learning_rate=1e-4, beta=0.99, baseline="average", trace_reset=True, step_rule="adam",
-        step_rule_kwargs={"beta1": 0.8}, init="default", obs_scale=[0.05, 0.25, 0.5, 0.5],
-    )  # fmt: skip
+        n_runs=2,
+        learning_rate=1e-4,
+        beta=0.99,
+        baseline="average",
+        trace_reset=True,
+        step_rule="adam",
+        step_rule_kwargs={"beta1": 0.8},
+        init="default",
+        obs_scale=[0.05, 0.25, 0.5, 0.5],
+    )
     engine.learn_episodes(100)
     np.testing.assert_array_equal(theta, engine.theta)
     capsys.readouterr()
@@ -175,8 +207,23 @@ def test_reproduce_a_variant_records_it_and_keeps_variants_apart(tmp_path, capsy
 
 
 def test_an_interrupted_variant_setting_resumes_with_the_same_numbers(tmp_path):
-    argv = ["--runs", "3", "--episodes", "200", "--chunk", "50", "--out", str(tmp_path), "--baseline", "average",
-            "--baseline-rate", "0.05", "--step-rule", "rmsprop", "--trace-reset"]  # fmt: skip
+    argv = [
+        "--runs",
+        "3",
+        "--episodes",
+        "200",
+        "--chunk",
+        "50",
+        "--out",
+        str(tmp_path),
+        "--baseline",
+        "average",
+        "--baseline-rate",
+        "0.05",
+        "--step-rule",
+        "rmsprop",
+        "--trace-reset",
+    ]
     args = build_parser().parse_args(argv)
     (tmp_path / "settings").mkdir()
     whole_binned, whole_theta, _ = run_setting(args, 1e-3, 0.9)
@@ -191,17 +238,31 @@ def test_an_interrupted_variant_setting_resumes_with_the_same_numbers(tmp_path):
 
 def test_train_fused_runs_the_variants(tmp_path):
     hp = {
-        "learning_rate": 1e-4, "beta": 0.99,
+        "learning_rate": 1e-4,
+        "beta": 0.99,
         "policy_kwargs": {"net_arch": [3], "ortho_init": False, "obs_scale": [0.05, 0.3, 0.3, 0.3]},
-        "baseline": "average", "baseline_rate": 0.1, "trace_reset": True, "step_rule": "rmsprop",
+        "baseline": "average",
+        "baseline_rate": 0.1,
+        "trace_reset": True,
+        "step_rule": "rmsprop",
         "step_rule_kwargs": {"rho": 0.9},
-    }  # fmt: skip
+    }
     train_fused("URIS/TargetFollowingFixed-v0", {}, hp, 5, 1200, 1000, 1, False, str(tmp_path))
     engine = FusedOLPOMDP(
-        n_runs=1, learning_rate=1e-4, beta=0.99, net_arch=[3], protocol="fixed", seed=5, init="default",
-        baseline="average", baseline_rate=0.1, trace_reset=True, step_rule="rmsprop", step_rule_kwargs={"rho": 0.9},
+        n_runs=1,
+        learning_rate=1e-4,
+        beta=0.99,
+        net_arch=[3],
+        protocol="fixed",
+        seed=5,
+        init="default",
+        baseline="average",
+        baseline_rate=0.1,
+        trace_reset=True,
+        step_rule="rmsprop",
+        step_rule_kwargs={"rho": 0.9},
         obs_scale=[0.05, 0.3, 0.3, 0.3],
-    )  # fmt: skip
+    )
     engine.learn_steps(1200)
     np.testing.assert_array_equal(np.load(tmp_path / "fused_theta.npy"), engine.theta[0])
     record = json.loads((tmp_path / "fused_run.json").read_text())

@@ -50,7 +50,6 @@ def test_a_literal_width_of_one_gets_neither_hint():
     assert "noalias" not in text.split("\n")[0].split("excinfo")[-1]
 
 
-
 #: Trains a block and a single run with an empty numba cache (so that the compiled IR is at hand), then prints
 #: how many functions of the step there are and how many of them count references.
 _NRT_PROBE = """

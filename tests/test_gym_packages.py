@@ -34,8 +34,9 @@ def package(tmp_path_factory: pytest.TempPathFactory) -> Path:
 
 def _cli(package: Path, *args: str, cwd: Path | None = None) -> subprocess.CompletedProcess:
     env = {**os.environ, "PYTHONPATH": os.pathsep.join([str(package), os.environ.get("PYTHONPATH", "")])}
-    return subprocess.run([sys.executable, "-m", "sb3_olpomdp.cli", *args], capture_output=True, text=True,
-                          timeout=300, env=env, cwd=cwd)  # fmt: skip
+    return subprocess.run(
+        [sys.executable, "-m", "sb3_olpomdp.cli", *args], capture_output=True, text=True, timeout=300, env=env, cwd=cwd
+    )
 
 
 def _one_line(proc: subprocess.CompletedProcess, *words: str) -> None:
@@ -46,8 +47,10 @@ def _one_line(proc: subprocess.CompletedProcess, *words: str) -> None:
 
 
 def _suite(env_ids: list[str]) -> dict:
-    tasks = {f"t{i}": {"env": e, "n_timesteps": 128, "threshold": 20, "reference": 50, "random": {"episodes": 2}}
-             for i, e in enumerate(env_ids)}  # fmt: skip
+    tasks = {
+        f"t{i}": {"env": e, "n_timesteps": 128, "threshold": 20, "reference": 50, "random": {"episodes": 2}}
+        for i, e in enumerate(env_ids)
+    }
     return {"name": "toy", "algos": {"ppo": PPO}, "seeds": 1, "eval": {"freq": 64, "n_episodes": 1}, "tasks": tasks}
 
 
@@ -56,8 +59,9 @@ def test_compare_refuses_a_package_id_without_the_flag(package: Path, tmp_path: 
     spec.write_text(yaml.safe_dump(_suite(["Toy/ShortPole-v0"])))
     _one_line(_cli(package, "compare", str(spec), "--out", str(tmp_path / "o")), "Toy/ShortPole-v0", "--gym-packages")
     spec.write_text(yaml.safe_dump(_suite(["toy_gym_pkg:Toy/ShortPole-v0"])))
-    _one_line(_cli(package, "compare", str(spec), "--out", str(tmp_path / "o")), "toy_gym_pkg",
-              "--gym-packages toy_gym_pkg")  # fmt: skip
+    _one_line(
+        _cli(package, "compare", str(spec), "--out", str(tmp_path / "o")), "toy_gym_pkg", "--gym-packages toy_gym_pkg"
+    )
     assert not (tmp_path / "o").exists()
 
 

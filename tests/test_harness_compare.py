@@ -195,11 +195,25 @@ def test_normalize_trains_on_normalized_obs_and_evaluates_with_synced_statistics
     from sb3_olpomdp.harness.run.runner import RunTask, run_task
 
     task = RunTask(
-        label="ppo", algo="ppo", seed=0, env="CartPole-v1", env_kwargs={},
-        hyperparams={"n_envs": 2, "n_steps": 64, "batch_size": 64, "n_epochs": 1, "gamma": 0.9,
-                     "normalize": "{'norm_obs': True, 'norm_reward': True}"},
-        n_timesteps=512, eval_freq=256, n_eval_episodes=2, deterministic=True, run_dir=str(tmp_path / "run"),
-    )  # fmt: skip
+        label="ppo",
+        algo="ppo",
+        seed=0,
+        env="CartPole-v1",
+        env_kwargs={},
+        hyperparams={
+            "n_envs": 2,
+            "n_steps": 64,
+            "batch_size": 64,
+            "n_epochs": 1,
+            "gamma": 0.9,
+            "normalize": "{'norm_obs': True, 'norm_reward': True}",
+        },
+        n_timesteps=512,
+        eval_freq=256,
+        n_eval_episodes=2,
+        deterministic=True,
+        run_dir=str(tmp_path / "run"),
+    )
     result = run_task(task)
     assert result["status"] == "ok", result.get("error")
     with open(tmp_path / "run" / "vecnormalize.pkl", "rb") as f:

@@ -39,8 +39,14 @@ URIS = "URIS/TargetFollowing-v0"
 
 def _cli(*args: str, cwd: Path | None = None, timeout: float = 180) -> subprocess.CompletedProcess:
     env = os.environ | {"PYTHONPATH": os.pathsep.join(p for p in (str(cwd or ""), os.environ.get("PYTHONPATH")) if p)}
-    return subprocess.run([sys.executable, "-m", "sb3_olpomdp.cli", *args], capture_output=True, text=True,
-                          timeout=timeout, cwd=cwd, env=env)  # fmt: skip
+    return subprocess.run(
+        [sys.executable, "-m", "sb3_olpomdp.cli", *args],
+        capture_output=True,
+        text=True,
+        timeout=timeout,
+        cwd=cwd,
+        env=env,
+    )
 
 
 def _refused(proc: subprocess.CompletedProcess, *words: str) -> str:
@@ -71,8 +77,9 @@ def _spec_file(tmp_path: Path, text: str | None = None, **change: object) -> Pat
 def _compare_refused(tmp_path: Path, spec: Path, *words: str, extra: tuple[str, ...] = ()) -> str:
     """``compare SPEC --out OUT`` refused, and nothing at all created (not even OUT)."""
     before = _tree(tmp_path)
-    line = _refused(_cli("compare", str(spec), "--out", str(tmp_path / "out"), "--no-progress", *extra, cwd=tmp_path),
-                    *words)  # fmt: skip
+    line = _refused(
+        _cli("compare", str(spec), "--out", str(tmp_path / "out"), "--no-progress", *extra, cwd=tmp_path), *words
+    )
     assert _new_paths(tmp_path, before) == set()
     return line
 
@@ -103,8 +110,11 @@ def test_train_dotted_policy_and_allowed_module_functions_are_refused(tmp_path: 
     """A function of an allowed package (SB3's ``load_from_pkl`` unpickles a file) is not a wrapper class."""
     base = ["train", "--algo", "olpomdp", "--env", URIS, "-n", "200", "-f", str(tmp_path / "logs"), "--hyperparams"]
     _refused(_cli(*base, "policy:'os.system'", cwd=tmp_path), "'policy'", "'os.system' is not allowed")
-    _refused(_cli(*base, "env_wrapper:'stable_baselines3.common.save_util.load_from_pkl'", cwd=tmp_path),
-             "'env_wrapper'", "load_from_pkl' is not allowed")  # fmt: skip
+    _refused(
+        _cli(*base, "env_wrapper:'stable_baselines3.common.save_util.load_from_pkl'", cwd=tmp_path),
+        "'env_wrapper'",
+        "load_from_pkl' is not allowed",
+    )
     assert not (tmp_path / "logs").exists()
 
 
@@ -125,12 +135,25 @@ def test_trusted_module_and_allow_listed_classes_run(tmp_path: Path) -> None:
                 return True
     """)
     )
-    hyperparams = [f"callback:[{{'mycallbacks.Marker': {{'path': '{tmp_path / 'ran'}'}}}}, "
-                   "{'stable_baselines3.common.callbacks.StopTrainingOnMaxEpisodes': {'max_episodes': 100}}]",
-                   "env_wrapper:'sb3_contrib.common.wrappers.TimeFeatureWrapper'",
-                   "vec_env_wrapper:'stable_baselines3.common.vec_env.VecMonitor'"]  # fmt: skip
-    args = ["train", "--algo", "olpomdp", "--env", URIS, "-n", "200", "-f", str(tmp_path / "logs"), "--hyperparams",
-            *hyperparams]  # fmt: skip
+    hyperparams = [
+        f"callback:[{{'mycallbacks.Marker': {{'path': '{tmp_path / 'ran'}'}}}}, "
+        "{'stable_baselines3.common.callbacks.StopTrainingOnMaxEpisodes': {'max_episodes': 100}}]",
+        "env_wrapper:'sb3_contrib.common.wrappers.TimeFeatureWrapper'",
+        "vec_env_wrapper:'stable_baselines3.common.vec_env.VecMonitor'",
+    ]
+    args = [
+        "train",
+        "--algo",
+        "olpomdp",
+        "--env",
+        URIS,
+        "-n",
+        "200",
+        "-f",
+        str(tmp_path / "logs"),
+        "--hyperparams",
+        *hyperparams,
+    ]
     _refused(_cli(*args, cwd=tmp_path), "'mycallbacks.Marker' is not allowed", "--trust-module mycallbacks")
     assert not (tmp_path / "ran").exists()
     proc = _cli(*args, "--trust-module", "mycallbacks", cwd=tmp_path)
@@ -139,8 +162,10 @@ def test_trusted_module_and_allow_listed_classes_run(tmp_path: Path) -> None:
 
 
 def test_trust_module_is_a_module_name_and_in_the_help(tmp_path: Path) -> None:
-    _refused(_cli("train", "--algo", "olpomdp", "--env", URIS, "--trust-module", "../x", cwd=tmp_path),
-             "--trust-module '../x' is not a Python module name")  # fmt: skip
+    _refused(
+        _cli("train", "--algo", "olpomdp", "--env", URIS, "--trust-module", "../x", cwd=tmp_path),
+        "--trust-module '../x' is not a Python module name",
+    )
     for command in ("train", "enjoy"):
         proc = _cli(command, "--help", cwd=tmp_path)
         assert proc.returncode == 0, proc.stderr
@@ -191,8 +216,22 @@ def test_allow_list(key: str, name: str, allowed: bool) -> None:
 def zoo_folder(tmp_path_factory: pytest.TempPathFactory) -> Path:
     """A log folder written by ``sb3-olpomdp train`` (with VecNormalize statistics)."""
     root = tmp_path_factory.mktemp("zoo")
-    proc = _cli("train", "--algo", "olpomdp", "--env", URIS, "-n", "200", "-f", str(root / "logs"),
-                "--hyperparams", "normalize:True", "--seed", "3", cwd=root)  # fmt: skip
+    proc = _cli(
+        "train",
+        "--algo",
+        "olpomdp",
+        "--env",
+        URIS,
+        "-n",
+        "200",
+        "-f",
+        str(root / "logs"),
+        "--hyperparams",
+        "normalize:True",
+        "--seed",
+        "3",
+        cwd=root,
+    )
     assert proc.returncode == 0, proc.stderr[-3000:]
     return root / "logs"
 
@@ -220,19 +259,30 @@ def test_log_folder_loader_reads_what_rl_zoo3_writes(zoo_folder: Path, tmp_path:
 
 
 HOSTILE_FOLDER_FILES: dict[str, Callable[[Path, Path], tuple[str, ...]]] = {
-    "config.yml python tag": lambda d, m: _write(d / "config.yml", f'!!python/object/apply:os.system ["touch {m}"]\n',
-                                                 "'tag:yaml.org,2002:python/object/apply:os.system'", "config.yml"),
-    "args.yml python tag": lambda d, m: _write(d / "args.yml", f'!!python/object/apply:os.system ["touch {m}"]\n',
-                                               "python/object/apply:os.system", "args.yml"),
-    "args.yml python name": lambda d, m: _write(d / "args.yml", "env: !!python/name:os.system ''\n",
-                                                "python/name:os.system", "args.yml"),
+    "config.yml python tag": lambda d, m: _write(
+        d / "config.yml",
+        f'!!python/object/apply:os.system ["touch {m}"]\n',
+        "'tag:yaml.org,2002:python/object/apply:os.system'",
+        "config.yml",
+    ),
+    "args.yml python tag": lambda d, m: _write(
+        d / "args.yml", f'!!python/object/apply:os.system ["touch {m}"]\n', "python/object/apply:os.system", "args.yml"
+    ),
+    "args.yml python name": lambda d, m: _write(
+        d / "args.yml", "env: !!python/name:os.system ''\n", "python/name:os.system", "args.yml"
+    ),
     "config.yml wrapper": lambda d, m: _write(
-        d / "config.yml", yaml.safe_dump({"normalize": False, "env_wrapper": [{"subprocess.run": {
-            "args": f"touch {m}", "shell": True}}]}), "'env_wrapper'", "'subprocess.run' is not allowed"),
+        d / "config.yml",
+        yaml.safe_dump(
+            {"normalize": False, "env_wrapper": [{"subprocess.run": {"args": f"touch {m}", "shell": True}}]}
+        ),
+        "'env_wrapper'",
+        "'subprocess.run' is not allowed",
+    ),
     "vecnormalize.pkl": lambda d, m: _write_pickle(d / "vecnormalize.pkl", m),
     "config.yml not a mapping": lambda d, m: _write(d / "config.yml", "- 1\n- 2\n", "config.yml", "not a mapping"),
     "config.yml billion laughs": lambda d, m: _write(d / "config.yml", LAUGHS, "config.yml", "billion laughs"),
-}  # fmt: skip
+}
 
 
 def _write(path: Path, text: str, *words: str) -> tuple[str, ...]:
@@ -312,10 +362,12 @@ def test_labels_are_names_not_paths(tmp_path: Path, label: str, words: list[str]
     [
         ({"name": "../../x"}, ["spec key 'name'", "'/'"]),  # the default --out is runs/<name>
         ({"algos": {"olpomdp": {}, "a/b": {"algo": "olpomdp"}}}, ["spec key 'algos'", "'a/b'"]),
-        ({"grid": {"learning_rate": [1.0e-3], "policy_kwargs.activation_fn": ["x" * 300]}},
-         ["spec key 'grid'", "bytes long"]),
+        (
+            {"grid": {"learning_rate": [1.0e-3], "policy_kwargs.activation_fn": ["x" * 300]}},
+            ["spec key 'grid'", "bytes long"],
+        ),
     ],
-)  # fmt: skip
+)
 def test_spec_names_and_grid_cells_are_names_not_paths(tmp_path: Path, change: dict, words: list[str]) -> None:
     _compare_refused(tmp_path, _spec_file(tmp_path, **change), *words)
 
@@ -346,8 +398,11 @@ def test_resume_never_deletes_through_a_symlink(tmp_path: Path) -> None:
     out.mkdir()
     (out / "olpomdp").symlink_to(elsewhere, target_is_directory=True)
     before = _tree(tmp_path)
-    _refused(_cli("compare", str(spec), "--out", str(out), "--resume", "--no-progress", cwd=tmp_path),
-             "is not inside --out", "symlink")  # fmt: skip
+    _refused(
+        _cli("compare", str(spec), "--out", str(out), "--resume", "--no-progress", cwd=tmp_path),
+        "is not inside --out",
+        "symlink",
+    )
     assert (elsewhere / "seed-0" / "precious.txt").read_text() == "keep me"
     assert _new_paths(tmp_path, before) <= {Path("out") / name for name in (".write-test",)}
 
@@ -394,11 +449,13 @@ def _under_env_kwargs(body: str) -> str:
         (_under_env_kwargs("deep: " + "[" * 200 + "]" * 200 + "\n"), ["nesting deeper than 64"]),
         (yaml.safe_dump(TINY) + "pad: '" + "x" * (1 << 20) + "'\n", ["larger than 1024 KiB"]),
         (yaml.safe_dump(TINY) + "evil: !!python/object/apply:os.system ['touch PWNED']\n", ["python/object/apply"]),
-        (yaml.safe_dump({**TINY, "algos": {"ppo": {"policy_kwargs": "dict(net_arch=[" + "1+" * 20_000 + "1])"}}}),
-         ["policy_kwargs", "too large"]),
+        (
+            yaml.safe_dump({**TINY, "algos": {"ppo": {"policy_kwargs": "dict(net_arch=[" + "1+" * 20_000 + "1])"}}}),
+            ["policy_kwargs", "too large"],
+        ),
     ],
     ids=["billion-laughs", "recursive-list", "recursive-map", "deep", "huge", "python-tag", "huge-expression"],
-)  # fmt: skip
+)
 def test_spec_bounded(tmp_path: Path, text: str, words: list[str]) -> None:
     """Refused while reading (the subprocess' timeout is the hang guard), by the CLI and by the API."""
     from sb3_olpomdp.harness.spec.comparison import load_spec
@@ -411,9 +468,24 @@ def test_spec_bounded(tmp_path: Path, text: str, words: list[str]) -> None:
 
 
 def test_train_hyperparams_expression_bounded(tmp_path: Path) -> None:
-    _refused(_cli("train", "--algo", "olpomdp", "--env", URIS, "-n", "200", "-f", str(tmp_path / "logs"),
-                  "--hyperparams", "learning_rate:" + "1+" * 20_000 + "1", cwd=tmp_path),
-             "'learning_rate'", "too large")  # fmt: skip
+    _refused(
+        _cli(
+            "train",
+            "--algo",
+            "olpomdp",
+            "--env",
+            URIS,
+            "-n",
+            "200",
+            "-f",
+            str(tmp_path / "logs"),
+            "--hyperparams",
+            "learning_rate:" + "1+" * 20_000 + "1",
+            cwd=tmp_path,
+        ),
+        "'learning_rate'",
+        "too large",
+    )
     from sb3_olpomdp.harness.spec.expressions import MAX_DEPTH, parse_expression
 
     assert parse_expression("k", "+".join(["1"] * (MAX_DEPTH - 1))) == MAX_DEPTH - 1  # as deep as allowed
@@ -438,8 +510,11 @@ def test_aliases_within_the_limit_still_expand() -> None:
     from sb3_olpomdp.harness.spec.yaml_limits import MAX_NODES, load_yaml_text
 
     data = load_yaml_text("base: &b {learning_rate: 0.001}\nppo: *b\ndqn: {<<: *b, gamma: 0.9}\n", "x")
-    assert data == {"base": {"learning_rate": 0.001}, "ppo": {"learning_rate": 0.001},
-                    "dqn": {"learning_rate": 0.001, "gamma": 0.9}}  # fmt: skip
+    assert data == {
+        "base": {"learning_rate": 0.001},
+        "ppo": {"learning_rate": 0.001},
+        "dqn": {"learning_rate": 0.001, "gamma": 0.9},
+    }
     side = int(MAX_NODES**0.5) // 2  # side x side leaves: within the limit
     text = f"row: &r [{', '.join(['1'] * side)}]\ngrid: [{', '.join(['*r'] * side)}]\n"
     assert len(load_yaml_text(text, "x")["grid"]) == side
@@ -452,8 +527,7 @@ def sweep(tmp_path_factory: pytest.TempPathFactory) -> Path:
     root = tmp_path_factory.mktemp("sweep")
     spec = {**TINY, "algos": {"olpomdp": {}, "other": {"algo": "olpomdp", "learning_rate": 1.0e-3}}, "seeds": 2}
     (root / "spec.yml").write_text(yaml.safe_dump(spec))
-    proc = _cli("compare", str(root / "spec.yml"), "--out", str(root / "out"), "--jobs", "2", "--no-progress",
-                cwd=root)  # fmt: skip
+    proc = _cli("compare", str(root / "spec.yml"), "--out", str(root / "out"), "--jobs", "2", "--no-progress", cwd=root)
     assert proc.returncode == 0, proc.stderr[-3000:]
     return root / "out"
 
@@ -469,13 +543,15 @@ BREAK: dict[str, Callable[[Path], None]] = {
     "result.json a list": lambda run: (run / "result.json").write_text("[1, 2]"),
     "result.json too deep": lambda run: (run / "result.json").write_text("[" * 100_000 + "]" * 100_000),
     "bad last_eval_step": lambda run: (run / "result.json").write_text(
-        json.dumps({**json.loads((run / "result.json").read_text()), "last_eval_step": "abc"})),
+        json.dumps({**json.loads((run / "result.json").read_text()), "last_eval_step": "abc"})
+    ),
     "no folder": lambda run: shutil.rmtree(run),
     "truncated event file": lambda run: _event_file(run).write_bytes(_event_file(run).read_bytes()[:30]),
     "event file a folder": lambda run: (_event_file(run).unlink(), _event_file_dir(run)),
     "bad startup_seconds": lambda run: (run / "result.json").write_text(
-        json.dumps({**json.loads((run / "result.json").read_text()), "startup_seconds": "soon"})),
-}  # fmt: skip
+        json.dumps({**json.loads((run / "result.json").read_text()), "startup_seconds": "soon"})
+    ),
+}
 
 
 def _event_file_dir(run: Path) -> None:
@@ -558,8 +634,9 @@ def test_multirun_report_leaves_out_unreadable_cells(tmp_path: Path) -> None:
     np.savez(str(cell).format("good"), meta=json.dumps(meta), binned=np.zeros((2, 2)), theta=np.zeros((2, 5)))
     Path(str(cell).format("garbage")).write_bytes(b"PK\x03\x04 not a zip")
     np.savez(str(cell).format("no-meta"), meta=json.dumps({"alpha": 1}), binned=np.zeros((2, 2)), theta=np.zeros(1))
-    np.savez(str(cell).format("object"), meta=json.dumps(meta), binned=np.array([[None]], dtype=object),
-             theta=np.zeros(1))  # fmt: skip
+    np.savez(
+        str(cell).format("object"), meta=json.dumps(meta), binned=np.array([[None]], dtype=object), theta=np.zeros(1)
+    )
     cells, labels, problems = load_sweep_cells(tmp_path, spec)
     assert labels == ["good"] and cells[0][0] == meta
     names = ["garbage/seed-0", "no-meta/seed-0", "object/seed-0", "missing/seed-0"]
@@ -587,15 +664,28 @@ def test_second_compare_on_a_held_out_is_refused_naming_the_first(tmp_path: Path
     """Two ``compare --resume`` on one --out: the second is refused while the first trains (pid, host, start)."""
     spec = _spec_file(tmp_path, n_timesteps=40_000_000)
     out = tmp_path / "out"
-    args = [sys.executable, "-m", "sb3_olpomdp.cli", "compare", str(spec), "--out", str(out), "--resume",
-            "--no-progress"]  # fmt: skip
+    args = [
+        sys.executable,
+        "-m",
+        "sb3_olpomdp.cli",
+        "compare",
+        str(spec),
+        "--out",
+        str(out),
+        "--resume",
+        "--no-progress",
+    ]
     first = subprocess.Popen(args, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, cwd=tmp_path)
     try:
         _wait_for(lambda: _lock_holder(out) == first.pid, 120, "the first compare to hold the lock")
         _wait_for(lambda: (out / "olpomdp" / "seed-0" / "task.json").exists(), 120, "the first run to start")
-        line = _refused(_cli("compare", str(spec), "--out", str(out), "--resume", "--no-progress", cwd=tmp_path,
-                             timeout=90),
-                        "is in use by another sweep", f"pid {first.pid}", "started", "compare")  # fmt: skip
+        line = _refused(
+            _cli("compare", str(spec), "--out", str(out), "--resume", "--no-progress", cwd=tmp_path, timeout=90),
+            "is in use by another sweep",
+            f"pid {first.pid}",
+            "started",
+            "compare",
+        )
         assert socket.gethostname() in line
         assert first.poll() is None  # the first goes on
     finally:
@@ -608,12 +698,18 @@ def test_a_killed_holder_does_not_leave_the_lock_stuck(tmp_path: Path) -> None:
     from sb3_olpomdp.harness.run.lock import sweep_lock
 
     out = tmp_path / "out"
-    holder = subprocess.Popen([sys.executable, "-c", textwrap.dedent(f"""
+    holder = subprocess.Popen(
+        [
+            sys.executable,
+            "-c",
+            textwrap.dedent(f"""
         import time
         from sb3_olpomdp.harness.run.lock import sweep_lock
         with sweep_lock({str(out)!r}):
             time.sleep(600)
-    """)])  # fmt: skip
+    """),
+        ]
+    )
     try:
         _wait_for(lambda: _lock_holder(out) == holder.pid, 60, "the holder to take the lock")
         with pytest.raises(UsageError, match=f"pid {holder.pid} on host"):
@@ -637,16 +733,22 @@ def test_a_killed_holder_does_not_leave_the_lock_stuck(tmp_path: Path) -> None:
         (yaml.safe_dump({**TINY, "seeds": [0.5]}), ["seeds[0]", "float 0.5"]),
         (yaml.safe_dump({**TINY, "seeds": [True]}), ["seeds[0]", "bool"]),
         (yaml.safe_dump({**TINY, "seeds": 10**20}), ["'seeds'", "1..10,000"]),
-        (yaml.safe_dump({**TINY, "algos": {"olpomdp": {"policy_kwargs": {"net_arch": [4], "bogus": 1}}}}),
-         ["algos.olpomdp", "policy_kwargs", "bogus", "net_arch"]),
-        (yaml.safe_dump({**TINY, "algos": {"ppo": {"policy_kwargs": "dict(net_arch=[8], netarch=[8])"}}}),
-         ["algos.ppo", "ActorCriticPolicy", "netarch"]),
+        (
+            yaml.safe_dump({**TINY, "algos": {"olpomdp": {"policy_kwargs": {"net_arch": [4], "bogus": 1}}}}),
+            ["algos.olpomdp", "policy_kwargs", "bogus", "net_arch"],
+        ),
+        (
+            yaml.safe_dump({**TINY, "algos": {"ppo": {"policy_kwargs": "dict(net_arch=[8], netarch=[8])"}}}),
+            ["algos.ppo", "ActorCriticPolicy", "netarch"],
+        ),
         (yaml.safe_dump({**TINY, "algos": {"ppo": {"policy": "MlpPolicyy"}}}), ["algos.ppo", "MlpPolicyy"]),
         (yaml.safe_dump({**TINY, "grid": {"policy_kwargs.bogus": [1, 2]}}), ["policy_kwargs", "bogus"]),
-        (yaml.safe_dump({**TINY, "algos": {"olpomdp": {"callback": [{"subprocess.run": {"args": "touch PWNED"}}]}}}),
-         ["'callback'", "not supported by compare"]),
+        (
+            yaml.safe_dump({**TINY, "algos": {"olpomdp": {"callback": [{"subprocess.run": {"args": "touch PWNED"}}]}}}),
+            ["'callback'", "not supported by compare"],
+        ),
     ],
-)  # fmt: skip
+)
 def test_compare_rejects_before_any_run(tmp_path: Path, text: str, words: list[str]) -> None:
     _compare_refused(tmp_path, _spec_file(tmp_path, text), *words)
 
@@ -663,8 +765,25 @@ def test_largest_seed_runs(tmp_path: Path) -> None:
 @pytest.mark.parametrize("seed", ["-1", "4294967296"])
 def test_reproduce_rejects_a_bad_seed(tmp_path: Path, seed: str) -> None:
     before = _tree(tmp_path)
-    _refused(_cli("reproduce", "--seed", seed, "--runs", "2", "--episodes", "50", "--out", str(tmp_path / "out"),
-                  "--no-figures", "--no-progress", cwd=tmp_path), "--seed", seed, "0..4294967295")  # fmt: skip
+    _refused(
+        _cli(
+            "reproduce",
+            "--seed",
+            seed,
+            "--runs",
+            "2",
+            "--episodes",
+            "50",
+            "--out",
+            str(tmp_path / "out"),
+            "--no-figures",
+            "--no-progress",
+            cwd=tmp_path,
+        ),
+        "--seed",
+        seed,
+        "0..4294967295",
+    )
     assert _new_paths(tmp_path, before) == set()
 
 
@@ -672,7 +791,22 @@ def test_train_conf_file_with_a_python_tag(tmp_path: Path) -> None:
     conf = tmp_path / "conf.yml"
     payload = f"!!python/object/apply:os.system ['touch {tmp_path}/PWNED']"
     conf.write_text(f"{URIS}:\n  n_timesteps: 200\n  policy: {payload}\n")
-    _refused(_cli("train", "--algo", "olpomdp", "--env", URIS, "-f", str(tmp_path / "logs"), "--conf-file", str(conf),
-                  cwd=tmp_path), "conf.yml", "python/object/apply:os.system", "line 3")  # fmt: skip
+    _refused(
+        _cli(
+            "train",
+            "--algo",
+            "olpomdp",
+            "--env",
+            URIS,
+            "-f",
+            str(tmp_path / "logs"),
+            "--conf-file",
+            str(conf),
+            cwd=tmp_path,
+        ),
+        "conf.yml",
+        "python/object/apply:os.system",
+        "line 3",
+    )
     assert not (tmp_path / "PWNED").exists()
     assert not (tmp_path / "logs").exists()

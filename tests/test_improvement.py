@@ -66,8 +66,14 @@ def test_improvement_is_the_mann_whitney_u_of_every_replicate() -> None:
         u = [scipy.stats.mannwhitneyu(bx[:, t], by[:, t], alternative="greater").statistic / 24 for t in range(3)]
         assert values[r] == pytest.approx(np.mean(u), abs=ATOL)
     assert probability_of_improvement(x, y) == pytest.approx(
-        np.mean([np.mean(x[:, t][:, None] > y[:, t][None]) + 0.5 * np.mean(x[:, t][:, None] == y[:, t][None])
-                 for t in range(3)]), abs=ATOL)  # fmt: skip
+        np.mean(
+            [
+                np.mean(x[:, t][:, None] > y[:, t][None]) + 0.5 * np.mean(x[:, t][:, None] == y[:, t][None])
+                for t in range(3)
+            ]
+        ),
+        abs=ATOL,
+    )
 
 
 def test_aggregates_equal_rliables(rliable) -> None:
@@ -75,8 +81,14 @@ def test_aggregates_equal_rliables(rliable) -> None:
     scores = {"a": _scores(5, 3, 5), "b": _scores(7, 4, 6) + 0.5}
 
     def four(s: np.ndarray) -> np.ndarray:
-        return np.array([metrics.aggregate_median(s), metrics.aggregate_iqm(s), metrics.aggregate_mean(s),
-                         metrics.aggregate_optimality_gap(s)])  # fmt: skip
+        return np.array(
+            [
+                metrics.aggregate_median(s),
+                metrics.aggregate_iqm(s),
+                metrics.aggregate_mean(s),
+                metrics.aggregate_optimality_gap(s),
+            ]
+        )
 
     np.random.seed(3)
     with warnings.catch_warnings():

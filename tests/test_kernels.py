@@ -58,8 +58,9 @@ def test_tanh_is_the_correctly_rounded_float32_tanh():
     """The hidden units' tanh (eq. 12) without a library call: float64 tanh rounded to float32, on uniform
     arguments across the whole range, normal ones, tiny ones down to subnormals, and the special values."""
     rng = np.random.default_rng(0)
-    x = np.concatenate([rng.uniform(-12, 12, 1_000_000), rng.normal(0, 1, 1_000_000),
-                        10.0 ** rng.uniform(-45, 1.1, 1_000_000)]).astype(np.float32)  # fmt: skip
+    x = np.concatenate(
+        [rng.uniform(-12, 12, 1_000_000), rng.normal(0, 1, 1_000_000), 10.0 ** rng.uniform(-45, 1.1, 1_000_000)]
+    ).astype(np.float32)
     x = np.concatenate([x, -x[-100_000:], np.array([0.0, -0.0, 9.0, 9.1, 10.0, np.inf, -np.inf], np.float32)])
     expected = np.tanh(x.astype(np.float64)).astype(np.float32)
     got = _tanh_of(x)
@@ -104,8 +105,14 @@ def test_compiled_and_numpy_closed_forms_are_the_same_learner_step_by_step(env_i
     runs = {}
     for implementation in ("numba", "numpy"):
         monkeypatch.setenv(KERNELS_ENV, implementation)
-        model = OLPOMDP("MlpPolicy", make_vec_env(env_id, n_envs=2, seed=5), learning_rate=alpha, beta=0.9, seed=5,
-                        policy_kwargs=dict(net_arch=[16, 8]))  # fmt: skip
+        model = OLPOMDP(
+            "MlpPolicy",
+            make_vec_env(env_id, n_envs=2, seed=5),
+            learning_rate=alpha,
+            beta=0.9,
+            seed=5,
+            policy_kwargs=dict(net_arch=[16, 8]),
+        )
         snapshots = Snapshots()
         model.learn(steps, callback=snapshots)
         assert type(model._score) is (CompiledScore if implementation == "numba" else ClosedFormScore)

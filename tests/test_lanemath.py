@@ -84,8 +84,20 @@ def test_atan2_within_two_ulps_of_libm_in_every_octant(scale):
 
 
 def test_atan2_axes_and_zeros_as_libm():
-    pairs = [(0.0, 0.0), (-0.0, 0.0), (0.0, -0.0), (-0.0, -0.0), (1.0, 0.0), (-1.0, 0.0), (0.0, -1.0),
-             (-0.0, -1.0), (1.0, 1.0), (-1.0, -1.0), (2.0, -2.0), (1e-310, 1.0)]  # fmt: skip
+    pairs = [
+        (0.0, 0.0),
+        (-0.0, 0.0),
+        (0.0, -0.0),
+        (-0.0, -0.0),
+        (1.0, 0.0),
+        (-1.0, 0.0),
+        (0.0, -1.0),
+        (-0.0, -1.0),
+        (1.0, 1.0),
+        (-1.0, -1.0),
+        (2.0, -2.0),
+        (1e-310, 1.0),
+    ]
     ys, xs = np.array(pairs).T
     got = _atan2(ys, xs)
     ref = np.array([math.atan2(a, b) for a, b in pairs])

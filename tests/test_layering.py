@@ -125,9 +125,10 @@ def test_the_layering_check_sees_imports_inside_functions(tmp_path, monkeypatch)
     probe = tmp_path / "probe.py"
     probe.write_text(source)
     monkeypatch.setattr(Path, "relative_to", lambda self, other: Path("sb3_olpomdp/fused/probe.py"))
-    (line, module, names), = _imports(probe)
+    ((line, module, names),) = _imports(probe)
     assert (line, module, names) == (2, "sb3_olpomdp.harness.run", ["runner"])
     assert _package_of(probe) == "sb3_olpomdp.fused"
+
 
 def test_the_algorithm_learns_without_numba_on_the_numpy_closed_form():
     """numba is a dependency, but where it cannot be imported (a platform without its wheels) OLPOMDP runs the

@@ -61,8 +61,11 @@ class _Touch:
 
 def pickled_payload(path: Path, **described: Any) -> dict[str, Any]:
     """A ``:serialized:`` entry as SB3 writes it (base64 cloudpickle), whose unpickling creates ``path``."""
-    return {":type:": "<class 'function'>", ":serialized:": base64.b64encode(pickle.dumps(_Touch(path))).decode(),
-            **described}  # fmt: skip
+    return {
+        ":type:": "<class 'function'>",
+        ":serialized:": base64.b64encode(pickle.dumps(_Touch(path))).decode(),
+        **described,
+    }
 
 
 def serialized(data: dict[str, Any]) -> list[str]:
@@ -71,16 +74,29 @@ def serialized(data: dict[str, Any]) -> list[str]:
 
 MODELS = {
     "paper": lambda: OLPOMDP("MlpPolicy", "CartPole-v1", learning_rate=1e-3, policy_kwargs=dict(net_arch=[3]), seed=0),
-    "adam_olgarb": lambda: OLPOMDP("MlpPolicy", make_vec_env("CartPole-v1", n_envs=2, seed=0), step_rule="adam",
-                                   baseline="average", step_rule_kwargs=dict(eps=1e-6), seed=0),
+    "adam_olgarb": lambda: OLPOMDP(
+        "MlpPolicy",
+        make_vec_env("CartPole-v1", n_envs=2, seed=0),
+        step_rule="adam",
+        baseline="average",
+        step_rule_kwargs=dict(eps=1e-6),
+        seed=0,
+    ),
     "torch_optimizer": lambda: OLPOMDP(
-        "MlpPolicy", "Pendulum-v1", learning_rate=LinearSchedule(1e-3, 1e-5, 0.5), seed=0,
-        policy_kwargs=dict(net_arch=dict(pi=[8]), activation_fn=th.nn.ReLU, optimizer_class=th.optim.AdamW,
-                           optimizer_kwargs=dict(betas=(0.9, 0.99), weight_decay=1e-4)),
+        "MlpPolicy",
+        "Pendulum-v1",
+        learning_rate=LinearSchedule(1e-3, 1e-5, 0.5),
+        seed=0,
+        policy_kwargs=dict(
+            net_arch=dict(pi=[8]),
+            activation_fn=th.nn.ReLU,
+            optimizer_class=th.optim.AdamW,
+            optimizer_kwargs=dict(betas=(0.9, 0.99), weight_decay=1e-4),
+        ),
     ),
     "dict_obs": lambda: OLPOMDP("MultiInputPolicy", BitFlippingEnv(n_bits=4), step_rule="rmsprop", seed=0),
     "multi_discrete": lambda: OLPOMDP("MlpPolicy", IdentityEnvMultiDiscrete(dim=3), seed=0),
-}  # fmt: skip
+}
 
 
 @pytest.mark.parametrize("name", list(MODELS))
@@ -111,9 +127,11 @@ def test_our_save_pickles_nothing_and_loads_without_a_flag(name, tmp_path):
 def test_a_schedule_function_is_pickled_and_needs_trust_or_custom_objects(tmp_path):
     OLPOMDP("MlpPolicy", "CartPole-v1", learning_rate=lambda p: 1e-3 * p, seed=0).save(tmp_path / "m.zip")
     assert serialized(raw_data(tmp_path / "m.zip")) == ["learning_rate"]
-    with pytest.raises(ValueError, match=r"m\.zip'\): the zip holds pickled entries \['learning_rate'\].*nothing was "
-                                         r"unpickled.*trust_pickled=True.*custom_objects=\{'learning_rate': \.\.\.\}"
-                       ) as err:  # fmt: skip
+    with pytest.raises(
+        ValueError,
+        match=r"m\.zip'\): the zip holds pickled entries \['learning_rate'\].*nothing was "
+        r"unpickled.*trust_pickled=True.*custom_objects=\{'learning_rate': \.\.\.\}",
+    ) as err:
         OLPOMDP.load(tmp_path / "m.zip")
     assert "\n" not in str(err.value)
     assert OLPOMDP.load(tmp_path / "m.zip", trust_pickled=True).lr_schedule(0.5) == pytest.approx(5e-4)
@@ -140,8 +158,7 @@ def test_a_zip_saved_by_ppo_is_refused_as_another_algorithms_before_unpickling(t
     PPO("MlpPolicy", "CartPole-v1", n_steps=64, batch_size=64, seed=0).save(tmp_path / "ppo.zip")
     described = {k: v for k, v in raw_data(tmp_path / "ppo.zip")["policy_class"].items() if not k.startswith(":")}
     marker = tmp_path / "pwned"
-    hostile = rewrite(tmp_path / "ppo.zip", tmp_path / "hostile.zip",
-                      policy_class=pickled_payload(marker, **described))  # fmt: skip
+    hostile = rewrite(tmp_path / "ppo.zip", tmp_path / "hostile.zip", policy_class=pickled_payload(marker, **described))
     for path in (tmp_path / "ppo.zip", hostile):
         with pytest.raises(ValueError, match=r"saved by another algorithm .*ActorCriticPolicy.*PPO\.load") as err:
             OLPOMDP.load(path)
@@ -152,18 +169,30 @@ def test_a_zip_saved_by_ppo_is_refused_as_another_algorithms_before_unpickling(t
 @pytest.mark.parametrize(
     "entry, value, match",
     [
-        ("policy_kwargs", {"activation_fn": {":olpomdp:": "class", "name": "posix.system"}},
-         r"'policy_kwargs' does not decode: class 'posix\.system' is not one a saved model may name"),
-        ("traces", {":olpomdp:": "ndarray", "dtype": "<f4", "shape": [10**9, 10**6], "data": ""},
-         r"'traces' does not decode: array of shape \[1000000000, 1000000\] .* holds 0 bytes"),
+        (
+            "policy_kwargs",
+            {"activation_fn": {":olpomdp:": "class", "name": "posix.system"}},
+            r"'policy_kwargs' does not decode: class 'posix\.system' is not one a saved model may name",
+        ),
+        (
+            "traces",
+            {":olpomdp:": "ndarray", "dtype": "<f4", "shape": [10**9, 10**6], "data": ""},
+            r"'traces' does not decode: array of shape \[1000000000, 1000000\] .* holds 0 bytes",
+        ),
         ("traces", {":olpomdp:": "ndarray", "dtype": "|O", "shape": [1], "data": ""}, r"dtype object is not allowed"),
         ("_rng", {":olpomdp:": "generator", "state": {"bit_generator": "os.system"}}, r"bit generator 'os\.system'"),
-        ("_step_rule", {":olpomdp:": "step_rule", "name": "adam", "kwargs": {}, "arrays": {}, "t": 0},
-         r"step rule 'adam' keeps \['m', 'v'\]"),
-        ("learning_rate", {":olpomdp:": "FloatSchedule", "value_schedule": {":olpomdp:": "class", "name": "x"}},
-         r"FloatSchedule of .* must wrap"),
+        (
+            "_step_rule",
+            {":olpomdp:": "step_rule", "name": "adam", "kwargs": {}, "arrays": {}, "t": 0},
+            r"step rule 'adam' keeps \['m', 'v'\]",
+        ),
+        (
+            "learning_rate",
+            {":olpomdp:": "FloatSchedule", "value_schedule": {":olpomdp:": "class", "name": "x"}},
+            r"FloatSchedule of .* must wrap",
+        ),
     ],
-)  # fmt: skip
+)
 def test_a_tagged_entry_that_is_not_what_it_claims_is_refused_naming_it(entry, value, match, tmp_path):
     OLPOMDP("MlpPolicy", "CartPole-v1", step_rule="adam", seed=0).save(tmp_path / "clean.zip")
     edited = rewrite(tmp_path / "clean.zip", tmp_path / "edited.zip", **{entry: value})
@@ -190,10 +219,13 @@ def test_a_tagged_entry_that_is_not_what_it_claims_is_refused_naming_it(entry, v
         (dict(policy_kwargs={"net_arch": [-3]}), r"net_arch=\[-3\] is not allowed"),
         (dict(n_envs=0), r"n_envs=0 is not allowed: it must be a whole number >= 1"),
         (dict(n_envs="8"), r"n_envs='8' is not allowed"),
-        (dict(n_envs=10**15), r"n_envs=1000000000000000 is not allowed with 37 parameters: the traces would need "
-                              r".* GiB, more than this machine's"),
+        (
+            dict(n_envs=10**15),
+            r"n_envs=1000000000000000 is not allowed with 37 parameters: the traces would need "
+            r".* GiB, more than this machine's",
+        ),
     ],
-)  # fmt: skip
+)
 def test_load_checks_the_hyperparameters_it_reads_as_init_checks_its_arguments(entries, match, tmp_path):
     OLPOMDP("MlpPolicy", "CartPole-v1", step_rule="adam", policy_kwargs=dict(net_arch=[5]), seed=0).save(
         tmp_path / "clean.zip"

@@ -38,14 +38,25 @@ class _NaNAt(gym.Wrapper):
 
 def _model(what: str, step_rule: str) -> OLPOMDP:
     env = DummyVecEnv([lambda: _NaNAt(gym.make("CartPole-v1"), what)])
-    return OLPOMDP("MlpPolicy", env, learning_rate=1e-2, beta=0.9, baseline="average", step_rule=step_rule,
-                   policy_kwargs=dict(net_arch=[8]), seed=3)  # fmt: skip
+    return OLPOMDP(
+        "MlpPolicy",
+        env,
+        learning_rate=1e-2,
+        beta=0.9,
+        baseline="average",
+        step_rule=step_rule,
+        policy_kwargs=dict(net_arch=[8]),
+        seed=3,
+    )
 
 
 def _state(model: OLPOMDP) -> dict[str, np.ndarray]:
     rule = model._step_rule
-    state = {"theta": model.policy.flatten_parameters().numpy().copy(), "traces": model.traces.copy(),
-             "baseline": np.array([model.baseline_value])}  # fmt: skip
+    state = {
+        "theta": model.policy.flatten_parameters().numpy().copy(),
+        "traces": model.traces.copy(),
+        "baseline": np.array([model.baseline_value]),
+    }
     for name in ("m", "v", "t"):
         if hasattr(rule, name):
             state[name] = np.array(getattr(rule, name), copy=True)
@@ -103,14 +114,23 @@ class _HugeRewardFrom(gym.Wrapper):
 
 def _huge_reward_model(scale: float = 1e20, **kwargs) -> OLPOMDP:
     env = DummyVecEnv([lambda: _HugeRewardFrom(gym.make("CartPole-v1"), scale)])
-    return OLPOMDP("MlpPolicy", env, learning_rate=1e-2, beta=0.9, baseline="average", seed=3,
-                   **{"policy_kwargs": dict(net_arch=[8]), **kwargs})  # fmt: skip
+    return OLPOMDP(
+        "MlpPolicy",
+        env,
+        learning_rate=1e-2,
+        beta=0.9,
+        baseline="average",
+        seed=3,
+        **{"policy_kwargs": dict(net_arch=[8]), **kwargs},
+    )
 
 
 def _optimizer_state(model: OLPOMDP) -> dict[str, np.ndarray]:
-    return {f"{index}.{key}": th.as_tensor(value).numpy().copy()
-            for index, state in model.policy.optimizer.state_dict()["state"].items()
-            for key, value in state.items()}  # fmt: skip
+    return {
+        f"{index}.{key}": th.as_tensor(value).numpy().copy()
+        for index, state in model.policy.optimizer.state_dict()["state"].items()
+        for key, value in state.items()
+    }
 
 
 @pytest.mark.parametrize("step_rule", ["adam", "rmsprop"])

@@ -95,9 +95,15 @@ def test_the_convergence_variant_learns_uris_where_the_paper_settings_do_not():
     from sb3_olpomdp.fused import FusedOLPOMDP, evaluate
 
     variant = dict(
-        learning_rate=5e-5, beta=0.998, baseline="average", baseline_rate=1e-3, trace_reset=True, step_rule="adam",
-        init="default", obs_scale=[0.05, 0.3183099, 0.3333333, 0.3333333],
-    )  # fmt: skip
+        learning_rate=5e-5,
+        beta=0.998,
+        baseline="average",
+        baseline_rate=1e-3,
+        trace_reset=True,
+        step_rule="adam",
+        init="default",
+        obs_scale=[0.05, 0.3183099, 0.3333333, 0.3333333],
+    )
     scores = {}
     for name, kwargs in (("variant", variant), ("paper", dict(learning_rate=1e-5, beta=0.999))):
         engine = FusedOLPOMDP(n_runs=8, protocol="random", seed=0, **kwargs)
@@ -124,9 +130,15 @@ def test_solves_sb3_identity_envs_to_sb3_threshold(make_env):
     there), OLGARB baseline, Adam."""
     env = DummyVecEnv([make_env])
     model = OLPOMDP(
-        "MlpPolicy", env, learning_rate=3e-3, beta=0.4, baseline="average", step_rule="adam",
-        policy_kwargs=dict(net_arch=[64]), seed=1,
-    )  # fmt: skip
+        "MlpPolicy",
+        env,
+        learning_rate=3e-3,
+        beta=0.4,
+        baseline="average",
+        step_rule="adam",
+        policy_kwargs=dict(net_arch=[64]),
+        seed=1,
+    )
     model.learn(3_000)
     evaluate_policy(model, env, n_eval_episodes=20, reward_threshold=90, warn=False)
     obs = env.reset()

@@ -129,7 +129,12 @@ def test_closed_form_for_other_activations(activation, closed_form):
 @pytest.mark.parametrize("n_envs", [1, 3])
 def test_gaussian_update_matches_table1(n_envs, closed_form):
     model, record = run_and_compare(
-        "URIS/TargetFollowingContinuous-v0", n_envs, dict(net_arch=[4]), steps=100 // n_envs, alpha=1e-3, beta=0.9,
+        "URIS/TargetFollowingContinuous-v0",
+        n_envs,
+        dict(net_arch=[4]),
+        steps=100 // n_envs,
+        alpha=1e-3,
+        beta=0.9,
         score_class=closed_form,
     )
     assert model.policy.is_gaussian
@@ -273,7 +278,13 @@ def test_closed_form_and_autograd_agree_on_multi_action_spaces(make_env):
 @pytest.mark.parametrize("baseline_rate", [None, 0.05])
 def test_average_reward_baseline_matches_olgarb(baseline_rate, closed_form):
     model, _ = run_and_compare(
-        "URIS/TargetFollowing-v0", 3, PAPER_NET, steps=150, alpha=1e-2, baseline="average", baseline_rate=baseline_rate,
+        "URIS/TargetFollowing-v0",
+        3,
+        PAPER_NET,
+        steps=150,
+        alpha=1e-2,
+        baseline="average",
+        baseline_rate=baseline_rate,
         score_class=closed_form,
     )
     assert model.baseline_value < 0

@@ -19,22 +19,42 @@ ENV = "URIS/TargetFollowingFixed-v0"
 
 #: (option, bad value, the message every entry point gives, the ``reproduce`` flags that give it)
 BAD = [
-    ("learning_rate", 0.0, "learning_rate=0.0 is not allowed: the step size alpha must be a number > 0",
-     ["--alpha", "0"]),
+    (
+        "learning_rate",
+        0.0,
+        "learning_rate=0.0 is not allowed: the step size alpha must be a number > 0",
+        ["--alpha", "0"],
+    ),
     ("beta", 1.0, "beta=1.0 is not allowed: the trace discount must be a number in [0, 1)", ["--beta", "1"]),
     ("baseline", "median", "baseline='median' is not allowed: choose one of [None, 'average']", None),
-    ("baseline_rate", 1.5, "baseline_rate=1.5 is not allowed: use None (running mean) or a number in (0, 1]",
-     ["--baseline", "average", "--baseline-rate", "1.5"]),
+    (
+        "baseline_rate",
+        1.5,
+        "baseline_rate=1.5 is not allowed: use None (running mean) or a number in (0, 1]",
+        ["--baseline", "average", "--baseline-rate", "1.5"],
+    ),
     ("trace_reset", "yes", "trace_reset='yes' is not allowed: use True or False", None),
     ("step_rule", "lbfgs", "step_rule='lbfgs' is not allowed: choose one of ['sgd', 'adam', 'rmsprop']", None),
-    ("step_rule_kwargs", {"rho": 0.9}, "step_rule_kwargs={'rho': 0.9} do not fit step_rule='sgd'",
-     ["--step-rule-kwargs", '{"rho": 0.9}']),
+    (
+        "step_rule_kwargs",
+        {"rho": 0.9},
+        "step_rule_kwargs={'rho': 0.9} do not fit step_rule='sgd'",
+        ["--step-rule-kwargs", '{"rho": 0.9}'],
+    ),
     ("init", "xavier", "init='xavier' is not allowed: choose one of ['ortho', 'default', 'uniform']", None),
-    ("obs_scale", [1.0, 0.0, 1.0, 1.0], "obs_scale=[1.0, 0.0, 1.0, 1.0] is not allowed",
-     ["--obs-scale", "1", "0", "1", "1"]),
-    ("net_arch", [0], "net_arch=[0] is not allowed: it must be a list of positive hidden-layer sizes",
-     ["--net-arch", "0"]),
-]  # fmt: skip
+    (
+        "obs_scale",
+        [1.0, 0.0, 1.0, 1.0],
+        "obs_scale=[1.0, 0.0, 1.0, 1.0] is not allowed",
+        ["--obs-scale", "1", "0", "1", "1"],
+    ),
+    (
+        "net_arch",
+        [0],
+        "net_arch=[0] is not allowed: it must be a list of positive hidden-layer sizes",
+        ["--net-arch", "0"],
+    ),
+]
 _POLICY = ("init", "obs_scale", "net_arch")
 
 
@@ -68,8 +88,12 @@ def test_options_are_frozen_normalised_and_revalidated_on_replace():
         options.beta = 0.9  # type: ignore[misc]
     with pytest.raises(ValueError, match="beta=-0.5"):
         options.replace(beta=-0.5)
-    assert options.changed() == {"learning_rate": 1e-5, "beta": 0.999, "obs_scale": [1.0, 2.0, 3.0, 4.0],
-                                 "net_arch": [3]}  # fmt: skip
+    assert options.changed() == {
+        "learning_rate": 1e-5,
+        "beta": 0.999,
+        "obs_scale": [1.0, 2.0, 3.0, 4.0],
+        "net_arch": [3],
+    }
     assert options == OLPOMDPOptions(learning_rate=1e-5, beta=0.999, net_arch=(3,), obs_scale=(1, 2, 3, 4))
 
 
@@ -98,8 +122,15 @@ def test_sb3_kwargs_map_ortho_init_and_policy_kwargs():
 
 def test_a_model_options_build_the_same_fused_learner():
     """OLPOMDP(...).options -> FusedOLPOMDP.from_options: the engine the same arguments give directly."""
-    kwargs = dict(learning_rate=1e-3, beta=0.95, baseline="average", baseline_rate=0.1, trace_reset=True,
-                  step_rule="rmsprop", step_rule_kwargs={"rho": 0.9})  # fmt: skip
+    kwargs = dict(
+        learning_rate=1e-3,
+        beta=0.95,
+        baseline="average",
+        baseline_rate=0.1,
+        trace_reset=True,
+        step_rule="rmsprop",
+        step_rule_kwargs={"rho": 0.9},
+    )
     policy_kwargs = dict(net_arch=[3], init="uniform", init_scale=0.5, obs_scale=[0.05, 0.3, 0.3, 0.3])
     model = OLPOMDP("MlpPolicy", ENV, policy_kwargs=policy_kwargs, **kwargs)
     assert model.options == OLPOMDPOptions(**kwargs, **policy_kwargs)

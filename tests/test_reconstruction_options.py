@@ -93,8 +93,9 @@ def test_combined_with_continuous_is_refused():
 @pytest.mark.parametrize("protocol, expected", [("fixed", -106.065), ("random", -78.91)])
 def test_combined_pursuit_controller_score(protocol, expected):
     """The reference controller for the combined action set scores about as the single-force one (-110 / -82)."""
-    returns = evaluate("URIS/TargetFollowing-v0", PursuitController(actions="combined"), 200, 0, protocol=protocol,
-                       actions="combined")  # fmt: skip
+    returns = evaluate(
+        "URIS/TargetFollowing-v0", PursuitController(actions="combined"), 200, 0, protocol=protocol, actions="combined"
+    )
     assert returns.mean() == pytest.approx(expected, abs=1e-9)
     # the single-force controller on the combined env is not a controller of it
     wrong = evaluate("URIS/TargetFollowing-v0", PursuitController(), 50, 0, protocol=protocol, actions="combined")
@@ -112,15 +113,24 @@ def test_fused_combined_actions_equal_sb3_path_and_env():
         "init_scale": 1.0,
         "obs_scale": [1 / 20, 1 / np.pi, 1 / 3, 1 / 3],
     }
-    model = OLPOMDP("MlpPolicy", gym.make(env_id, **kw), learning_rate=ALPHA, beta=BETA, policy_kwargs=policy_kwargs,
-                    seed=SEED)  # fmt: skip
+    model = OLPOMDP(
+        "MlpPolicy", gym.make(env_id, **kw), learning_rate=ALPHA, beta=BETA, policy_kwargs=policy_kwargs, seed=SEED
+    )
     theta0 = model.policy.flatten_parameters().numpy().copy()
     rec = _Recorder()
     model.learn(1200, callback=rec)
     theta_k = np.concatenate([p.detach().numpy().reshape(-1) for p in model.policy.parameters()])
     starts = np.array(_episode_starts_kw(env_id, kw, 3))
-    fused = replay(theta0, _sb3_uniforms(1200), starts, ALPHA, BETA, net_arch=[3], actions="combined",
-                   obs_scale=policy_kwargs["obs_scale"])  # fmt: skip
+    fused = replay(
+        theta0,
+        _sb3_uniforms(1200),
+        starts,
+        ALPHA,
+        BETA,
+        net_arch=[3],
+        actions="combined",
+        obs_scale=policy_kwargs["obs_scale"],
+    )
     assert len(set(rec.actions)) == 4
     np.testing.assert_array_equal(fused["actions"], np.array(rec.actions))
     np.testing.assert_array_equal(fused["rewards"], np.array(rec.rewards))
@@ -181,8 +191,12 @@ def test_uniform_init_same_law_on_both_paths(scale):
 
 
 def test_uniform_init_save_load_round_trip(tmp_path):
-    model = OLPOMDP("MlpPolicy", "URIS/TargetFollowingFixed-v0", policy_kwargs=dict(net_arch=[3], init="uniform",
-                    init_scale=2.0), seed=0)  # fmt: skip
+    model = OLPOMDP(
+        "MlpPolicy",
+        "URIS/TargetFollowingFixed-v0",
+        policy_kwargs=dict(net_arch=[3], init="uniform", init_scale=2.0),
+        seed=0,
+    )
     theta = model.policy.flatten_parameters().numpy().copy()
     assert np.abs(theta).max() > 1.0  # not SB3's orthogonal 0.01-gain output layer
     model.save(tmp_path / "m.zip")
@@ -224,21 +238,58 @@ def test_reproduce_eval_protocol_points_are_fixed_corner_evaluations(tmp_path):
 
     out = tmp_path / "r"
     coefs = {"gamma_x": 6.0, "gamma_psi": 5.2}
-    args = ["--alpha", "1e-4", "--beta", "0.999", "--runs", "3", "--episodes", "40", "--bin", "10", "--eval-every",
-            "20", "--protocol", "random", "--eval-protocol", "fixed", "--actions", "combined", "--init", "uniform",
-            "--init-scale", "2", "--coefficients", json.dumps(coefs), "--out", str(out), "--no-progress",
-            "--no-figures"]  # fmt: skip
+    args = [
+        "--alpha",
+        "1e-4",
+        "--beta",
+        "0.999",
+        "--runs",
+        "3",
+        "--episodes",
+        "40",
+        "--bin",
+        "10",
+        "--eval-every",
+        "20",
+        "--protocol",
+        "random",
+        "--eval-protocol",
+        "fixed",
+        "--actions",
+        "combined",
+        "--init",
+        "uniform",
+        "--init-scale",
+        "2",
+        "--coefficients",
+        json.dumps(coefs),
+        "--out",
+        str(out),
+        "--no-progress",
+        "--no-figures",
+    ]
     done = _reproduce(*args)
     assert done.returncode == 0, done.stderr
     with np.load(out / "settings" / "a0.0001_b0.999.npz") as d:
         meta, binned = json.loads(str(d["meta"])), d["binned"]
     assert binned.shape == (3, 2)
     assert {k: meta[k] for k in ("eval_protocol", "eval_every", "actions", "init", "init_scale", "coefficients")} == {
-        "eval_protocol": "fixed", "eval_every": 20, "actions": "combined", "init": "uniform", "init_scale": 2.0,
+        "eval_protocol": "fixed",
+        "eval_every": 20,
+        "actions": "combined",
+        "init": "uniform",
+        "init_scale": 2.0,
         "coefficients": coefs,
-    }  # fmt: skip
-    engine = FusedOLPOMDP(n_runs=3, learning_rate=1e-4, protocol="random", actions="combined", init="uniform",
-                          init_scale=2.0, coefficients=coefs)  # fmt: skip
+    }
+    engine = FusedOLPOMDP(
+        n_runs=3,
+        learning_rate=1e-4,
+        protocol="random",
+        actions="combined",
+        init="uniform",
+        init_scale=2.0,
+        coefficients=coefs,
+    )
     expected = []
     for k in range(2):
         engine.learn_episodes(20)
@@ -272,8 +323,11 @@ def test_reproduce_bad_options_exit_2_with_one_line(tmp_path, args, message):
 def test_fused_comparison_takes_the_options():
     from sb3_olpomdp.harness.run.fused import engine_config
 
-    cfg = engine_config("URIS/TargetFollowingFixed-v0", {"actions": "combined", "gamma_x": 6.0},
-                        {"policy_kwargs": {"net_arch": [3], "init": "uniform", "init_scale": 1.0}})  # fmt: skip
+    cfg = engine_config(
+        "URIS/TargetFollowingFixed-v0",
+        {"actions": "combined", "gamma_x": 6.0},
+        {"policy_kwargs": {"net_arch": [3], "init": "uniform", "init_scale": 1.0}},
+    )
     assert (cfg.task.actions, cfg.options.init, cfg.options.init_scale, cfg.task.coefficients.gamma_x) == (
         "combined",
         "uniform",

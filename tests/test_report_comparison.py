@@ -56,8 +56,21 @@ class TensorBoard:
     """A real ``tensorboard`` process on 127.0.0.1 and a free port, queried over HTTP."""
 
     def __init__(self, logdir: Path) -> None:
-        cmd = [sys.executable, "-m", "tensorboard.main", "--logdir", str(logdir), "--host", "127.0.0.1",
-               "--port", "0", "--load_fast", "false", "--reload_interval", "0"]  # fmt: skip
+        cmd = [
+            sys.executable,
+            "-m",
+            "tensorboard.main",
+            "--logdir",
+            str(logdir),
+            "--host",
+            "127.0.0.1",
+            "--port",
+            "0",
+            "--load_fast",
+            "false",
+            "--reload_interval",
+            "0",
+        ]
         self.proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
         self.url = self._wait_for_url()
 
@@ -178,8 +191,12 @@ def test_hparams_sessions_carry_hyperparameters_and_the_convergence_numbers(swee
     metrics = {m["name"]["tag"] for m in experiment["metricInfos"]}
     assert metrics == {"final_return", "steps_to_threshold", "seconds_to_threshold", "converged"}
 
-    request = {"startIndex": 0, "sliceSize": 100, "allowedStatuses": ["STATUS_SUCCESS", "STATUS_UNKNOWN"],
-               "colParams": []}  # fmt: skip
+    request = {
+        "startIndex": 0,
+        "sliceSize": 100,
+        "allowedStatuses": ["STATUS_SUCCESS", "STATUS_UNKNOWN"],
+        "colParams": [],
+    }
     groups = board.post("/data/plugin/hparams/session_groups", request)["sessionGroups"]
     per_seed = pd.read_csv(sweep / "report" / "convergence_per_seed.csv").set_index(["algo", "seed"])
     assert len(groups) == len(per_seed) == 4

@@ -222,8 +222,9 @@ def test_learn_hands_the_optimizer_minus_the_ascent_direction_at_the_scheduled_l
     """What ``learn`` does with ``optimizer_class`` is exactly :class:`OptimizerStep` on the run's own ascent
     directions with the schedule's ``lr`` at each step, replayed on a fresh optimizer: bit for bit."""
     policy_kwargs = dict(net_arch=[8], optimizer_class=optimizer_class)
-    model = OLPOMDP("MlpPolicy", "CartPole-v1", learning_rate=lambda p: 1e-2 * p, beta=0.9, policy_kwargs=policy_kwargs,
-                    seed=1)  # fmt: skip
+    model = OLPOMDP(
+        "MlpPolicy", "CartPole-v1", learning_rate=lambda p: 1e-2 * p, beta=0.9, policy_kwargs=policy_kwargs, seed=1
+    )
     theta0, record = theta_of(model), _Record()
     model.learn(500, callback=record)
     assert len(set(record.alphas)) > 100  # the schedule moved
@@ -243,6 +244,7 @@ def test_learn_hands_the_optimizer_minus_the_ascent_direction_at_the_scheduled_l
 )
 def test_saved_and_loaded_optimizer_continues_bit_identically(policy_kwargs, tmp_path):
     """As SB3 saves A2C/PPO's ``policy.optimizer``: a loaded model goes on exactly as one that did not stop."""
+
     def make():
         env = make_vec_env("CartPole-v1", n_envs=2, seed=5)
         kwargs = dict(net_arch=[8], **policy_kwargs)
@@ -265,22 +267,30 @@ def test_saved_and_loaded_optimizer_continues_bit_identically(policy_kwargs, tmp
 @pytest.mark.parametrize(
     "kwargs, match",
     [
-        (dict(step_rule="adam", policy_kwargs=dict(optimizer_class=th.optim.Adam)),
-         r"step_rule='adam' .* and policy_kwargs optimizer_class=Adam are not allowed together"),
+        (
+            dict(step_rule="adam", policy_kwargs=dict(optimizer_class=th.optim.Adam)),
+            r"step_rule='adam' .* and policy_kwargs optimizer_class=Adam are not allowed together",
+        ),
         (dict(step_rule="sgd", policy_kwargs=dict(optimizer_class=th.optim.SGD)), r"step_rule='sgd' .* together"),
         (dict(step_rule_kwargs=dict(eps=1e-5), policy_kwargs=dict(optimizer_class=th.optim.Adam)), r"together"),
         (dict(policy_kwargs=dict(optimizer_kwargs=dict(eps=1e-5))), r"optimizer_kwargs=.* without optimizer_class"),
         (dict(policy_kwargs=dict(optimizer_class="Adam")), r"optimizer_class='Adam' is not allowed: .*Optimizer"),
         (dict(policy_kwargs=dict(optimizer_class=th.optim.LBFGS)), r"LBFGS is not allowed: it needs a closure"),
         (dict(policy_kwargs=dict(optimizer_class=th.optim.Adam, optimizer_kwargs=dict(lr=1e-3))), r"'lr' is set by"),
-        (dict(policy_kwargs=dict(optimizer_class=th.optim.Adam, optimizer_kwargs=dict(maximize=True))),
-         r"maximize=True would descend"),
-        (dict(policy_kwargs=dict(optimizer_class=th.optim.Adam, optimizer_kwargs=dict(momentum=0.9))),
-         r"do not fit optimizer_class=Adam: .*momentum"),
-        (dict(policy_kwargs=dict(optimizer_class=th.optim.Adam, optimizer_kwargs=dict(eps=-1.0))),
-         r"do not fit optimizer_class=Adam: .*epsilon"),
+        (
+            dict(policy_kwargs=dict(optimizer_class=th.optim.Adam, optimizer_kwargs=dict(maximize=True))),
+            r"maximize=True would descend",
+        ),
+        (
+            dict(policy_kwargs=dict(optimizer_class=th.optim.Adam, optimizer_kwargs=dict(momentum=0.9))),
+            r"do not fit optimizer_class=Adam: .*momentum",
+        ),
+        (
+            dict(policy_kwargs=dict(optimizer_class=th.optim.Adam, optimizer_kwargs=dict(eps=-1.0))),
+            r"do not fit optimizer_class=Adam: .*epsilon",
+        ),
     ],
-)  # fmt: skip
+)
 def test_bad_optimizer_arguments_are_one_value_error(kwargs, match):
     with pytest.raises(ValueError, match=match) as err:
         OLPOMDP("MlpPolicy", "CartPole-v1", **kwargs)
@@ -393,8 +403,9 @@ def test_dropout_is_active_for_the_sampled_action_and_its_score():
     log_prob = dist.log_prob(th.as_tensor(actions))
     for i in range(2):
         grads = th.autograd.grad(log_prob[i], list(model.policy.parameters()), retain_graph=True, allow_unused=True)
-        expected = th.cat([(g if g is not None else th.zeros_like(p)).reshape(-1)
-                           for g, p in zip(grads, model.policy.parameters())])  # fmt: skip
+        expected = th.cat(
+            [(g if g is not None else th.zeros_like(p)).reshape(-1) for g, p in zip(grads, model.policy.parameters())]
+        )
         np.testing.assert_array_equal(score.grad[i], expected.numpy())
     probs = dist.distribution.probs.detach().clone()  # (the policy's one distribution object is reused)
     th.manual_seed(8)  # another mask: another distribution (dropout is on)

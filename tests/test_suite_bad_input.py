@@ -38,19 +38,27 @@ def _with(change: dict) -> dict:
 
 
 CASES = {
-    "env that does not exist": ({"tasks.pendulum.env": "Pendulum-v9"}, ["unknown env", "Pendulum-v9",
-                                                                         "tasks.pendulum.env", "Pendulum-v1"]),
+    "env that does not exist": (
+        {"tasks.pendulum.env": "Pendulum-v9"},
+        ["unknown env", "Pendulum-v9", "tasks.pendulum.env", "Pendulum-v1"],
+    ),
     "task without a threshold": ({"tasks.cartpole.threshold": None}, ["missing key", "tasks.cartpole.", "threshold"]),
-    "task without a reference": ({"tasks.pendulum.reference": None}, ["missing key", "tasks.pendulum.reference",
-                                                                       "reward_threshold"]),
+    "task without a reference": (
+        {"tasks.pendulum.reference": None},
+        ["missing key", "tasks.pendulum.reference", "reward_threshold"],
+    ),
     "algorithm unknown to rl-zoo3 and to us": ({"algos": ["ppo", "dqnn"]}, ["unknown algo", "dqnn", "qrdqn"]),
-    "reference not on the allow-list": ({"tasks.pendulum.reference": {"controller": "os.system"}},
-                                        ["tasks.pendulum.reference.controller", "os.system"]),
+    "reference not on the allow-list": (
+        {"tasks.pendulum.reference": {"controller": "os.system"}},
+        ["tasks.pendulum.reference.controller", "os.system"],
+    ),
     "task name that is a path": ({"tasks": {"../up": GOOD["tasks"]["cartpole"]}}, ["task name", "../up"]),
     "a task's algos not in the suite": ({"tasks.cartpole.algos": ["ppo", "sac"]}, ["tasks.cartpole.algos", "sac"]),
-    "budget for an unknown algo": ({"tasks.cartpole.n_timesteps": {"ppo": 256, "dqn": 256, "a2c": 256}},
-                                   ["tasks.cartpole.n_timesteps", "a2c"]),
-}  # fmt: skip
+    "budget for an unknown algo": (
+        {"tasks.cartpole.n_timesteps": {"ppo": 256, "dqn": 256, "a2c": 256}},
+        ["tasks.cartpole.n_timesteps", "a2c"],
+    ),
+}
 
 
 #: compare --plan validates through the same path: two cases suffice

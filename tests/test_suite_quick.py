@@ -22,9 +22,16 @@ def test_suite_quick_has_every_task_and_algorithm_of_the_study() -> None:
     suite = load_any_spec(SPEC)
     tasks = {t.name: t for t in suite.tasks}
     envs = {(t.spec.env, tuple(sorted(t.spec.env_kwargs.items()))) for t in suite.tasks}
-    assert {("URIS/TargetFollowing-v0", ()), ("CartPole-v1", ()), ("Acrobot-v1", ()), ("MountainCar-v0", ()),
-            ("Pendulum-v1", ()), ("Aliased/ShortCorridor-v0", ()), ("Aliased/Gridworld-v0", ()),
-            ("URIS/TargetFollowing-v0", (("observe_rates", False),))} <= envs  # fmt: skip
+    assert {
+        ("URIS/TargetFollowing-v0", ()),
+        ("CartPole-v1", ()),
+        ("Acrobot-v1", ()),
+        ("MountainCar-v0", ()),
+        ("Pendulum-v1", ()),
+        ("Aliased/ShortCorridor-v0", ()),
+        ("Aliased/Gridworld-v0", ()),
+        ("URIS/TargetFollowing-v0", (("observe_rates", False),)),
+    } <= envs
     assert tasks["uris_noise"].spec.env_kwargs.get("distance_noise", 0) > 0
     assert tasks["uris_dropout"].spec.env_kwargs.get("dropout", 0) > 0
     assert tuple(suite.algos) == ALGOS and suite.algos["olpomdp_variant"] == "olpomdp"

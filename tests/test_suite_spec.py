@@ -65,9 +65,15 @@ def test_cells_an_algorithm_cannot_run_are_named_with_the_reason() -> None:
 
 @pytest.mark.parametrize(
     ("algo", "env_id", "runs"),
-    [("dqn", "Pendulum-v1", False), ("qrdqn", "Pendulum-v1", False), ("ppo", "Pendulum-v1", True),
-     ("ars", "CartPole-v1", True), ("olpomdp", "Pendulum-v1", True), ("ppo_lstm", "CartPole-v1", True)],
-)  # fmt: skip
+    [
+        ("dqn", "Pendulum-v1", False),
+        ("qrdqn", "Pendulum-v1", False),
+        ("ppo", "Pendulum-v1", True),
+        ("ars", "CartPole-v1", True),
+        ("olpomdp", "Pendulum-v1", True),
+        ("ppo_lstm", "CartPole-v1", True),
+    ],
+)
 def test_applicability_is_the_algorithms_own_action_space_check(algo: str, env_id: str, runs: bool) -> None:
     env = gym.make(env_id)
     try:
@@ -133,9 +139,18 @@ def test_a_reference_controller_is_scored_by_the_harness(tmp_path: Path) -> None
     import uris_auv
     from uris_auv.controllers import PursuitController
 
-    raw = _suite(algos=["ppo"], tasks={"uris": {
-        "env": "URIS/TargetFollowing-v0", "n_timesteps": 256, "threshold": -130, "random": {"episodes": 2},
-        "reference": {"controller": "uris_auv.controllers.PursuitController", "episodes": 3, "seed": 7}}})  # fmt: skip
+    raw = _suite(
+        algos=["ppo"],
+        tasks={
+            "uris": {
+                "env": "URIS/TargetFollowing-v0",
+                "n_timesteps": 256,
+                "threshold": -130,
+                "random": {"episodes": 2},
+                "reference": {"controller": "uris_auv.controllers.PursuitController", "episodes": 3, "seed": 7},
+            }
+        },
+    )
     task = parse_suite(raw).tasks[0]
     scores = task_scores(task, tmp_path)
     expected = uris_auv.evaluate("URIS/TargetFollowing-v0", PursuitController(), n_episodes=3, seed=7)
@@ -145,10 +160,12 @@ def test_a_reference_controller_is_scored_by_the_harness(tmp_path: Path) -> None
 
 @pytest.mark.parametrize(
     ("reference", "words"),
-    [({"controller": "os.system"}, ["tasks.cartpole.reference.controller", "os.system", "allowed names"]),
-     ({"optimum": "builtins.exec"}, ["tasks.cartpole.reference.optimum", "builtins.exec"]),
-     ("best", ["tasks.cartpole.reference", "reward_threshold"])],
-)  # fmt: skip
+    [
+        ({"controller": "os.system"}, ["tasks.cartpole.reference.controller", "os.system", "allowed names"]),
+        ({"optimum": "builtins.exec"}, ["tasks.cartpole.reference.optimum", "builtins.exec"]),
+        ("best", ["tasks.cartpole.reference", "reward_threshold"]),
+    ],
+)
 def test_references_only_from_the_allow_lists(reference: object, words: list[str]) -> None:
     raw = _suite()
     raw["tasks"]["cartpole"]["reference"] = reference
@@ -259,12 +276,20 @@ def test_cross_task_numbers_are_rliables_on_the_event_files(suite_out: Path, sui
         for task, values in by_task.items():
             got = scores[(scores["algo"] == algo) & (scores["task"] == task)].sort_values("seed")["normalized"]
             np.testing.assert_allclose(got, values, rtol=1e-6)  # event files hold float32
-    arrays = {a: np.stack([by_task[t] for t in ("cartpole", "pendulum") if t in by_task], axis=1)
-              for a, by_task in ((a, normalised[a]) for a in ("ppo", "dqn"))}  # fmt: skip
+    arrays = {
+        a: np.stack([by_task[t] for t in ("cartpole", "pendulum") if t in by_task], axis=1)
+        for a, by_task in ((a, normalised[a]) for a in ("ppo", "dqn"))
+    }
 
     def four(s: np.ndarray) -> np.ndarray:
-        return np.array([metrics.aggregate_median(s), metrics.aggregate_iqm(s), metrics.aggregate_mean(s),
-                         metrics.aggregate_optimality_gap(s)])  # fmt: skip
+        return np.array(
+            [
+                metrics.aggregate_median(s),
+                metrics.aggregate_iqm(s),
+                metrics.aggregate_mean(s),
+                metrics.aggregate_optimality_gap(s),
+            ]
+        )
 
     np.random.seed(BOOT_SEED)
     point, ci = library.get_interval_estimates(arrays, four, reps=N_BOOT)
@@ -291,8 +316,13 @@ def test_suite_tensorboard_resolves_every_chart_and_carries_the_aggregates(suite
 
     board = TensorBoard(suite_out)
     try:
-        runs = {"report/tb/suite/ppo", "report/tb/suite/dqn", "report/tb/suite_tables", "cartpole/report/tb/threshold",
-                "pendulum/report/tb/threshold"}  # fmt: skip
+        runs = {
+            "report/tb/suite/ppo",
+            "report/tb/suite/dqn",
+            "report/tb/suite_tables",
+            "cartpole/report/tb/threshold",
+            "pendulum/report/tb/threshold",
+        }
         assert runs <= set(board.wait_for_runs(runs))
         board.wait_for_tags(runs - {"report/tb/suite_tables"}, timeout=180)
         assert unresolved_charts(board) == []

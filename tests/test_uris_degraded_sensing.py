@@ -261,9 +261,17 @@ def test_fused_engine_refuses_degraded_sensing() -> None:
 
 
 def _spec(**changes) -> dict:
-    return {"name": "t", "env": "URIS/TargetFollowing-v0", "algos": ["olpomdp"], "engine": {"olpomdp": "fused"},
-            "seeds": 1, "n_timesteps": 2000, "eval": {"freq": 1000, "n_episodes": 1}, "threshold": -400,
-            **changes}  # fmt: skip
+    return {
+        "name": "t",
+        "env": "URIS/TargetFollowing-v0",
+        "algos": ["olpomdp"],
+        "engine": {"olpomdp": "fused"},
+        "seeds": 1,
+        "n_timesteps": 2000,
+        "eval": {"freq": 1000, "n_episodes": 1},
+        "threshold": -400,
+        **changes,
+    }
 
 
 def test_fused_specs_refuse_degraded_sensing(tmp_path: Path) -> None:
@@ -278,8 +286,14 @@ def test_fused_specs_refuse_degraded_sensing(tmp_path: Path) -> None:
     grid = {"grid": {"env_kwargs.observe_rates": [True, False]}}
     with pytest.raises(UsageError, match="engine 'fused' takes no sensing env_kwargs.*observe_rates"):
         parse_spec(_spec(**grid))
-    multirun = {"name": "m", "env": "URIS/TargetFollowingFixed-v0", "algos": ["olpomdp"], "seeds": [2],
-                "multirun": {"runs": 2, "episodes": 100, "bin": 50}, "env_kwargs": {"dropout": 0.0}}  # fmt: skip
+    multirun = {
+        "name": "m",
+        "env": "URIS/TargetFollowingFixed-v0",
+        "algos": ["olpomdp"],
+        "seeds": [2],
+        "multirun": {"runs": 2, "episodes": 100, "bin": 50},
+        "env_kwargs": {"dropout": 0.0},
+    }
     with pytest.raises(UsageError, match="engine 'fused' takes no sensing env_kwargs.*dropout"):
         parse_spec(multirun)
     assert parse_spec(_spec(engine={"olpomdp": "sb3"}, env_kwargs={"angle_noise": 0.1})).algos[0].engine == "sb3"

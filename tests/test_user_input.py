@@ -115,8 +115,12 @@ def test_allowed_names_and_literals() -> None:
         "dict(net_arch=dict(pi=[8], vf=[8]), activation_fn=th.nn.ReLU, "
         "optimizer_class=th.optim.Adam, obs_scale=[1/20, -0.5])",
     )
-    assert value == {"net_arch": {"pi": [8], "vf": [8]}, "activation_fn": th.nn.ReLU,
-                     "optimizer_class": th.optim.Adam, "obs_scale": [0.05, -0.5]}  # fmt: skip
+    assert value == {
+        "net_arch": {"pi": [8], "vf": [8]},
+        "activation_fn": th.nn.ReLU,
+        "optimizer_class": th.optim.Adam,
+        "obs_scale": [0.05, -0.5],
+    }
 
 
 def test_compare_does_not_run_spec_strings(tmp_path: Path) -> None:
@@ -131,27 +135,45 @@ def test_compare_does_not_run_spec_strings(tmp_path: Path) -> None:
 def test_train_does_not_run_config_or_command_line_strings(tmp_path: Path) -> None:
     marker = tmp_path / "PWNED"
     conf = tmp_path / "conf.yml"
-    conf.write_text(yaml.safe_dump({"CartPole-v1": {"policy": "MlpPolicy", "n_timesteps": 64,
-                                                     "policy_kwargs": EVIL.format(marker=marker)}}))  # fmt: skip
+    conf.write_text(
+        yaml.safe_dump(
+            {"CartPole-v1": {"policy": "MlpPolicy", "n_timesteps": 64, "policy_kwargs": EVIL.format(marker=marker)}}
+        )
+    )
     logs = str(tmp_path / "logs")
-    _one_line_error(_cli("train", "--algo", "ppo", "--env", "CartPole-v1", "--conf-file", str(conf), "-f", logs),
-                    "policy_kwargs")  # fmt: skip
+    _one_line_error(
+        _cli("train", "--algo", "ppo", "--env", "CartPole-v1", "--conf-file", str(conf), "-f", logs), "policy_kwargs"
+    )
     evil_arg = "policy_kwargs:" + EVIL.format(marker=marker)
-    _one_line_error(_cli("train", "--algo", "olpomdp", "--env", "CartPole-v1", "-n", "64", "--hyperparams", evil_arg,
-                         "-f", logs), "policy_kwargs")  # fmt: skip
+    _one_line_error(
+        _cli("train", "--algo", "olpomdp", "--env", "CartPole-v1", "-n", "64", "--hyperparams", evil_arg, "-f", logs),
+        "policy_kwargs",
+    )
     assert not marker.exists()
 
 
 # ------------------------------------------------------------------------- one line, status 2 (item 6)
 def test_enjoy_without_a_trained_model(tmp_path: Path) -> None:
-    proc = _cli("enjoy", "--algo", "olpomdp", "--env", "URIS/TargetFollowing-v0", "-f", str(tmp_path / "logs"),
-                "--no-render")  # fmt: skip
+    proc = _cli(
+        "enjoy", "--algo", "olpomdp", "--env", "URIS/TargetFollowing-v0", "-f", str(tmp_path / "logs"), "--no-render"
+    )
     _one_line_error(proc, "no trained model")
 
 
 def test_train_with_a_value_the_algorithm_refuses(tmp_path: Path) -> None:
-    proc = _cli("train", "--algo", "olpomdp", "--env", "CartPole-v1", "-n", "64", "--hyperparams",
-                "learning_rate:-1", "-f", str(tmp_path / "logs"))  # fmt: skip
+    proc = _cli(
+        "train",
+        "--algo",
+        "olpomdp",
+        "--env",
+        "CartPole-v1",
+        "-n",
+        "64",
+        "--hyperparams",
+        "learning_rate:-1",
+        "-f",
+        str(tmp_path / "logs"),
+    )
     _one_line_error(proc, "learning_rate=-1")
 
 
@@ -190,8 +212,12 @@ def test_compare_checks_names_and_numbers_before_any_run(tmp_path: Path, change:
 
 
 def test_fused_hyperparameter_names_checked_before_any_run(tmp_path: Path) -> None:
-    spec = {**TINY, "env": "URIS/TargetFollowing-v0", "algos": {"olpomdp": {"ent_coef": 0.1}},
-            "engine": {"olpomdp": "fused"}}  # fmt: skip
+    spec = {
+        **TINY,
+        "env": "URIS/TargetFollowing-v0",
+        "algos": {"olpomdp": {"ent_coef": 0.1}},
+        "engine": {"olpomdp": "fused"},
+    }
     with pytest.raises(UsageError, match="ent_coef"):
         from sb3_olpomdp.harness.spec.comparison import parse_spec
 
@@ -202,5 +228,6 @@ def test_output_folder_that_cannot_be_written(tmp_path: Path) -> None:
     (tmp_path / "s.yml").write_text(yaml.safe_dump(TINY))
     blocker = tmp_path / "a-file"
     blocker.write_text("")
-    _one_line_error(_cli("compare", str(tmp_path / "s.yml"), "--out", str(blocker / "out"), "--no-progress"),
-                    "cannot be written")  # fmt: skip
+    _one_line_error(
+        _cli("compare", str(tmp_path / "s.yml"), "--out", str(blocker / "out"), "--no-progress"), "cannot be written"
+    )

@@ -25,10 +25,20 @@ def _scalars(run_dir: Path, tag: str) -> dict[int, float]:
 
 
 def _task(tmp_path: Path, engine: str, env: str) -> dict:
-    task = RunTask(label="olpomdp", algo="olpomdp", seed=0, env=env, env_kwargs={},
-                   hyperparams={"policy_kwargs": "dict(net_arch=[3])", "learning_rate": 1e-3, "n_envs": 1},
-                   n_timesteps=2000, eval_freq=1000, n_eval_episodes=1, deterministic=False,
-                   run_dir=str(tmp_path / "run"), engine=engine)  # fmt: skip
+    task = RunTask(
+        label="olpomdp",
+        algo="olpomdp",
+        seed=0,
+        env=env,
+        env_kwargs={},
+        hyperparams={"policy_kwargs": "dict(net_arch=[3])", "learning_rate": 1e-3, "n_envs": 1},
+        n_timesteps=2000,
+        eval_freq=1000,
+        n_eval_episodes=1,
+        deterministic=False,
+        run_dir=str(tmp_path / "run"),
+        engine=engine,
+    )
     from dataclasses import asdict
 
     return asdict(task)

@@ -40,10 +40,25 @@ def test_zoo_configs_sections() -> None:
 @pytest.mark.parametrize("algo", ["olpomdp", "dqn"])
 def test_train_writes_model_and_tensorboard(algo: str, tmp_path: Path) -> None:
     argv = [
-        "--algo", algo, "--env", "URIS/TargetFollowingFixed-v0", "-n", "600", "--seed", "0",
-        "-f", str(tmp_path / "logs"), "-tb", str(tmp_path / "tb"), "--eval-freq", "-1", "--verbose", "0",
-        "--log-interval", "1",
-    ]  # fmt: skip
+        "--algo",
+        algo,
+        "--env",
+        "URIS/TargetFollowingFixed-v0",
+        "-n",
+        "600",
+        "--seed",
+        "0",
+        "-f",
+        str(tmp_path / "logs"),
+        "-tb",
+        str(tmp_path / "tb"),
+        "--eval-freq",
+        "-1",
+        "--verbose",
+        "0",
+        "--log-interval",
+        "1",
+    ]
     assert train_main(argv) == 0
     run = tmp_path / "logs" / algo / "URIS-TargetFollowingFixed-v0_1"
     assert (run / "URIS-TargetFollowingFixed-v0.zip").is_file()
@@ -66,8 +81,10 @@ def test_train_writes_model_and_tensorboard(algo: str, tmp_path: Path) -> None:
 def test_train_unknown_algo_is_one_line_exit_2() -> None:
     proc = subprocess.run(
         [sys.executable, "-m", "sb3_olpomdp.cli", "train", "--algo", "olpomdpp", "--env", "URIS/TargetFollowing-v0"],
-        capture_output=True, text=True, timeout=120,
-    )  # fmt: skip
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
     assert proc.returncode == 2 and "olpomdpp" in proc.stderr and "Traceback" not in proc.stderr
     assert len(proc.stderr.strip().splitlines()) == 1
 
@@ -86,9 +103,21 @@ def test_train_olpomdp_on_image_and_dict_envs(env_id: str, policy: str, tmp_path
     from sb3_olpomdp import OLPOMDP
 
     argv = [
-        "--algo", "olpomdp", "--env", env_id, "-n", "64", "--seed", "0", "-f", str(tmp_path / "logs"),
-        "--eval-freq", "-1", "--verbose", "0",
-    ]  # fmt: skip
+        "--algo",
+        "olpomdp",
+        "--env",
+        env_id,
+        "-n",
+        "64",
+        "--seed",
+        "0",
+        "-f",
+        str(tmp_path / "logs"),
+        "--eval-freq",
+        "-1",
+        "--verbose",
+        "0",
+    ]
     assert train_main(argv) == 0
     name = env_id.replace("/", "-")
     run = tmp_path / "logs" / "olpomdp" / f"{name}_1"

@@ -42,8 +42,19 @@ def padded_width(n: int, lanes: int) -> int:
 
 
 @numba.njit(cache=True, nogil=True)
-def run_block(runs: Runs, task: Task, opts: Options, n_steps: int, t0: int, lo: int, hi: int, lanes: int,
-              learn: bool, greedy: bool, given: Given | None) -> None:  # fmt: skip
+def run_block(
+    runs: Runs,
+    task: Task,
+    opts: Options,
+    n_steps: int,
+    t0: int,
+    lo: int,
+    hi: int,
+    lanes: int,
+    learn: bool,
+    greedy: bool,
+    given: Given | None,
+) -> None:
     """Advance runs ``lo .. hi - 1`` (one block, at the same ``ep_step``) by ``n_steps`` steps in lock-step, in place
     (the arguments as :func:`run_blocks`'s)."""
     w = padded_width(hi - lo, lanes)
@@ -57,8 +68,18 @@ def run_block(runs: Runs, task: Task, opts: Options, n_steps: int, t0: int, lo: 
     store(runs, blk_lanes, lo, hi, es)
 
 
-def run_blocks(runs: Runs, task: Task, opts: Options, n_steps: int, t0: int, block: int, lanes: int, learn: bool,
-               greedy: bool, given: Given | None) -> None:  # fmt: skip
+def run_blocks(
+    runs: Runs,
+    task: Task,
+    opts: Options,
+    n_steps: int,
+    t0: int,
+    block: int,
+    lanes: int,
+    learn: bool,
+    greedy: bool,
+    given: Given | None,
+) -> None:
     """Advance every run by ``n_steps`` steps of Table 1 (``learn``) or of its fixed policy (evaluation), in
     blocks of up to ``block`` runs in lock-step, parallel over blocks (``numba.get_num_threads()`` threads).
 

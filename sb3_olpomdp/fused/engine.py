@@ -51,10 +51,23 @@ from sb3_olpomdp.options import BASELINES, INITS, OLPOMDPOptions
 from sb3_olpomdp.step_rules import STEP_RULES
 
 __all__ = [
-    "BASELINES", "INITS", "N_ACTIONS", "N_INPUTS", "STEP_RULES", "FusedOLPOMDP", "NetLayout", "action_probabilities",
-    "env_parameters", "evaluate", "init_weights", "linear_init_bounds", "net_layout", "obs_scale_array", "replay",
+    "BASELINES",
+    "INITS",
+    "N_ACTIONS",
+    "N_INPUTS",
+    "STEP_RULES",
+    "FusedOLPOMDP",
+    "NetLayout",
+    "action_probabilities",
+    "env_parameters",
+    "evaluate",
+    "init_weights",
+    "linear_init_bounds",
+    "net_layout",
+    "obs_scale_array",
+    "replay",
     "run_seeds",
-]  # fmt: skip
+]
 
 #: The state arrays each variant adds to :meth:`FusedOLPOMDP.state_dict`.
 VARIANT_STATE = {"baseline_value": "baseline", "adam_m": "adam", "adam_v": "adam", "rmsprop_v": "rmsprop"}
@@ -144,10 +157,18 @@ class FusedOLPOMDP:
         # OLPOMDPOptions validates the sequences and keeps them as tuples (its fields' types)
         scale, arch = cast("tuple[float, ...] | None", obs_scale), cast("tuple[int, ...]", net_arch)
         options = OLPOMDPOptions(
-            learning_rate=learning_rate, beta=beta, baseline=baseline, baseline_rate=baseline_rate,
-            trace_reset=trace_reset, step_rule=step_rule, step_rule_kwargs=step_rule_kwargs, init=init,
-            init_scale=init_scale, obs_scale=scale, net_arch=arch,
-        )  # fmt: skip
+            learning_rate=learning_rate,
+            beta=beta,
+            baseline=baseline,
+            baseline_rate=baseline_rate,
+            trace_reset=trace_reset,
+            step_rule=step_rule,
+            step_rule_kwargs=step_rule_kwargs,
+            init=init,
+            init_scale=init_scale,
+            obs_scale=scale,
+            net_arch=arch,
+        )
         if callable(options.learning_rate):
             raise ValueError(f"learning_rate={learning_rate!r} is not allowed: the fused engine needs a constant alpha")
         if not (isinstance(n_runs, (int, np.integer)) and n_runs >= 1):
@@ -294,10 +315,19 @@ class FusedOLPOMDP:
         cap = int(max_episodes if max_episodes is not None else n_steps // self.episode_steps + 1)
         out = np.zeros((self.n_runs, cap))
         runs = arguments.kernel_runs(
-            self.theta, out, z=self.z, m1=self.adam_m, m2=self.adam_v if self.step_rule == "adam" else self.rmsprop_v,
-            baseline=self.baseline_value, state=self.state, target=self.target, rng=self.rng, started=self.started,
-            ep_step=self.ep_step, ep_return=self.ep_return,
-        )  # fmt: skip
+            self.theta,
+            out,
+            z=self.z,
+            m1=self.adam_m,
+            m2=self.adam_v if self.step_rule == "adam" else self.rmsprop_v,
+            baseline=self.baseline_value,
+            state=self.state,
+            target=self.target,
+            rng=self.rng,
+            started=self.started,
+            ep_step=self.ep_step,
+            ep_return=self.ep_return,
+        )
         block = arguments.block_size(self.n_runs, self.block, bool(np.all(self.ep_step == self.ep_step[0])))
         task = arguments.kernel_task(self.net, self.coef, self.obs_scale, self._protocol, self.episode_steps)
         t0 = int(self.num_timesteps)

@@ -91,9 +91,14 @@ def replay(
         ``adam_m`` / ``adam_v`` or ``rmsprop_v`` ((K,) moments)
     """
     options = OLPOMDPOptions(
-        learning_rate=learning_rate, beta=beta, baseline=baseline, baseline_rate=baseline_rate,
-        trace_reset=trace_reset, step_rule=step_rule, step_rule_kwargs=step_rule_kwargs,
-    )  # fmt: skip
+        learning_rate=learning_rate,
+        beta=beta,
+        baseline=baseline,
+        baseline_rate=baseline_rate,
+        trace_reset=trace_reset,
+        step_rule=step_rule,
+        step_rule_kwargs=step_rule_kwargs,
+    )
     from sb3_olpomdp.fused.kernel import Given, run_blocks
 
     net = net_layout(net_arch)
@@ -110,10 +115,12 @@ def replay(
     rewards = np.zeros(k)
     n_params = th.shape[0]
     runs = kernel_runs(
-        th.reshape(1, -1), np.zeros((1, 0)), z=np.zeros((1, n_params), dtype=np.float32),
+        th.reshape(1, -1),
+        np.zeros((1, 0)),
+        z=np.zeros((1, n_params), dtype=np.float32),
         m1=np.zeros((1, n_params if step_rule == "adam" else 0), dtype=np.float32),
         m2=np.zeros((1, n_params if step_rule != "sgd" else 0), dtype=np.float32),
-    )  # fmt: skip
+    )
     task = kernel_task(net, env_parameters(coefficients, actions), obs_scale_array(obs_scale), 0, episode_steps)
     given = Given(st, u, states, taken, rewards)
     run_blocks(runs, task, kernel_options(options), k, 0, 1, 1, True, False, given)

@@ -131,8 +131,9 @@ def scratch(layout: np.ndarray, width: int, n_b: int) -> Scratch:
     delta = np.zeros((n_layers, width, n_b), dtype=np.float32)
     f32 = [np.zeros(n_b, dtype=np.float32) for _ in range(7)]  # acc, mx, total, cum, best, u, sig
     action = np.zeros(n_b, dtype=np.int64)
-    return Scratch(acts, delta, f32[0], f32[1], f32[2], f32[3], f32[4], f32[5], f32[6], action, np.zeros((2, n_b)),
-                   np.zeros(n_b))  # fmt: skip
+    return Scratch(
+        acts, delta, f32[0], f32[1], f32[2], f32[3], f32[4], f32[5], f32[6], action, np.zeros((2, n_b)), np.zeros(n_b)
+    )
 
 
 @_inline
@@ -172,13 +173,19 @@ def lanes_of(runs: Runs, lo: int, hi: int, width: int) -> Lanes:
     """Private, lane-major copies of runs ``lo .. hi - 1``, padded to ``width`` lanes with copies of run ``lo``
     (padded lanes compute what run ``lo`` computes and are discarded by :func:`store`)."""
     return Lanes(
-        _lane_columns(runs.theta, lo, hi, width), _lane_columns(runs.z, lo, hi, width),
-        _lane_columns(runs.m1, lo, hi, width), _lane_columns(runs.m2, lo, hi, width),
-        _lane_values(runs.baseline, lo, hi, width), _lane_columns(runs.state, lo, hi, width),
-        _lane_columns(runs.target, lo, hi, width), _lane_values(runs.rng, lo, hi, width),
-        _lane_values(runs.started, lo, hi, width), _lane_values(runs.ep_return, lo, hi, width),
-        _lane_values(runs.n_done, lo, hi, width), _lane_rows(runs.returns, lo, hi, width),
-    )  # fmt: skip
+        _lane_columns(runs.theta, lo, hi, width),
+        _lane_columns(runs.z, lo, hi, width),
+        _lane_columns(runs.m1, lo, hi, width),
+        _lane_columns(runs.m2, lo, hi, width),
+        _lane_values(runs.baseline, lo, hi, width),
+        _lane_columns(runs.state, lo, hi, width),
+        _lane_columns(runs.target, lo, hi, width),
+        _lane_values(runs.rng, lo, hi, width),
+        _lane_values(runs.started, lo, hi, width),
+        _lane_values(runs.ep_return, lo, hi, width),
+        _lane_values(runs.n_done, lo, hi, width),
+        _lane_rows(runs.returns, lo, hi, width),
+    )
 
 
 @_inline

@@ -73,8 +73,19 @@ def end_episodes(lanes: Lanes, opts: Options, learn: bool, n_b: int) -> None:
 
 # ``_nrt`` (see above) is a private flag of numba's, which its type stubs do not list: hence the ignore
 @numba.njit(cache=True, error_model="numpy", _nrt=False, fastmath=IEEE_ONLY)  # type: ignore[call-overload]
-def advance(lanes: Lanes, work: Scratch, task: Task, opts: Options, n_b: int, es: int, n_steps: int, t0: int,
-            learn: bool, greedy: bool, given: Given | None) -> int:  # fmt: skip
+def advance(
+    lanes: Lanes,
+    work: Scratch,
+    task: Task,
+    opts: Options,
+    n_b: int,
+    es: int,
+    n_steps: int,
+    t0: int,
+    learn: bool,
+    greedy: bool,
+    given: Given | None,
+) -> int:
     """``n_steps`` steps of Table 1 (lines 4-8) for the first ``n_b`` lanes of a block, in place.
 
     :param lanes: the block; ``work``: its work arrays (:func:`.state.scratch`, allocated by the caller: the step

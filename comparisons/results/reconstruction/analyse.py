@@ -37,23 +37,30 @@ def cell_row(path: Path) -> dict:
     hit_mean = np.flatnonzero(mean >= -150)
     init = meta["init"] if meta["init_scale"] is None else f"uniform{meta['init_scale']:g}"
     return {
-        "coefs": meta["coefs"], "actions": meta["actions"], "init": init,
-        "obs_scale": "scaled" if meta["obs_scale"] else "raw", "protocol": meta["protocol"], "alpha": meta["alpha"],
-        "runs": curve.shape[0], "episodes": meta["episodes"],
+        "coefs": meta["coefs"],
+        "actions": meta["actions"],
+        "init": init,
+        "obs_scale": "scaled" if meta["obs_scale"] else "raw",
+        "protocol": meta["protocol"],
+        "alpha": meta["alpha"],
+        "runs": curve.shape[0],
+        "episodes": meta["episodes"],
         "frac_initial_hit": float(first_hit.mean()),
         "frac_reach_150": float((~np.isnan(reach)).mean()),
         "median_final": float(np.median(curve[:, -1])),
         "episodes_to_150": float((hit_mean[0] + 1) * step) if hit_mean.size else np.nan,
         "median_run_episodes_to_150": float(np.median(reach)) if np.mean(~np.isnan(reach)) >= 0.5 else np.nan,
-        "mean_final": float(curve[:, -1].mean()), "best_bin": float(curve.max()),
+        "mean_final": float(curve[:, -1].mean()),
+        "best_bin": float(curve.max()),
         "frac_improved": float((~np.isnan(improve)).mean()),
         "median_episodes_to_improve": float(np.nanmedian(improve)) if (~np.isnan(improve)).any() else np.nan,
         "frac_collapsed": float((~np.isnan(collapse)).mean()),
         "median_episodes_to_collapse": float(np.nanmedian(collapse)) if (~np.isnan(collapse)).any() else np.nan,
         "frac_collapsed_before_improving": float(collapsed_first.mean()),
-        "final_max_prob": float(maxprob[:, -1].mean()), "seconds": round(seconds, 1),
+        "final_max_prob": float(maxprob[:, -1].mean()),
+        "seconds": round(seconds, 1),
         "command": reproduce_command(meta, meta["episodes"]),
-    }  # fmt: skip
+    }
 
 
 def load_summary() -> pd.DataFrame:
@@ -80,8 +87,16 @@ def heatmaps(df: pd.DataFrame, value: str, title: str, fname: str, fmt: str = ".
     for ax, (protocol, obs) in zip(axes, panels):
         sub = g1[(g1["protocol"] == protocol) & (g1["obs_scale"] == obs)]
         table = sub.pivot_table(index=["actions", "init"], columns="alpha", values=value)
-        sns.heatmap(table, annot=True, fmt=fmt, cmap="viridis", ax=ax, cbar=ax is axes[-1],
-                    vmin=df[value].min(), vmax=df[value].max())  # fmt: skip
+        sns.heatmap(
+            table,
+            annot=True,
+            fmt=fmt,
+            cmap="viridis",
+            ax=ax,
+            cbar=ax is axes[-1],
+            vmin=df[value].min(),
+            vmax=df[value].max(),
+        )
         ax.set_title(f"{protocol}, inputs {obs}", fontsize=10)
     fig.suptitle(title)
     fig.tight_layout()
@@ -110,8 +125,14 @@ def race_figure(df: pd.DataFrame) -> None:
     for ax, protocol in zip(axes, ("fixed", "random->fixed")):
         for (actions, init, obs), g in g1[g1["protocol"] == protocol].groupby(["actions", "init", "obs_scale"]):
             g = g.sort_values("alpha")
-            ax.plot(g["alpha"], g["median_episodes_to_collapse"], marker="o", lw=1,
-                    ls="-" if actions == "single" else "--", label=f"{actions}, {init}, {obs}")  # fmt: skip
+            ax.plot(
+                g["alpha"],
+                g["median_episodes_to_collapse"],
+                marker="o",
+                lw=1,
+                ls="-" if actions == "single" else "--",
+                label=f"{actions}, {init}, {obs}",
+            )
         ax.set_xscale("log")
         ax.set_yscale("log")
         ax.set_xlabel("alpha")
@@ -127,16 +148,39 @@ def race_figure(df: pd.DataFrame) -> None:
 def analyse() -> pd.DataFrame:
     df = load_summary().sort_values(["coefs", "protocol", "obs_scale", "actions", "init", "alpha"])
     df.to_csv(HERE / "summary.csv", index=False, float_format="%.4g")
-    cols = ["coefs", "actions", "init", "obs_scale", "protocol", "alpha", "runs", "episodes", "frac_initial_hit",
-            "frac_reach_150", "median_final", "episodes_to_150", "frac_improved", "frac_collapsed",
-            "median_episodes_to_collapse", "frac_collapsed_before_improving"]  # fmt: skip
+    cols = [
+        "coefs",
+        "actions",
+        "init",
+        "obs_scale",
+        "protocol",
+        "alpha",
+        "runs",
+        "episodes",
+        "frac_initial_hit",
+        "frac_reach_150",
+        "median_final",
+        "episodes_to_150",
+        "frac_improved",
+        "frac_collapsed",
+        "median_episodes_to_collapse",
+        "frac_collapsed_before_improving",
+    ]
     (HERE / "summary.md").write_text(df[cols].to_markdown(index=False, floatfmt=".3g") + "\n")
-    heatmaps(df, "frac_initial_hit", "fraction of initial policies reaching the target in their first 50 episodes",
-             "fig_initial_hit.png")  # fmt: skip
+    heatmaps(
+        df,
+        "frac_initial_hit",
+        "fraction of initial policies reaching the target in their first 50 episodes",
+        "fig_initial_hit.png",
+    )
     heatmaps(df, "frac_reach_150", "fraction of runs whose 50-episode bin reaches -150", "fig_reach_150.png")
     heatmaps(df, "median_final", "median final bin (return per episode)", "fig_median_final.png", ".0f")
-    heatmaps(df, "frac_collapsed_before_improving", "fraction of runs collapsing (max prob >= 0.99) before improving",
-             "fig_collapse_first.png")  # fmt: skip
+    heatmaps(
+        df,
+        "frac_collapsed_before_improving",
+        "fraction of runs collapsing (max prob >= 0.99) before improving",
+        "fig_collapse_first.png",
+    )
     race_figure(df)
     probe = HERE / "probe.csv"
     if probe.exists():

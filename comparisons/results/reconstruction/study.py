@@ -83,8 +83,15 @@ def cell_name(c: dict) -> str:
 
 
 def _cell(coefs, actions, init, obs_scale, protocol, alpha):
-    return dict(coefs=coefs, actions=actions, init=init[0], init_scale=init[1], obs_scale=obs_scale,
-                protocol=protocol, alpha=alpha)  # fmt: skip
+    return dict(
+        coefs=coefs,
+        actions=actions,
+        init=init[0],
+        init_scale=init[1],
+        obs_scale=obs_scale,
+        protocol=protocol,
+        alpha=alpha,
+    )
 
 
 def grid_g1() -> list[dict]:
@@ -171,17 +178,29 @@ def wander(coefs: URISCoefficients, actions: str, n: int = 256, seed: int = 7) -
         if s[3] >= 0.632 * v_top:
             t63 = (i + 1) * dynamics.SAMPLE_TIME
             break
-    return {"top_speed": v_top, "top_yaw_rate": w_top, "surge_time_constant_s": t63,
-            "random_wander_rms": float(np.sqrt(np.mean(state[0] ** 2 + state[1] ** 2)))}  # fmt: skip
+    return {
+        "top_speed": v_top,
+        "top_yaw_rate": w_top,
+        "surge_time_constant_s": t63,
+        "random_wander_rms": float(np.sqrt(np.mean(state[0] ** 2 + state[1] ** 2))),
+    }
 
 
 # ----------------------------------------------------------------------------------------------- running
 def _engine(c: dict) -> FusedOLPOMDP:
     return FusedOLPOMDP(
-        n_runs=RUNS, learning_rate=c["alpha"], beta=BETA, net_arch=NET_ARCH, protocol=c["protocol"].split("->")[0],
-        seed=SEED, coefficients=URISCoefficients(**coefficient_sets()[c["coefs"]]), actions=c["actions"],
-        init=c["init"], init_scale=c["init_scale"], obs_scale=VARIANT_OBS_SCALE if c["obs_scale"] else None,
-    )  # fmt: skip
+        n_runs=RUNS,
+        learning_rate=c["alpha"],
+        beta=BETA,
+        net_arch=NET_ARCH,
+        protocol=c["protocol"].split("->")[0],
+        seed=SEED,
+        coefficients=URISCoefficients(**coefficient_sets()[c["coefs"]]),
+        actions=c["actions"],
+        init=c["init"],
+        init_scale=c["init_scale"],
+        obs_scale=VARIANT_OBS_SCALE if c["obs_scale"] else None,
+    )
 
 
 def run_cell(c: dict, episodes: int, start_from: Path | None = None) -> Path:
@@ -219,8 +238,16 @@ def run_cell(c: dict, episodes: int, start_from: Path | None = None) -> Path:
             first_hit = (returns[:, :BIN] > -500).any(axis=1)
         train[:, done // BIN : (done + CHUNK) // BIN] = returns.reshape(RUNS, -1, BIN).mean(axis=2)
         if evaluated:
-            ev = evaluate(engine.theta, EVAL_EPISODES, NET_ARCH, "fixed", seed=1_000 + k, coefficients=coefs,
-                          obs_scale=obs_scale, actions=c["actions"])  # fmt: skip
+            ev = evaluate(
+                engine.theta,
+                EVAL_EPISODES,
+                NET_ARCH,
+                "fixed",
+                seed=1_000 + k,
+                coefficients=coefs,
+                obs_scale=obs_scale,
+                actions=c["actions"],
+            )
             evals[:, k] = ev.mean(axis=1)
         maxprob[:, k + 1] = max_action_probability(engine.theta, ref, obs_scale)
         done += CHUNK
@@ -228,8 +255,9 @@ def run_cell(c: dict, episodes: int, start_from: Path | None = None) -> Path:
         state = {f"state_{n}": v for n, v in engine.state_dict().items()}
         arrays = dict(train=train, evals=evals, maxprob=maxprob, first_hit=first_hit, done=done, seconds=seconds)
         meta = json.dumps(c | {"episodes": episodes})
-        write_npz_atomic(partial if done < episodes else path, done >= episodes, meta=meta, theta=engine.theta,
-                         **arrays, **state)  # fmt: skip
+        write_npz_atomic(
+            partial if done < episodes else path, done >= episodes, meta=meta, theta=engine.theta, **arrays, **state
+        )
     partial.unlink(missing_ok=True)
     return path
 
@@ -263,13 +291,29 @@ def run_probe() -> Path:
         seqs = np.random.SeedSequence(SEED).spawn(64)
         theta = np.stack([init_weights(net, np.random.default_rng(s), *init) for s in seqs])
         coefs = URISCoefficients(**over)
-        ret = evaluate(theta, 100, NET_ARCH, "fixed", seed=SEED, coefficients=coefs, actions=actions,
-                       obs_scale=VARIANT_OBS_SCALE if scaled else None)  # fmt: skip
+        ret = evaluate(
+            theta,
+            100,
+            NET_ARCH,
+            "fixed",
+            seed=SEED,
+            coefficients=coefs,
+            actions=actions,
+            obs_scale=VARIANT_OBS_SCALE if scaled else None,
+        )
         init_name = init[0] if init[1] is None else f"uniform{init[1]:g}"
-        rows.append(dict(coefs=name, actions=actions, init=init_name, obs_scale="scaled" if scaled else "raw",
-                         frac_episodes_hit=float((ret > -500).mean()),
-                         frac_policies_hit=float((ret > -500).any(1).mean()),
-                         mean_return=float(ret.mean()), **wander(coefs, actions)))  # fmt: skip
+        rows.append(
+            dict(
+                coefs=name,
+                actions=actions,
+                init=init_name,
+                obs_scale="scaled" if scaled else "raw",
+                frac_episodes_hit=float((ret > -500).mean()),
+                frac_policies_hit=float((ret > -500).any(1).mean()),
+                mean_return=float(ret.mean()),
+                **wander(coefs, actions),
+            )
+        )
         print(f"[probe] {rows[-1]}", flush=True)
     pd.DataFrame(rows).to_csv(path, index=False, float_format="%.4g")
     return path
@@ -291,10 +335,12 @@ def run_phase(phase: str) -> None:
             path = run_cell(c, EPISODES)
         with np.load(path) as d:
             curve = curve_of(c, d)
-            print(f"[{phase} {i + 1}/{len(cells)}] {path.name}: {float(d['seconds']):.0f} s, first-hit "
-                  f"{d['first_hit'].mean():.2f}, final median {np.median(curve[:, -1]):.1f}, "
-                  f"best bin {curve.max():.1f}",
-                  flush=True)  # fmt: skip
+            print(
+                f"[{phase} {i + 1}/{len(cells)}] {path.name}: {float(d['seconds']):.0f} s, first-hit "
+                f"{d['first_hit'].mean():.2f}, final median {np.median(curve[:, -1]):.1f}, "
+                f"best bin {curve.max():.1f}",
+                flush=True,
+            )
 
 
 def main(argv: list[str]) -> int:
