@@ -53,3 +53,25 @@ def test_tiny_compare_on_local_ray(tmp_path: Path) -> None:
         ("ppo", 1),
     ]
     assert set(tidy["step"]) == {0, 512, 1024}
+
+
+def test_a_suite_on_local_ray(tmp_path: Path) -> None:
+    """A suite's runs of every task share one Ray session; the layout and the reports are the local backend's."""
+    spec = {
+        "name": "suite-ray",
+        "algos": {"ppo": {"n_envs": 1, "n_steps": 128, "batch_size": 64, "n_epochs": 1}},
+        "seeds": 1,
+        "eval": {"freq": 128, "n_episodes": 1, "deterministic": False},
+        "tasks": {
+            name: {"env": env, "n_timesteps": 256, "threshold": 0, "reference": ref, "random": {"episodes": 2}}
+            for name, env, ref in (("cartpole", "CartPole-v1", "reward_threshold"), ("pendulum", "Pendulum-v1", -150))
+        },
+    }
+    path = tmp_path / "suite.yml"
+    path.write_text(yaml.safe_dump(spec, sort_keys=False))
+    out = tmp_path / "out"
+    assert compare_main([str(path), "--out", str(out), "--backend", "ray", "--jobs", "2", "--no-progress"]) == 0
+    for task in ("cartpole", "pendulum"):
+        assert json.loads((out / task / "ppo" / "seed-0" / "result.json").read_text())["status"] == "ok"
+    report = write_report(out)
+    assert set(pd.read_csv(report / "scores.csv")["task"]) == {"cartpole", "pendulum"}
