@@ -1,5 +1,6 @@
 """``sb3-olpomdp report OUT``: TensorBoard event files of a ``compare`` sweep -> ``OUT/report/``
-(``report --compare DIR1 DIR2 ... --out OUT``: of several sweeps, see :mod:`~sb3_olpomdp.harness.report.compare`).
+(``report --compare DIR1 DIR2 ... --out OUT``: of several sweeps, see :mod:`~sb3_olpomdp.harness.report.compare`;
+on a suite, every task's report and the cross-task one: :mod:`~sb3_olpomdp.harness.report.cross_task`).
 
 Written files:
 
