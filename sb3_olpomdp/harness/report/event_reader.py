@@ -16,7 +16,7 @@ summary form); for a tag logged twice at one step, the later record wins (as ``r
 from __future__ import annotations
 
 import struct
-from collections.abc import Iterable
+from collections.abc import Callable, Iterable
 from pathlib import Path
 
 import numpy as np
@@ -27,7 +27,7 @@ _CRC = struct.Struct("<I")
 _MASK_DELTA = 0xA282EAD8
 
 
-def _crc32c() -> object:
+def _crc32c() -> Callable[[bytes], int]:
     try:
         import google_crc32c
 
@@ -55,7 +55,8 @@ def records(data: bytes, name: str) -> tuple[list[tuple[int, int]], str | None]:
     """
     if not data:
         return [], f"event file {name} is empty"
-    size, pos, out = len(data), 0, []
+    size, pos = len(data), 0
+    out: list[tuple[int, int]] = []
     while pos < size:
         if size - pos < 12:
             return out, f"event file {name} is truncated (a record at byte {pos} of {size} is cut off)"
@@ -98,7 +99,7 @@ def read_scalars(path: Path, tags: Iterable[str]) -> tuple[list[tuple[int, str, 
     needles = [t.encode() for t in wanted]
     data = Path(path).read_bytes()
     spans, problem = records(data, Path(path).name)
-    out = []
+    out: list[tuple[int, str, float, int]] = []
     if problem is not None:
         return out, problem
     for order, (start, end) in enumerate(spans):

@@ -20,12 +20,15 @@ seeded the same (:mod:`~sb3_olpomdp.harness.report.stratified`).
 
 from __future__ import annotations
 
-from collections.abc import Mapping
+from collections.abc import Hashable, Mapping
+from typing import TypeVar
 
 import numpy as np
 
 from sb3_olpomdp.harness.report.stratified import percentile_interval
 
+#: a pair's key (an algorithm name, or an ``(x, y)`` pair of names)
+_Key = TypeVar("_Key", bound=Hashable)
 #: replicates counted at once
 CHUNK = 512
 
@@ -82,8 +85,8 @@ def bootstrap_improvement(
 
 
 def improvement_intervals(
-    pairs: Mapping[str, tuple[np.ndarray, np.ndarray]], reps: int, rng: np.random.RandomState, size: float = 0.95
-) -> dict[str, tuple[float, float, float]]:
+    pairs: Mapping[_Key, tuple[np.ndarray, np.ndarray]], reps: int, rng: np.random.RandomState, size: float = 0.95
+) -> dict[_Key, tuple[float, float, float]]:
     """``{pair: (P(X > Y), low, high)}`` for every pair, bootstrapped in the mapping's order (as rliable's
     ``get_interval_estimates(pairs, probability_of_improvement)`` does).
 
@@ -92,7 +95,7 @@ def improvement_intervals(
     :param rng: a legacy ``RandomState``
     :param size: the interval's coverage
     """
-    out = {}
+    out: dict[_Key, tuple[float, float, float]] = {}
     for key, (x, y) in pairs.items():
         low, high = percentile_interval(bootstrap_improvement(x, y, reps, rng), size)
         out[key] = (probability_of_improvement(x, y), float(low), float(high))

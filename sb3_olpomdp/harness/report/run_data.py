@@ -147,7 +147,7 @@ def with_all_seeds(conv: pd.DataFrame, spec: dict[str, Any], problems: list[RunP
 
 def startup_note(out: Path, spec: dict[str, Any]) -> str:
     """One sentence on what the wall clock counts, with each algo's median start-up seconds."""
-    per_algo = {}
+    per_algo: dict[str, list[float]] = {}
     for label, seed in expected_runs(spec):
         value = (read_result(Path(out) / label / f"seed-{seed}") or {}).get("startup_seconds")
         if isinstance(value, (int, float)) and not isinstance(value, bool) and np.isfinite(value):

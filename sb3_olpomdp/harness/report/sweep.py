@@ -182,7 +182,7 @@ def _write_report(out: Path, strict: bool) -> tuple[Path, list[RunProblem]]:
     _check_problems(out, problems, strict)
     if table.empty:
         raise UsageError(
-            f"no run under {str(out)!r} could be read in full: " + "; ".join(map(str, problems or ["no runs"]))
+            f"no run under {str(out)!r} could be read in full: " + "; ".join([str(p) for p in problems] or ["no runs"])
         )
     report_dir = out / REPORT_DIR
     try:

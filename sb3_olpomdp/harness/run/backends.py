@@ -99,7 +99,7 @@ def run_in_subprocess(task: dict[str, Any], stop: threading.Event | None = None)
 
 def run_local(tasks: list[dict[str, Any]], jobs: int = 1, progress: bool = True) -> list[dict[str, Any]]:
     """Run ``tasks`` with at most ``jobs`` processes at once."""
-    results = []
+    results: list[dict[str, Any]] = []
     stop = threading.Event()
     pool = ThreadPoolExecutor(max_workers=jobs)
     try:
@@ -107,6 +107,7 @@ def run_local(tasks: list[dict[str, Any]], jobs: int = 1, progress: bool = True)
             futures = {pool.submit(run_in_subprocess, t, stop): t for t in tasks}
             for fut in as_completed(futures):
                 result = fut.result()
+                assert result is not None, "stop is set only after this loop, so every run returns its result"
                 results.append(result)
                 bar.set_postfix_str(f"{result['label']}/seed-{result['seed']}: {result['status']}")
                 bar.update(1)
@@ -121,7 +122,9 @@ def run_local(tasks: list[dict[str, Any]], jobs: int = 1, progress: bool = True)
 
 def _ray_task(task: dict[str, Any]) -> dict[str, Any]:
     """Body of the Ray remote task: the same fresh-process run as the local backend."""
-    return run_in_subprocess(task)
+    result = run_in_subprocess(task)
+    assert result is not None, "without a stop event every run returns its result"
+    return result
 
 
 def run_ray(

@@ -237,17 +237,21 @@ def compare_main(argv: Sequence[str]) -> int:
     import_gym_packages(args.gym_packages)
     spec = load_any_spec(resolve_spec_path(args.spec))
     suite = isinstance(spec, SuiteSpec)
-    if suite:
+    if isinstance(spec, SuiteSpec):
         print("\n".join(skipped_cells(spec)) or "every (task, algo) cell of the suite runs")
     if args.plan:
         from sb3_olpomdp.harness.run.plan import plan_main
 
         return plan_main(spec, args.jobs)
     out = Path(args.out) if args.out else Path("runs") / spec.name
-    run, tasks_of = (run_suite, suite_tasks) if suite else (run_compare, make_tasks)
+
+    def tasks_of(spec: ComparisonSpec | SuiteSpec, out: Path) -> list[RunTask]:
+        return suite_tasks(spec, out) if isinstance(spec, SuiteSpec) else make_tasks(spec, out)
+
     try:
         with stop_on_signals():
-            results = run(spec, out, args.jobs, args.backend, args.ray_address, args.resume, not args.no_progress)
+            sweep = (args.jobs, args.backend, args.ray_address, args.resume, not args.no_progress)
+            results = run_suite(spec, out, *sweep) if isinstance(spec, SuiteSpec) else run_compare(spec, out, *sweep)
     except SweepInterrupted as err:
         print(f"sb3-olpomdp compare: {interrupted_summary(err, tasks_of(spec, out))}; continue with: "
               f"sb3-olpomdp compare {args.spec} --out {out} --resume", file=sys.stderr)  # fmt: skip

@@ -150,9 +150,9 @@ def run_cell(
     start = time.perf_counter()
     last_save, chunks = start, 0
 
-    def save() -> None:
+    def save(path: Path) -> None:
         state = {f"engine_{k}": v for k, v in engine.state_dict().items()}
-        write_npz_atomic(checkpoint, meta=json.dumps(meta), binned=binned, done=done,
+        write_npz_atomic(path, meta=json.dumps(meta), binned=binned, done=done,
                          seconds=seconds_before + time.perf_counter() - start, **state)  # fmt: skip
 
     with deferred():  # SIGINT/SIGTERM are raised between engine calls, after a checkpoint
@@ -169,7 +169,7 @@ def run_cell(
             stop = max_chunks is not None and chunks >= max_chunks and done < episodes
             now = time.perf_counter()
             if checkpoint is not None and (now - last_save >= period or done >= episodes or stop):
-                save()
+                save(checkpoint)
                 last_save = now
             if stop:
                 return None
@@ -177,7 +177,7 @@ def run_cell(
                 check()
             except SweepInterrupted:
                 if checkpoint is not None:
-                    save()
+                    save(checkpoint)
                 raise
     return binned, engine.theta, seconds_before + time.perf_counter() - start
 
@@ -220,7 +220,9 @@ def train_cell(task: RunTask, t_start: float) -> dict[str, Any]:
         numba.set_num_threads(int(threads))
     run_dir = Path(task.run_dir)
     t_call = time.perf_counter()
-    binned, theta, seconds = run_cell(task, checkpoint=run_dir / PARTIAL_FILE)
+    trained = run_cell(task, checkpoint=run_dir / PARTIAL_FILE)
+    assert trained is not None, "run_cell returns None only when max_chunks stops it"
+    binned, theta, seconds = trained
     settings = task.extra["multirun"]
     meta = cell_meta(task) | {"seconds": round(seconds, 1), "env_steps": int(settings["runs"]) * task.n_timesteps}
     save_cell(run_dir / CELL_FILE, meta, binned, theta)

@@ -30,7 +30,7 @@ import sys
 import tempfile
 import time
 from pathlib import Path
-from typing import Any
+from typing import Any, cast
 
 import pandas as pd
 
@@ -102,13 +102,16 @@ def calibrate(task: RunTask, seconds: float = CALIBRATION_SECONDS) -> Calibratio
         learned = time.perf_counter() - stop.t0
         steps = max(int(model.num_timesteps), 1)
         t1 = time.perf_counter()
-        _, lengths = evaluate_policy(
-            model,
-            eval_env,
-            n_eval_episodes=1,
-            deterministic=task.deterministic,
-            return_episode_rewards=True,
-            warn=False,
+        _, lengths = cast(  # the per-episode (rewards, lengths) lists: return_episode_rewards=True
+            "tuple[list[float], list[int]]",
+            evaluate_policy(
+                model,
+                eval_env,
+                n_eval_episodes=1,
+                deterministic=task.deterministic,
+                return_episode_rewards=True,
+                warn=False,
+            ),
         )
         eval_seconds = time.perf_counter() - t1
         env.close()

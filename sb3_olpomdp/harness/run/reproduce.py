@@ -155,8 +155,10 @@ def _check_run_options(args: argparse.Namespace) -> None:
     if args.threads is not None:
         import numba
 
-        if not 1 <= args.threads <= numba.config.NUMBA_NUM_THREADS:
-            raise UsageError(f"--threads {args.threads}: allowed 1..{numba.config.NUMBA_NUM_THREADS}")
+        # numba.core.config sets NUMBA_NUM_THREADS through globals(), which its inline types cannot show
+        most: int = numba.config.NUMBA_NUM_THREADS  # type: ignore[attr-defined]
+        if not 1 <= args.threads <= most:
+            raise UsageError(f"--threads {args.threads}: allowed 1..{most}")
     if args.jobs < 1:
         raise UsageError(f"--jobs must be >= 1, got {args.jobs}")
     if args.ray_address and args.backend != "ray":

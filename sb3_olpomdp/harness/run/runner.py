@@ -31,7 +31,7 @@ import time
 import traceback
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import Any, cast
 
 from sb3_olpomdp.harness.run.atomic import write_json_atomic, write_text_atomic
 from sb3_olpomdp.harness.run.interrupts import SweepInterrupted, stop_on_signals
@@ -112,18 +112,22 @@ def _make_eval_callback(eval_env: Any, task: RunTask):  # noqa: ANN202
             t = time.perf_counter()
             if self.model.get_vec_normalize_env() is not None:  # evaluate with the current obs statistics
                 sync_envs_normalization(self.training_env, eval_env)
-            mean, std = evaluate_policy(
-                self.model,
-                eval_env,
-                n_eval_episodes=task.n_eval_episodes,
-                deterministic=task.deterministic,
-                warn=False,
+            mean, std = cast(  # the (mean, std) pair: return_episode_rewards is left False
+                "tuple[float, float]",
+                evaluate_policy(
+                    self.model,
+                    eval_env,
+                    n_eval_episodes=task.n_eval_episodes,
+                    deterministic=task.deterministic,
+                    warn=False,
+                ),
             )
             self.eval_seconds += time.perf_counter() - t
             self.last_eval_step = self.num_timesteps
             self.last_mean = float(mean)
             self.logger.record("eval/mean_reward", float(mean))
             self.logger.record("eval/std_reward", float(std))
+            assert self.t0 is not None, "_on_training_start sets t0 before the first evaluation"
             self.logger.record("eval/elapsed_seconds", time.perf_counter() - self.t0)
             self.logger.record("eval/eval_seconds", self.eval_seconds)
             self.logger.dump(self.num_timesteps)
@@ -186,11 +190,12 @@ def make_sb3_model(task: RunTask) -> tuple[Any, Any, Any, dict[str, Any] | None]
     if "render_mode" not in env_kwargs and "rgb_array" not in _render_modes(task.env):
         env_kwargs["render_mode"] = None  # make_vec_env asks for rgb_array, which such an env refuses
     env = make_vec_env(task.env, n_envs=n_envs, seed=task.seed, env_kwargs=env_kwargs)
-    eval_env = Monitor(gym.make(task.env, **{**task.env_kwargs, **task.eval_env_kwargs}))
-    eval_env.reset(seed=task.seed + 10_000)
+    monitor = Monitor(gym.make(task.env, **{**task.env_kwargs, **task.eval_env_kwargs}))
+    monitor.reset(seed=task.seed + 10_000)
+    eval_env: Monitor | VecNormalize = monitor
     if normalize is not None:  # rl-zoo3's `normalize`: VecNormalize on the training env, synced to eval
         env = VecNormalize(env, **normalize)
-        eval_env = VecNormalize(DummyVecEnv([lambda: eval_env]), training=False, norm_reward=False)
+        eval_env = VecNormalize(DummyVecEnv([lambda: monitor]), training=False, norm_reward=False)
         eval_env.seed(task.seed + 10_000)
     cls = algo_class(task.algo)
     model = cls(policy, env, seed=task.seed, tensorboard_log=task.run_dir, verbose=0, device="cpu", **kwargs)

@@ -51,7 +51,7 @@ def check_policy_kwargs(label: str, algo: str, policy: Any, policy_kwargs: Any) 
     from sb3_olpomdp.harness.zoo.commands import algo_class
 
     aliases = getattr(algo_class(algo), "policy_aliases", {})
-    policy_class = aliases.get(policy) if isinstance(policy, str) else policy
+    policy_class: type[object] | None = aliases.get(policy) if isinstance(policy, str) else policy
     if not isinstance(policy_class, type):
         raise UsageError(f"algos.{label}: {algo} has no policy {policy!r}; allowed: {', '.join(aliases)}")
     if policy_kwargs is None:

@@ -47,8 +47,13 @@ MAX_CHARS = 10_000
 #: deepest syntax tree parsed (``1+1+...`` nests one level per term)
 MAX_DEPTH = 50
 _BUILTIN_CALLS: dict[str, Callable[..., Any]] = {"dict": dict, "list": list, "tuple": tuple}
-_BIN_OPS = {ast.Add: operator.add, ast.Sub: operator.sub, ast.Mult: operator.mul, ast.Div: operator.truediv}
-_UNARY_OPS = {ast.USub: operator.neg, ast.UAdd: operator.pos}
+_BIN_OPS: dict[type[ast.operator], Callable[[Any, Any], Any]] = {
+    ast.Add: operator.add,
+    ast.Sub: operator.sub,
+    ast.Mult: operator.mul,
+    ast.Div: operator.truediv,
+}
+_UNARY_OPS: dict[type[ast.unaryop], Callable[[Any], Any]] = {ast.USub: operator.neg, ast.UAdd: operator.pos}
 
 
 class _Rejected(Exception):
@@ -96,9 +101,10 @@ def _value(node: ast.AST) -> Any:  # noqa: C901, PLR0911 - one branch per allowe
         items = [_value(e) for e in node.elts]
         return items if isinstance(node, ast.List) else tuple(items)
     if isinstance(node, ast.Dict):
-        if any(k is None for k in node.keys):
+        keys = [k for k in node.keys if k is not None]
+        if len(keys) != len(node.keys):
             raise _Rejected("'**' in a dict literal is not allowed")
-        return {_value(k): _value(v) for k, v in zip(node.keys, node.values)}
+        return {_value(k): _value(v) for k, v in zip(keys, node.values)}
     if isinstance(node, ast.UnaryOp) and type(node.op) in _UNARY_OPS:
         operand = _value(node.operand)
         if _number(operand):
@@ -119,12 +125,13 @@ def _call(node: ast.Call) -> Any:
     name = node.func.id if isinstance(node.func, ast.Name) else None
     if name not in _BUILTIN_CALLS:
         raise _Rejected(f"calling {ast.unparse(node.func)!r} is not allowed (only {', '.join(_BUILTIN_CALLS)})")
-    if any(kw.arg is None for kw in node.keywords):
+    kwargs = [(kw.arg, kw.value) for kw in node.keywords if kw.arg is not None]
+    if len(kwargs) != len(node.keywords):
         raise _Rejected("'**' in a call is not allowed")
     args = [_value(a) for a in node.args]
     if len(args) > 1 or (name != "dict" and node.keywords):
         raise _Rejected(f"{ast.unparse(node)!r} is not allowed: {name}() takes one literal")
-    return _BUILTIN_CALLS[name](*args, **{kw.arg: _value(kw.value) for kw in node.keywords})
+    return _BUILTIN_CALLS[name](*args, **{arg: _value(value) for arg, value in kwargs})
 
 
 def _short(text: str, limit: int = 80) -> str:
@@ -141,7 +148,7 @@ def _check_bounds(key: str, text: str) -> ast.Expression:
         tree = ast.parse(text.strip(), mode="eval")
     except (RecursionError, MemoryError):
         raise UsageError(too_big.format(f"nested deeper than {MAX_DEPTH}")) from None
-    stack = [(tree.body, 1)]
+    stack: list[tuple[ast.AST, int]] = [(tree.body, 1)]
     while stack:  # iterative, so that the check itself cannot overflow the stack
         node, depth = stack.pop()
         if depth > MAX_DEPTH:

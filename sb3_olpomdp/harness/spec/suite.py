@@ -33,6 +33,7 @@ from __future__ import annotations
 
 import dataclasses
 import re
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -181,7 +182,7 @@ def cannot_run(algo: str, env: Any) -> str | None:
     """
     from sb3_olpomdp.harness.zoo.commands import algo_class
 
-    cls = algo_class(algo)
+    cls: Callable[..., object] = algo_class(algo)  # the concrete algorithms take _init_setup_model
     policy = next(iter(getattr(cls, "policy_aliases", {}).values()), None)
     if policy is None:  # pragma: no cover - every SB3 algorithm names its policies
         return None
@@ -206,7 +207,7 @@ def _budgets(where: str, raw: Any, labels: list[str]) -> int | dict[str, int]:
         missing = [label for label in labels if label not in raw and "default" not in raw]
         if missing:
             raise UsageError(f"spec key {where!r} has no budget for {missing[0]!r} (give it, or a 'default')")
-        return {label: raw.get(label, raw.get("default")) for label in labels}
+        return {label: raw[label] if label in raw else raw["default"] for label in labels}
     return raw
 
 

@@ -19,9 +19,13 @@ import os
 import sys
 from collections.abc import Iterator, Sequence
 from pathlib import Path
+from typing import TYPE_CHECKING, NoReturn
 
 from sb3_olpomdp.errors import UsageError
 from sb3_olpomdp.harness.zoo.guard import guarded_zoo
+
+if TYPE_CHECKING:
+    from stable_baselines3.common.base_class import BaseAlgorithm
 
 #: name under which OLPOMDP is known to rl-zoo3
 ALGO_NAME = "olpomdp"
@@ -44,7 +48,7 @@ def comparisons_dir() -> Path:
     return _shipped("comparisons")
 
 
-def register_olpomdp() -> dict[str, type]:
+def register_olpomdp() -> dict[str, type[BaseAlgorithm]]:
     """Add OLPOMDP to rl-zoo3's algorithms (idempotent) and register the URIS and ``DropIn/*`` env ids.
 
     :return: rl-zoo3's ``ALGOS`` dict, now with ``"olpomdp"``.
@@ -91,7 +95,7 @@ def known_algos(name: str | None = None) -> list[str]:
     return sorted(set(_LIGHT_ALGOS) | set(register_olpomdp()))
 
 
-def algo_class(name: str) -> type:
+def algo_class(name: str) -> type[BaseAlgorithm]:
     """The algorithm class rl-zoo3 (with olpomdp) knows as ``name``."""
     import importlib
 
@@ -131,7 +135,7 @@ def _argparse_errors_as_usage_errors() -> Iterator[None]:
     """Make rl-zoo3's argparse errors raise :class:`UsageError` (one line, exit 2) instead of exiting."""
     original = argparse.ArgumentParser.error
 
-    def error(self: argparse.ArgumentParser, message: str) -> None:  # type: ignore[override]
+    def error(self: argparse.ArgumentParser, message: str) -> NoReturn:
         raise UsageError(message)
 
     argparse.ArgumentParser.error = error  # type: ignore[method-assign]
@@ -200,7 +204,7 @@ def _pop_trusted(argv: list[str]) -> list[str]:
     """Remove every ``--trust-module MODULE`` from ``argv`` and return the modules (checked names)."""
     from sb3_olpomdp.harness.zoo.allowlist import check_module_name
 
-    modules = []
+    modules: list[str] = []
     while True:
         module = _pop_option(argv, "--trust-module", what="a Python module name")
         if module is None:

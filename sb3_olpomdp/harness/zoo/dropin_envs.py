@@ -17,7 +17,7 @@ SB3 is imported only when an env is made: registering them costs nothing.
 
 from __future__ import annotations
 
-from typing import Any
+from typing import Any, cast
 
 import gymnasium as gym
 import numpy as np
@@ -37,7 +37,7 @@ class IdentityImage(gym.ObservationWrapper):
 
     def __init__(self, env: gym.Env, size: int = 36):
         super().__init__(env)
-        n = int(env.observation_space.n)
+        n = int(cast(spaces.Discrete, env.observation_space).n)
         side = int(np.ceil(np.sqrt(n)))
         cell = size // side
         self.images = np.zeros((n, size, size, 1), dtype=np.uint8)

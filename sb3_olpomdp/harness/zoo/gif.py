@@ -6,9 +6,14 @@ from __future__ import annotations
 import argparse
 from collections.abc import Sequence
 from pathlib import Path
+from typing import TYPE_CHECKING, cast
 
 from sb3_olpomdp.errors import UsageError, UsageParser
 from sb3_olpomdp.harness.spec.expressions import parse_expression
+
+if TYPE_CHECKING:
+    import numpy as np
+    import numpy.typing as npt
 
 
 def _parser() -> argparse.ArgumentParser:
@@ -50,11 +55,12 @@ def record_gif(argv: Sequence[str], gif_path: str) -> Path:
     env = gym.make(args.env, render_mode="rgb_array", **env_kwargs)
     model = ALGOS[args.algo].load(model_path, device="cpu")
     obs, _ = env.reset(seed=args.seed)
-    frames = [env.render()]
+    # each frame is an RGB array (the env is made with render_mode="rgb_array")
+    frames: list[npt.ArrayLike] = [cast("np.ndarray", env.render())]
     for _ in range(args.n_timesteps):
         action, _ = model.predict(obs, deterministic=args.deterministic)
         obs, _, terminated, truncated, _ = env.step(action)
-        frames.append(env.render())
+        frames.append(cast("np.ndarray", env.render()))
         if terminated or truncated:
             obs, _ = env.reset()
     env.close()
