@@ -112,16 +112,19 @@ def write_compare_report(dirs: Sequence[Path], out: Path) -> Path:
     return render_report(Path(out) / REPORT_DIR, merged, table, failed, "\n".join(header))
 
 
-def _write_multirun_compare(dirs: list[Path], specs: dict[Path, dict[str, Any]], kinds: dict[Path, bool],
-                            out: Path) -> Path:  # fmt: skip
+def _write_multirun_compare(
+    dirs: list[Path], specs: dict[Path, dict[str, Any]], kinds: dict[Path, bool], out: Path
+) -> Path:
     """``--compare`` of ``multirun`` sweeps: the cells of every folder in one multi-run report (``reproduce``'s
     tables, curves and figures), each cell named ``<folder>/<cell>``; cells not finished are named and left out."""
     from sb3_olpomdp.harness.report.multirun import load_sweep_cells, write_loaded_cells
 
     single = [str(d) for d, multirun in kinds.items() if not multirun]
     if single:
-        raise UsageError(f"--compare mixes multirun sweeps with runs of single learners ({', '.join(single)}): "
-                         "compare multirun sweeps with multirun sweeps")  # fmt: skip
+        raise UsageError(
+            f"--compare mixes multirun sweeps with runs of single learners ({', '.join(single)}): "
+            "compare multirun sweeps with multirun sweeps"
+        )
     cells, labels, problems = [], [], []
     for d, tag in zip(dirs, folder_tags(dirs), strict=True):
         found, names, missing = load_sweep_cells(d, specs[d])

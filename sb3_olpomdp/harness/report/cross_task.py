@@ -193,8 +193,17 @@ def improvement_table(scores: pd.DataFrame, algos: list[str], groups: dict[str, 
                 pairs[(x, y)] = (score_array(scores, x, both)[0], score_array(scores, y, both)[0])
                 common[(x, y)] = len(both)
         for (x, y), (p, low, high) in improvement_intervals(pairs, N_BOOT, rng).items():
-            rows.append({"group": group, "algo_x": x, "algo_y": y, "n_tasks": common[(x, y)], "p_x_better": p,
-                         "ci_low": low, "ci_high": high})  # fmt: skip
+            rows.append(
+                {
+                    "group": group,
+                    "algo_x": x,
+                    "algo_y": y,
+                    "n_tasks": common[(x, y)],
+                    "p_x_better": p,
+                    "ci_low": low,
+                    "ci_high": high,
+                }
+            )
     return pd.DataFrame(rows, columns=["group", "algo_x", "algo_y", "n_tasks", "p_x_better", "ci_low", "ci_high"])
 
 
@@ -223,8 +232,17 @@ def profile_table(scores: pd.DataFrame, algos: list[str], tasks: list[str]) -> p
             continue
         s, _ = score_array(scores, algo, ran)
         low, high = percentile_interval(bootstrap(s, lambda x: fraction_above(x, taus), N_BOOT, rng))
-        frames.append(pd.DataFrame({"algo": algo, "tau": taus, "fraction": fraction_above(s[None], taus)[0],
-                                    "ci_low": low, "ci_high": high}))  # fmt: skip
+        frames.append(
+            pd.DataFrame(
+                {
+                    "algo": algo,
+                    "tau": taus,
+                    "fraction": fraction_above(s[None], taus)[0],
+                    "ci_low": low,
+                    "ci_high": high,
+                }
+            )
+        )
     return pd.concat(frames, ignore_index=True)
 
 
@@ -265,8 +283,18 @@ def efficiency_table(tasks: list[TaskData], scores: pd.DataFrame, algos: list[st
             columns.append(np.stack([by_name[name].normalise(_at(runs[runs["seed"] == s], x, grid)) for s in kept]))
         curves = np.stack(columns, axis=1)  # (runs, tasks, points)
         low, high = percentile_interval(bootstrap(curves, iqm, N_BOOT, rng))
-        frames.append(pd.DataFrame({"algo": algo, "x": grid, "iqm": iqm(curves[None])[0], "ci_low": low,
-                                    "ci_high": high, "n_tasks": len(ran)}))  # fmt: skip
+        frames.append(
+            pd.DataFrame(
+                {
+                    "algo": algo,
+                    "x": grid,
+                    "iqm": iqm(curves[None])[0],
+                    "ci_low": low,
+                    "ci_high": high,
+                    "n_tasks": len(ran),
+                }
+            )
+        )
     return pd.concat(frames, ignore_index=True)
 
 
@@ -322,8 +350,11 @@ def task_markdown(task: TaskData) -> str:
             ("steps", tables.human_count, "env steps"),
             ("seconds", tables.human_seconds, "wall-clock"),
         ):
-            row[f"{title} to {threshold:g}: median [95% CI]"] = tables.NA if c is None else _interval(
-                c[f"{name}_median"], c[f"{name}_median_ci_low"], c[f"{name}_median_ci_high"], fmt)  # fmt: skip
+            row[f"{title} to {threshold:g}: median [95% CI]"] = (
+                tables.NA
+                if c is None
+                else _interval(c[f"{name}_median"], c[f"{name}_median_ci_low"], c[f"{name}_median_ci_high"], fmt)
+            )
         row["hyperparameters"] = entries.get(algo, {}).get("hyperparams_source") or tables.NA
         rows.append(row)
     kwargs = f", env_kwargs `{spec['env_kwargs']}`" if spec.get("env_kwargs") else ""
@@ -381,9 +412,14 @@ def write_suite_report(out: Path, spec: dict[str, Any], strict: bool = False) ->
     steps = efficiency_table(tasks, scores, algos, "step")
     seconds = efficiency_table(tasks, scores, algos, "elapsed_seconds")
     dropped = sorted({d for a in algos for d in score_array(scores, a, tasks_of(scores, a, groups[ALL_TASKS]))[1]})
-    for name, df in (("scores", scores), ("aggregates", agg), ("probability_of_improvement", poi),
-                     ("performance_profiles", profiles), ("sample_efficiency_steps", steps),
-                     ("sample_efficiency_seconds", seconds)):  # fmt: skip
+    for name, df in (
+        ("scores", scores),
+        ("aggregates", agg),
+        ("probability_of_improvement", poi),
+        ("performance_profiles", profiles),
+        ("sample_efficiency_steps", steps),
+        ("sample_efficiency_seconds", seconds),
+    ):
         df.to_csv(report_dir / f"{name}.csv", index=False)
     figures = plot_suite(report_dir, str(spec.get("name", "")), agg, poi, profiles, steps, seconds, algos)
     write_suite_tensorboard(report_dir, spec, agg, poi, profiles, steps, seconds)
@@ -392,8 +428,11 @@ def write_suite_report(out: Path, spec: dict[str, Any], strict: bool = False) ->
     per_task = "\n\n".join(task_markdown(t) for t in tasks)
     write_text_atomic(report_dir / "tasks.md", per_task + "\n")
     page = _page(Path(out), spec, tasks, agg, poi, groups, figures, per_task)
-    left = [f"- {p}" for p in problems] + missing + [f"- {d}: left out of the aggregates (fewer runs on another "
-                                                     "task)" for d in dropped]  # fmt: skip
+    left = (
+        [f"- {p}" for p in problems]
+        + missing
+        + [f"- {d}: left out of the aggregates (fewer runs on another task)" for d in dropped]
+    )
     if left:
         page += ["## Runs left out", "", *left, ""]
     write_text_atomic(report_dir / "report.md", "\n".join(page))
@@ -444,9 +483,17 @@ def _page(
             "",
         ]
     lines += [f"![{title}]({path})" for title, path in figures.items()]
-    lines += ["", "Sample-efficiency curves: a run's score at x is its last evaluation at or before x (its final "
-              "one after its end), so every task counts at every x.", "",
-              f"In TensorBoard: `tensorboard --logdir {out}` (run `report/tb/suite/<algo>`, the "
-              "custom-scalars layout `suite: ...`, and each task's `<task>/report/tb/`).", "",
-              "## Per task", "", per_task, ""]  # fmt: skip
+    lines += [
+        "",
+        "Sample-efficiency curves: a run's score at x is its last evaluation at or before x (its final "
+        "one after its end), so every task counts at every x.",
+        "",
+        f"In TensorBoard: `tensorboard --logdir {out}` (run `report/tb/suite/<algo>`, the "
+        "custom-scalars layout `suite: ...`, and each task's `<task>/report/tb/`).",
+        "",
+        "## Per task",
+        "",
+        per_task,
+        "",
+    ]
     return lines

@@ -47,8 +47,14 @@ def plot_aggregates(agg: pd.DataFrame, algos: list[str], title: str, path: Path)
     for ax, metric in zip(axes, AGGREGATES):
         for i, algo in enumerate(order):
             r = g.loc[algo]
-            ax.plot([r[f"{metric}_ci_low"], r[f"{metric}_ci_high"]], [i, i], color=colors[algo], lw=6, alpha=0.6,
-                    solid_capstyle="butt")  # fmt: skip
+            ax.plot(
+                [r[f"{metric}_ci_low"], r[f"{metric}_ci_high"]],
+                [i, i],
+                color=colors[algo],
+                lw=6,
+                alpha=0.6,
+                solid_capstyle="butt",
+            )
             ax.plot([r[metric]], [i], "|", color="k", ms=14, mew=2)
         ax.set_title(TITLES[metric], fontsize=11)
         ax.grid(axis="x", alpha=0.3)
@@ -98,8 +104,15 @@ def plot_improvement(poi: pd.DataFrame, algos: list[str], title: str, path: Path
         i, j = order.index(r.algo_x), order.index(r.algo_y)
         matrix[i, j] = r.p_x_better
         color = "white" if abs(r.p_x_better - 0.5) > 0.3 else "black"  # readable on the dark ends of the map
-        ax.text(j, i, f"{r.p_x_better:.2f}\n[{r.ci_low:.2f}, {r.ci_high:.2f}]", ha="center", va="center",
-                fontsize=8, color=color)  # fmt: skip
+        ax.text(
+            j,
+            i,
+            f"{r.p_x_better:.2f}\n[{r.ci_low:.2f}, {r.ci_high:.2f}]",
+            ha="center",
+            va="center",
+            fontsize=8,
+            color=color,
+        )
     image = ax.imshow(matrix, cmap="RdBu", vmin=0, vmax=1)
     ax.set_xticks(range(k), order, rotation=30, ha="right", fontsize=9)
     ax.set_yticks(range(k), order, fontsize=9)

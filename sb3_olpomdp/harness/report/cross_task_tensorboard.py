@@ -76,8 +76,16 @@ def _write_algo(
             writer.add_scalar(f"{PROFILE}/{tag}", float(v), step, walltime=base)
     for r in agg[agg["algo"] == algo].to_dict("records"):
         for metric in AGGREGATES:
-            _triple(writer, _final_prefix(r["group"], all_tasks), metric, r[metric], r[f"{metric}_ci_low"],
-                    r[f"{metric}_ci_high"], 0, base)  # fmt: skip
+            _triple(
+                writer,
+                _final_prefix(r["group"], all_tasks),
+                metric,
+                r[metric],
+                r[f"{metric}_ci_low"],
+                r[f"{metric}_ci_high"],
+                0,
+                base,
+            )
     for r in poi[(poi["algo_x"] == algo) & (poi["group"] == all_tasks)].itertuples():
         _triple(writer, f"{ROOT}/improvement", f"over_{_slug(r.algo_y)}", r.p_x_better, r.ci_low, r.ci_high, 0, base)
 
@@ -98,8 +106,10 @@ def layout_summary(layout: dict[str, dict[str, list[Any]]]) -> Any:
             if kind == "Multiline":
                 built.append(layout_pb2.Chart(title=chart, multiline=layout_pb2.MultilineChartContent(tag=tags)))
                 continue
-            series = [layout_pb2.MarginChartContent.Series(value=tags[i], lower=tags[i + 1], upper=tags[i + 2])
-                      for i in range(0, len(tags), 3)]  # fmt: skip
+            series = [
+                layout_pb2.MarginChartContent.Series(value=tags[i], lower=tags[i + 1], upper=tags[i + 2])
+                for i in range(0, len(tags), 3)
+            ]
             built.append(layout_pb2.Chart(title=chart, margin=layout_pb2.MarginChartContent(series=series)))
         categories.append(layout_pb2.Category(title=title, chart=built))
     proto = layout_pb2.Layout(category=categories).SerializeToString()

@@ -47,8 +47,9 @@ def bootstrap_ci(
         return np.nan, np.nan
     if len(values) == 1:
         return float(values[0]), float(values[0])
-    result = stats.bootstrap((values,), statistic, n_resamples=n_boot, method="percentile", vectorized=True,
-                             rng=np.random.default_rng(seed))  # fmt: skip
+    result = stats.bootstrap(
+        (values,), statistic, n_resamples=n_boot, method="percentile", vectorized=True, rng=np.random.default_rng(seed)
+    )
     return float(result.confidence_interval.low), float(result.confidence_interval.high)
 
 
@@ -89,12 +90,21 @@ def _aggregate(samples: pd.DataFrame, x: str) -> pd.DataFrame:
     if samples.empty:
         return pd.DataFrame(columns=CURVE_COLUMNS)
     grouped = samples.groupby(["algo", x], sort=True)
-    stats = grouped.agg(mean=("mean_reward", "mean"), n_runs=("seed", "nunique"),
-                        elapsed_seconds=("elapsed_seconds", "mean")).reset_index()  # fmt: skip
+    stats = grouped.agg(
+        mean=("mean_reward", "mean"), n_runs=("seed", "nunique"), elapsed_seconds=("elapsed_seconds", "mean")
+    ).reset_index()
     cis = bootstrap_cis([g.to_numpy() for _, g in grouped["mean_reward"]])
-    out = pd.DataFrame({"algo": stats["algo"], "x": stats[x].astype(float), "mean": stats["mean"].astype(float),
-                        "ci_low": cis[:, 0], "ci_high": cis[:, 1], "n_runs": stats["n_runs"].astype(int),
-                        "elapsed_seconds": stats["elapsed_seconds"].astype(float)})  # fmt: skip
+    out = pd.DataFrame(
+        {
+            "algo": stats["algo"],
+            "x": stats[x].astype(float),
+            "mean": stats["mean"].astype(float),
+            "ci_low": cis[:, 0],
+            "ci_high": cis[:, 1],
+            "n_runs": stats["n_runs"].astype(int),
+            "elapsed_seconds": stats["elapsed_seconds"].astype(float),
+        }
+    )
     return out[CURVE_COLUMNS]
 
 

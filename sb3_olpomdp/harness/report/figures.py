@@ -69,8 +69,9 @@ def _plot_one(
     ax.set_xlabel(xlabel + (" (log scale)" if log else ""))
     ax.set_ylabel("evaluation return (mean over episodes)")
     ax.set_title(f"{title}: mean over seeds, 95% CI; ◆ median time to threshold", fontsize=10)
-    ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=8, title="algo (reached threshold)",
-              title_fontsize=8)  # fmt: skip
+    ax.legend(
+        loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=8, title="algo (reached threshold)", title_fontsize=8
+    )
     fig.tight_layout()
     fig.savefig(path, dpi=120)
     plt.close(fig)
@@ -101,11 +102,25 @@ def plot_curves(
     converged = {a: f"{int(r.n_converged)}/{int(r.n_seeds)}" for a, r in c.iterrows()}
     return [
         _plot_one(
-            steps_curve, c["steps_median"].to_dict(), converged, order, threshold, "env steps", human_count, title,
+            steps_curve,
+            c["steps_median"].to_dict(),
+            converged,
+            order,
+            threshold,
+            "env steps",
+            human_count,
+            title,
             report_dir / "learning_curves_steps.png",
         ),
         _plot_one(
-            seconds_curve, c["seconds_median"].to_dict(), converged, order, threshold, "wall-clock seconds",
-            human_seconds, title, report_dir / "learning_curves_seconds.png",
+            seconds_curve,
+            c["seconds_median"].to_dict(),
+            converged,
+            order,
+            threshold,
+            "wall-clock seconds",
+            human_seconds,
+            title,
+            report_dir / "learning_curves_seconds.png",
         ),
-    ]  # fmt: skip
+    ]

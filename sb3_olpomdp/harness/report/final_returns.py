@@ -40,9 +40,19 @@ def final_return_tables(per_seed: pd.DataFrame) -> tuple[pd.DataFrame, pd.DataFr
     for algo, s in scores.items():
         point = aggregates(s[None])[0]
         low, high = percentile_interval(bootstrap(s, aggregates, N_BOOT, rng))
-        rows.append({"algo": algo, "n_seeds": s.shape[0], "iqm": point[i_iqm], "iqm_ci_low": low[i_iqm],
-                     "iqm_ci_high": high[i_iqm], "mean": point[i_mean], "mean_ci_low": low[i_mean],
-                     "mean_ci_high": high[i_mean], "median": point[i_med]})  # fmt: skip
+        rows.append(
+            {
+                "algo": algo,
+                "n_seeds": s.shape[0],
+                "iqm": point[i_iqm],
+                "iqm_ci_low": low[i_iqm],
+                "iqm_ci_high": high[i_iqm],
+                "mean": point[i_mean],
+                "mean_ci_low": low[i_mean],
+                "mean_ci_high": high[i_mean],
+                "median": point[i_med],
+            }
+        )
     pairs = {(x, y): (scores[x], scores[y]) for x, y in itertools.permutations(scores, 2)}
     poi = [(x, y, *v) for (x, y), v in improvement_intervals(pairs, N_BOOT, rng).items()]
     return pd.DataFrame(rows), pd.DataFrame(poi, columns=POI_COLUMNS)

@@ -83,11 +83,22 @@ def curves_table(cells: Sequence[Cell], labels: Sequence[str] | None = None) -> 
         mean = binned.mean(axis=0)
         std = binned.std(axis=0, ddof=1) if binned.shape[0] > 1 else np.zeros_like(mean)
         q25, q75 = np.percentile(binned, [25, 75], axis=0)
-        frames.append(pd.DataFrame(
-            ({} if labels is None else {"cell": labels[c]})
-            | {"alpha": meta["alpha"], "beta": meta["beta"], "runs": binned.shape[0], "episode": episodes,
-               "mean": mean, "std": std, "sem": std / np.sqrt(binned.shape[0]), "q25": q25, "q75": q75}
-        ))  # fmt: skip
+        frames.append(
+            pd.DataFrame(
+                ({} if labels is None else {"cell": labels[c]})
+                | {
+                    "alpha": meta["alpha"],
+                    "beta": meta["beta"],
+                    "runs": binned.shape[0],
+                    "episode": episodes,
+                    "mean": mean,
+                    "std": std,
+                    "sem": std / np.sqrt(binned.shape[0]),
+                    "q25": q25,
+                    "q75": q75,
+                }
+            )
+        )
     return pd.concat(frames, ignore_index=True)
 
 
@@ -106,13 +117,22 @@ def summary_table(cells: Sequence[Cell], labels: Sequence[str] | None = None) ->
     for c, (meta, binned, _) in enumerate(cells):
         episodes = (np.arange(binned.shape[1]) + 1) * _points(meta)
         mean, last = binned.mean(axis=0), _converged(meta, binned)
-        rows.append(({} if labels is None else {"cell": labels[c]}) | dict(
-            alpha=meta["alpha"], beta=meta["beta"], runs=binned.shape[0], episodes=meta["episodes"],
-            converged_mean=float(last.mean()), converged_std=float(last.std(ddof=1)) if last.size > 1 else 0.0,
-            converged_best=float(last.max()), converged_worst=float(last.min()),
-            **{f"episodes_to_{int(-t)}": first_reach(episodes, mean, t) for t in THRESHOLDS},
-            seconds=meta.get("seconds", float("nan")), command=meta.get("command", ""),
-        ))  # fmt: skip
+        rows.append(
+            ({} if labels is None else {"cell": labels[c]})
+            | dict(
+                alpha=meta["alpha"],
+                beta=meta["beta"],
+                runs=binned.shape[0],
+                episodes=meta["episodes"],
+                converged_mean=float(last.mean()),
+                converged_std=float(last.std(ddof=1)) if last.size > 1 else 0.0,
+                converged_best=float(last.max()),
+                converged_worst=float(last.min()),
+                **{f"episodes_to_{int(-t)}": first_reach(episodes, mean, t) for t in THRESHOLDS},
+                seconds=meta.get("seconds", float("nan")),
+                command=meta.get("command", ""),
+            )
+        )
     order = ["alpha", "beta"] + ([] if labels is None else ["cell"])
     return pd.DataFrame(rows).sort_values(order, ascending=[True, False, True][: len(order)], kind="stable")
 
@@ -126,15 +146,21 @@ def summary_markdown(summary: pd.DataFrame) -> str:
     def episodes(v: float) -> str:
         return "never" if not np.isfinite(v) else f"{int(v):,}"
 
-    table = pd.DataFrame(({"cell": list(summary["cell"])} if "cell" in summary else {}) | {
-        "alpha": [f"{v:g}" for v in summary["alpha"]], "beta": [f"{v:g}" for v in summary["beta"]],
-        "runs": [str(v) for v in summary["runs"]],
-        "converged return (last 1000 ep.), mean ± std over runs": [
-            f"{m:.1f} ± {s:.1f}" for m, s in zip(summary["converged_mean"], summary["converged_std"], strict=True)],
-        "best / worst run": [
-            f"{b:.1f} / {w:.1f}" for b, w in zip(summary["converged_best"], summary["converged_worst"], strict=True)],
-        **{f"episodes to {int(t)}": [episodes(v) for v in summary[f"episodes_to_{int(-t)}"]] for t in THRESHOLDS},
-    })  # fmt: skip
+    table = pd.DataFrame(
+        ({"cell": list(summary["cell"])} if "cell" in summary else {})
+        | {
+            "alpha": [f"{v:g}" for v in summary["alpha"]],
+            "beta": [f"{v:g}" for v in summary["beta"]],
+            "runs": [str(v) for v in summary["runs"]],
+            "converged return (last 1000 ep.), mean ± std over runs": [
+                f"{m:.1f} ± {s:.1f}" for m, s in zip(summary["converged_mean"], summary["converged_std"], strict=True)
+            ],
+            "best / worst run": [
+                f"{b:.1f} / {w:.1f}" for b, w in zip(summary["converged_best"], summary["converged_worst"], strict=True)
+            ],
+            **{f"episodes to {int(t)}": [episodes(v) for v in summary[f"episodes_to_{int(-t)}"]] for t in THRESHOLDS},
+        }
+    )
     return markdown(table, compact=True) + "\n"
 
 
@@ -158,10 +184,15 @@ def _trajectory(out: Path, cells: Sequence[Cell], summary: pd.DataFrame) -> None
     meta, binned, theta = cells[best]
     run = int(np.argmax(_converged(meta, binned)))
     returns = plot_trajectory(
-        theta[run], meta["net_arch"], out / "fig9_trajectory.png", n_jumps=6, seed=0, obs_scale=meta.get("obs_scale"),
+        theta[run],
+        meta["net_arch"],
+        out / "fig9_trajectory.png",
+        n_jumps=6,
+        seed=0,
+        obs_scale=meta.get("obs_scale"),
         env_kwargs={"actions": meta.get("actions", "single"), "coefficients": meta.get("coefficients")},
         title=f"Fig. 9: run {run} of alpha={meta['alpha']:g}, beta={meta['beta']:g}; target jumps every 50 s",
-    )  # fmt: skip
+    )
     info = {"alpha": meta["alpha"], "beta": meta["beta"], "run": run, "returns": returns}
     write_text_atomic(out / "fig9_trajectory.json", json.dumps(info, indent=1))
 
@@ -242,8 +273,9 @@ def load_sweep_cells(out: Path, spec: dict[str, Any]) -> tuple[list[Cell], list[
     return cells, labels, problems
 
 
-def write_loaded_cells(report_dir: Path, cells: list[Cell], labels: list[str], problems: list[str], source: str,
-                       strict: bool = False) -> Path:  # fmt: skip
+def write_loaded_cells(
+    report_dir: Path, cells: list[Cell], labels: list[str], problems: list[str], source: str, strict: bool = False
+) -> Path:
     """:func:`write_multirun_report` of cells loaded by :func:`load_sweep_cells` into ``report_dir``; the cells that
     could not be read are printed as left out.
 

@@ -39,8 +39,14 @@ def plot_learning_curves(curves: pd.DataFrame, out_dir: Path) -> list[Path]:
             lines = [(f"beta = {beta:g}", g) for beta, g in sorted(group.groupby("beta"), key=lambda kv: -kv[0])]
         for (name, g), color in zip(lines, sns.color_palette(n_colors=len(lines)), strict=True):
             runs = int(g["runs"].iloc[0])
-            sns.lineplot(x=g["episode"].to_numpy(), y=g["mean"].to_numpy(), ax=ax, lw=1.2, color=color,
-                         label=f"{name} ({runs} runs)")  # fmt: skip
+            sns.lineplot(
+                x=g["episode"].to_numpy(),
+                y=g["mean"].to_numpy(),
+                ax=ax,
+                lw=1.2,
+                color=color,
+                label=f"{name} ({runs} runs)",
+            )
             ax.fill_between(g["episode"], g["mean"] - g["std"], g["mean"] + g["std"], color=color, alpha=0.15)
         ax.set_xlabel("episode")
         ax.set_ylabel("return per episode (bins of 50, mean over runs)")

@@ -54,8 +54,6 @@ RANK_NOTE = (
 )
 
 
-
-
 # ---------------------------------------------------------------------------------------------- reading
 def load_eval_table(out: Path) -> pd.DataFrame:
     """All evaluation scalars of the runs under ``out`` read in full (see :func:`run_data.load_runs`), as one
@@ -242,10 +240,14 @@ def render_report(
         report_dir / "convergence.md",
         f"Threshold: evaluation mean >= {threshold:g}. Medians/IQR/CIs over converged seeds only.\n\n{conv_md}\n",
     )
-    sections = {"short": short_md, "convergence": conv_md, "startup": startup,
-                "rliable": tables.markdown(tables.humanize(_in_order(agg, order))),
-                "improvement": tables.markdown(tables.humanize(poi)),
-                "per_seed": tables.markdown(tables.humanize(per_seed))}  # fmt: skip
+    sections = {
+        "short": short_md,
+        "convergence": conv_md,
+        "startup": startup,
+        "rliable": tables.markdown(tables.humanize(_in_order(agg, order))),
+        "improvement": tables.markdown(tables.humanize(poi)),
+        "per_seed": tables.markdown(tables.humanize(per_seed)),
+    }
     md = _report_page(f"# Report: {name}", header, threshold, report_dir, sections)
     if failed:
         md += ["## Runs left out (could not be read in full)", "", *failed, ""]
@@ -320,13 +322,21 @@ def report_main(argv: Sequence[str]) -> int:
     )
     p.add_argument("out", nargs="?", help="the --out folder of 'sb3-olpomdp compare'")
     p.add_argument(
-        "--compare", nargs="+", metavar="DIR", help="one report across several --out folders of 'sb3-olpomdp compare' "
+        "--compare",
+        nargs="+",
+        metavar="DIR",
+        help="one report across several --out folders of 'sb3-olpomdp compare' "
         "that share an env, evaluation env and threshold (written to --out)",
-    )  # fmt: skip
+    )
     p.add_argument("--out", dest="compare_out", metavar="OUT", help="with --compare: the report goes to OUT/report/")
     p.add_argument("--strict", action="store_true", help="fail (exit 2) if any run could not be read in full")
-    p.add_argument("--gym-packages", nargs="+", default=[], metavar="MODULE",
-                   help="modules to import first (the env packages of the sweep), as compare's flag")  # fmt: skip
+    p.add_argument(
+        "--gym-packages",
+        nargs="+",
+        default=[],
+        metavar="MODULE",
+        help="modules to import first (the env packages of the sweep), as compare's flag",
+    )
     args = p.parse_args(list(argv))
     from sb3_olpomdp.harness.spec.envs import import_gym_packages
 
@@ -346,6 +356,8 @@ def report_main(argv: Sequence[str]) -> int:
     if problems:
         print(f"{len(problems)} run(s) left out (could not be read in full; see report.md):")
         print("\n".join(f"  {p}" for p in problems))
-    print(f"report written to {report_dir} (full tables in report.md; in TensorBoard: tensorboard --logdir "
-          f"{report_dir.parent})")  # fmt: skip
+    print(
+        f"report written to {report_dir} (full tables in report.md; in TensorBoard: tensorboard --logdir "
+        f"{report_dir.parent})"
+    )
     return 0

@@ -66,7 +66,6 @@ def tensorboard_writer(path: Path, replace: bool = False) -> Any:
     return SummaryWriter(log_dir=str(path))
 
 
-
 def _write_curve(writer: Any, curve: pd.DataFrame, family: str, to_step: Any, base: float) -> None:
     """One algo's mean and CI on ``family/``; ``to_step`` maps the curve's ``x`` to an integer step."""
     for row in curve.itertuples(index=False):

@@ -33,8 +33,6 @@ from sb3_olpomdp.harness.spec.yaml_limits import read_yaml_file
 SPEC_COPY = "spec.yml"
 
 
-
-
 def build_parser() -> argparse.ArgumentParser:
     p = UsageParser(prog="sb3-olpomdp compare", description=__doc__.splitlines()[0])
     p.add_argument("spec", help="comparison spec (YAML)")
@@ -44,11 +42,19 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--ray-address", default=None, help="address of a running Ray cluster (default: start a local Ray)")
     p.add_argument("--resume", action="store_true", help="rerun only missing or failed runs")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
-    p.add_argument("--gym-packages", nargs="+", default=[], metavar="MODULE",
-                   help="modules to import before env ids are resolved (they register theirs), as rl-zoo3's flag")
-    p.add_argument("--plan", action="store_true",
-                   help="print the cells, env steps and an estimated wall-clock (from a short calibration run of "
-                        "each cell, for --jobs) and run nothing")  # fmt: skip
+    p.add_argument(
+        "--gym-packages",
+        nargs="+",
+        default=[],
+        metavar="MODULE",
+        help="modules to import before env ids are resolved (they register theirs), as rl-zoo3's flag",
+    )
+    p.add_argument(
+        "--plan",
+        action="store_true",
+        help="print the cells, env steps and an estimated wall-clock (from a short calibration run of "
+        "each cell, for --jobs) and run nothing",
+    )
     return p
 
 
@@ -139,8 +145,10 @@ def check_inside(out: Path, tasks: list[RunTask]) -> None:
     for task in tasks:
         run_dir = Path(task.run_dir)
         if not inside(out, run_dir) or run_dir.resolve() == Path(out).resolve():
-            raise UsageError(f"run folder {str(run_dir)!r} of {task.label}/seed-{task.seed} is not inside --out "
-                             f"{str(out)!r} (a symlink?); nothing is written or deleted outside --out")  # fmt: skip
+            raise UsageError(
+                f"run folder {str(run_dir)!r} of {task.label}/seed-{task.seed} is not inside --out "
+                f"{str(out)!r} (a symlink?); nothing is written or deleted outside --out"
+            )
 
 
 def select_tasks(tasks: list[RunTask], resume: bool, rerun_changed: bool = False) -> list[RunTask]:
@@ -253,8 +261,11 @@ def compare_main(argv: Sequence[str]) -> int:
             sweep = (args.jobs, args.backend, args.ray_address, args.resume, not args.no_progress)
             results = run_suite(spec, out, *sweep) if isinstance(spec, SuiteSpec) else run_compare(spec, out, *sweep)
     except SweepInterrupted as err:
-        print(f"sb3-olpomdp compare: {interrupted_summary(err, tasks_of(spec, out))}; continue with: "
-              f"sb3-olpomdp compare {args.spec} --out {out} --resume", file=sys.stderr)  # fmt: skip
+        print(
+            f"sb3-olpomdp compare: {interrupted_summary(err, tasks_of(spec, out))}; continue with: "
+            f"sb3-olpomdp compare {args.spec} --out {out} --resume",
+            file=sys.stderr,
+        )
         return err.exit_code
     failed = [r for r in results if r.get("status") != "ok"]
     n = len(results)

@@ -50,8 +50,9 @@ def engine_config(env_id: str, env_kwargs: dict, hyperparams: dict) -> EngineCon
         raise ValueError(f"engine 'fused' runs only the URIS discrete envs {list(ENV_PROTOCOLS)}, got env {env_id!r}")
     kwargs = dict(env_kwargs or {})
     if sensing := sensing_kwargs(kwargs):  # the engine simulates the paper's exact observation only
-        raise ValueError(f"engine 'fused' takes no sensing env_kwargs {list(SENSING_DEFAULTS)}, got {sensing}; "
-                         "use engine 'sb3'")  # fmt: skip
+        raise ValueError(
+            f"engine 'fused' takes no sensing env_kwargs {list(SENSING_DEFAULTS)}, got {sensing}; use engine 'sb3'"
+        )
     protocol = kwargs.pop("protocol", ENV_PROTOCOLS[env_id])
     if kwargs.pop("continuous", False):
         raise ValueError("engine 'fused' supports Discrete(4) actions only, got env_kwargs continuous=True")
@@ -144,8 +145,9 @@ def train_fused(
     out = Path(log_dir)
     out.mkdir(parents=True, exist_ok=True)
     with SummaryWriter(str(out)) as writer:
-        final_mean = _learn_logging(engine, writer, eval_task, seed, n_timesteps, eval_freq, n_eval_episodes,
-                                    deterministic, start)  # fmt: skip
+        final_mean = _learn_logging(
+            engine, writer, eval_task, seed, n_timesteps, eval_freq, n_eval_episodes, deterministic, start
+        )
     elapsed = time.perf_counter() - start
     np.save(out / "fused_theta.npy", engine.theta[0])
     options = {f: getattr(engine.options, f) for f in OLPOMDPOptions.__dataclass_fields__}
@@ -154,18 +156,37 @@ def train_fused(
     record["eval_protocol"] = eval_task.protocol
     (out / "fused_run.json").write_text(
         json.dumps(
-            dict(env_id=env_id, seed=int(seed), n_timesteps=int(n_timesteps), **record,
-                 final_mean_reward=final_mean, elapsed_seconds=elapsed),
+            dict(
+                env_id=env_id,
+                seed=int(seed),
+                n_timesteps=int(n_timesteps),
+                **record,
+                final_mean_reward=final_mean,
+                elapsed_seconds=elapsed,
+            ),
             indent=1,
         )
-    )  # fmt: skip
+    )
     last_eval_step = int(n_timesteps) // int(eval_freq) * int(eval_freq)
-    return {"final_mean_reward": final_mean, "elapsed_seconds": elapsed, "startup_seconds": start - t_call,
-            "last_eval_step": last_eval_step}  # fmt: skip
+    return {
+        "final_mean_reward": final_mean,
+        "elapsed_seconds": elapsed,
+        "startup_seconds": start - t_call,
+        "last_eval_step": last_eval_step,
+    }
 
 
-def _learn_logging(engine: FusedOLPOMDP, writer: Any, eval_task: URISTask, seed: int, n_timesteps: int,
-                   eval_freq: int, n_eval_episodes: int, deterministic: bool, start: float) -> float:  # fmt: skip
+def _learn_logging(
+    engine: FusedOLPOMDP,
+    writer: Any,
+    eval_task: URISTask,
+    seed: int,
+    n_timesteps: int,
+    eval_freq: int,
+    n_eval_episodes: int,
+    deterministic: bool,
+    start: float,
+) -> float:
     """Train ``engine`` for ``n_timesteps``, evaluating and logging every ``eval_freq``; the last mean return."""
     final_mean, n_evals, steps = float("nan"), 0, 0
     while steps < n_timesteps:
@@ -175,9 +196,15 @@ def _learn_logging(engine: FusedOLPOMDP, writer: Any, eval_task: URISTask, seed:
         if n_done[0]:
             writer.add_scalar("rollout/ep_rew_mean", float(returns[0, : n_done[0]].mean()), steps)
         if steps % int(eval_freq) == 0:
-            ev = evaluate(engine.theta[0], n_eval_episodes, engine.net_arch, seed=int(seed) * 1_000_003 + n_evals,
-                          deterministic=deterministic, obs_scale=engine.options.obs_scale,
-                          **eval_task.as_kwargs())[0]  # fmt: skip
+            ev = evaluate(
+                engine.theta[0],
+                n_eval_episodes,
+                engine.net_arch,
+                seed=int(seed) * 1_000_003 + n_evals,
+                deterministic=deterministic,
+                obs_scale=engine.options.obs_scale,
+                **eval_task.as_kwargs(),
+            )[0]
             n_evals += 1
             final_mean = float(ev.mean())
             writer.add_scalar("eval/mean_reward", final_mean, steps)
@@ -192,5 +219,12 @@ def _warm_up(config: EngineConfig, eval_task: URISTask, deterministic: bool) -> 
     twin = FusedOLPOMDP.from_config(config, 1, 0)
     twin.learn_steps(1)
     one_step = dataclasses.replace(eval_task, episode_steps=1)
-    evaluate(twin.theta[0], 1, twin.net_arch, seed=0, deterministic=deterministic, obs_scale=twin.options.obs_scale,
-             **one_step.as_kwargs())  # fmt: skip
+    evaluate(
+        twin.theta[0],
+        1,
+        twin.net_arch,
+        seed=0,
+        deterministic=deterministic,
+        obs_scale=twin.options.obs_scale,
+        **one_step.as_kwargs(),
+    )

@@ -59,8 +59,10 @@ def sweep_lock(out: Path) -> Iterator[None]:
         try:
             fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
         except BlockingIOError:
-            raise UsageError(f"--out {str(out)!r} is in use by another sweep: {_holder(fd)}; wait for it to end (or "
-                             "stop it), or choose another --out") from None  # fmt: skip
+            raise UsageError(
+                f"--out {str(out)!r} is in use by another sweep: {_holder(fd)}; wait for it to end (or "
+                "stop it), or choose another --out"
+            ) from None
         command = " ".join(getattr(sys, "orig_argv", sys.argv))[:1000]
         record = {"pid": os.getpid(), "host": socket.gethostname(), "started": time.time(), "command": command}
         os.ftruncate(fd, 0)

@@ -84,10 +84,15 @@ def cell_meta(task: RunTask, config: EngineConfig | None = None) -> dict[str, An
     found = options_variant(options, config.task.actions, _coefficients(task.env_kwargs))
     found |= {"eval_protocol": settings["eval_protocol"], "eval_every": settings["eval_every"]}
     return {
-        "alpha": options.learning_rate, "beta": options.beta, "runs": int(settings["runs"]),
-        "episodes": int(settings["episodes"]), "protocol": config.task.protocol, "seed": int(task.seed),
-        "bin": int(settings["bin"]), "net_arch": [int(n) for n in options.net_arch],
-    } | variant_meta(found)  # fmt: skip
+        "alpha": options.learning_rate,
+        "beta": options.beta,
+        "runs": int(settings["runs"]),
+        "episodes": int(settings["episodes"]),
+        "protocol": config.task.protocol,
+        "seed": int(task.seed),
+        "bin": int(settings["bin"]),
+        "net_arch": [int(n) for n in options.net_arch],
+    } | variant_meta(found)
 
 
 def evaluation_point(engine: FusedOLPOMDP, settings: dict[str, Any], seed: int, k: int) -> np.ndarray:
@@ -100,10 +105,16 @@ def evaluation_point(engine: FusedOLPOMDP, settings: dict[str, Any], seed: int, 
     :param k: the index of the point
     """
     returns = evaluate(
-        engine.theta, settings["bin"], engine.net_arch, settings["eval_protocol"], seed=seed * 1_000_003 + 1_000 + k,
-        coefficients=engine.coefficients, episode_steps=engine.episode_steps, obs_scale=engine.options.obs_scale,
+        engine.theta,
+        settings["bin"],
+        engine.net_arch,
+        settings["eval_protocol"],
+        seed=seed * 1_000_003 + 1_000 + k,
+        coefficients=engine.coefficients,
+        episode_steps=engine.episode_steps,
+        obs_scale=engine.options.obs_scale,
         actions=engine.actions,
-    )  # fmt: skip
+    )
     return returns.mean(axis=1)
 
 
@@ -139,8 +150,9 @@ def run_cell(
     config = cell_config(task)
     settings, meta = task.extra["multirun"], cell_meta(task, config)
     engine = FusedOLPOMDP.from_config(config, int(settings["runs"]), task.seed)
-    runs, episodes, bin_, every = (int(settings[k]) if settings[k] else 0 for k in ("runs", "episodes", "bin",
-                                                                                     "eval_every"))  # fmt: skip
+    runs, episodes, bin_, every = (
+        int(settings[k]) if settings[k] else 0 for k in ("runs", "episodes", "bin", "eval_every")
+    )
     period = task.runtime.get("checkpoint_seconds", 60.0) if checkpoint_seconds is None else checkpoint_seconds
     binned = np.zeros((runs, episodes // (every or bin_)), dtype=np.float32)
     chunk = every or max(bin_, (int(task.runtime.get("chunk", 500)) // bin_) * bin_)
@@ -152,8 +164,14 @@ def run_cell(
 
     def save(path: Path) -> None:
         state = {f"engine_{k}": v for k, v in engine.state_dict().items()}
-        write_npz_atomic(path, meta=json.dumps(meta), binned=binned, done=done,
-                         seconds=seconds_before + time.perf_counter() - start, **state)  # fmt: skip
+        write_npz_atomic(
+            path,
+            meta=json.dumps(meta),
+            binned=binned,
+            done=done,
+            seconds=seconds_before + time.perf_counter() - start,
+            **state,
+        )
 
     with deferred():  # SIGINT/SIGTERM are raised between engine calls, after a checkpoint
         while done < episodes:
@@ -228,9 +246,17 @@ def train_cell(task: RunTask, t_start: float) -> dict[str, Any]:
     save_cell(run_dir / CELL_FILE, meta, binned, theta)
     (run_dir / PARTIAL_FILE).unlink(missing_ok=True)
     write_curve_scalars(run_dir, curves_table([(meta, binned, theta)]))
-    print(f"[multirun] {task.label}: {settings['runs']} runs x {settings['episodes']} episodes in {seconds:.0f} s "
-          f"({meta['env_steps'] / max(seconds, 1e-9) / 1e6:.2f}M env-steps/s); last-point mean "
-          f"{binned[:, -1].mean():.1f}", flush=True)  # fmt: skip
-    return {"final_mean_reward": float(binned[:, -1].mean()), "elapsed_seconds": seconds,
-            "runs": int(settings["runs"]), "env_steps": meta["env_steps"], "startup_seconds": t_call - t_start,
-            "last_eval_step": task.n_timesteps}  # fmt: skip
+    print(
+        f"[multirun] {task.label}: {settings['runs']} runs x {settings['episodes']} episodes in {seconds:.0f} s "
+        f"({meta['env_steps'] / max(seconds, 1e-9) / 1e6:.2f}M env-steps/s); last-point mean "
+        f"{binned[:, -1].mean():.1f}",
+        flush=True,
+    )
+    return {
+        "final_mean_reward": float(binned[:, -1].mean()),
+        "elapsed_seconds": seconds,
+        "runs": int(settings["runs"]),
+        "env_steps": meta["env_steps"],
+        "startup_seconds": t_call - t_start,
+        "last_eval_step": task.n_timesteps,
+    }

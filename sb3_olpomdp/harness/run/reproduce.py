@@ -47,8 +47,9 @@ def reproduce_spec(args: argparse.Namespace) -> dict[str, Any]:
         policy_kwargs["init_scale"] = float(args.init_scale)
     if variant["obs_scale"] is not None:
         policy_kwargs["obs_scale"] = variant["obs_scale"]
-    hyperparams = {key: variant[key] for key in ("baseline", "baseline_rate", "trace_reset", "step_rule",
-                                                 "step_rule_kwargs")}  # fmt: skip
+    hyperparams = {
+        key: variant[key] for key in ("baseline", "baseline_rate", "trace_reset", "step_rule", "step_rule_kwargs")
+    }
     env_kwargs: dict[str, Any] = {"actions": args.actions}
     if variant["coefficients"]:
         env_kwargs["coefficients"] = variant["coefficients"]
@@ -57,11 +58,14 @@ def reproduce_spec(args: argparse.Namespace) -> dict[str, Any]:
     if curve["eval_protocol"] is not None:
         multirun |= curve
     return {
-        "name": "reproduce", "env": PROTOCOL_ENVS[args.protocol], "env_kwargs": env_kwargs,
-        "algos": {"olpomdp": {"policy_kwargs": policy_kwargs, **hyperparams}}, "seeds": [args.seed],
-        "multirun": multirun, "grid": {"learning_rate": [float(a) for a in args.alpha],
-                                       "beta": [float(b) for b in args.beta]},
-    }  # fmt: skip
+        "name": "reproduce",
+        "env": PROTOCOL_ENVS[args.protocol],
+        "env_kwargs": env_kwargs,
+        "algos": {"olpomdp": {"policy_kwargs": policy_kwargs, **hyperparams}},
+        "seeds": [args.seed],
+        "multirun": multirun,
+        "grid": {"learning_rate": [float(a) for a in args.alpha], "beta": [float(b) for b in args.beta]},
+    }
 
 
 def reproduce_tasks(args: argparse.Namespace, out: Path) -> list[RunTask]:
@@ -135,9 +139,11 @@ def _publish(out: Path, tasks: list, n_seeds: int, command: str) -> list[str]:
         meta, binned, theta = found
         save_cell(setting_file(out, task, n_seeds), meta | {"command": command}, binned, theta)
         seconds = max(float(meta["seconds"]), 1e-9)
-        print(f"[reproduce] {task.label}: {meta['runs']} runs x {meta['episodes']} episodes in {seconds:.0f} s "
-              f"({meta['env_steps'] / seconds / 1e6:.2f}M env-steps/s); last-bin mean {binned[:, -1].mean():.1f}",
-              flush=True)  # fmt: skip
+        print(
+            f"[reproduce] {task.label}: {meta['runs']} runs x {meta['episodes']} episodes in {seconds:.0f} s "
+            f"({meta['env_steps'] / seconds / 1e6:.2f}M env-steps/s); last-bin mean {binned[:, -1].mean():.1f}",
+            flush=True,
+        )
     return errors
 
 
@@ -166,9 +172,29 @@ def _check_run_options(args: argparse.Namespace) -> None:
 
 
 #: the arguments that say what to run (``--spec`` says it instead)
-EXPERIMENT_ARGS = ("alpha", "beta", "runs", "episodes", "protocol", "eval_protocol", "eval_every", "actions",
-                   "coefficients", "seed", "bin", "net_arch", "baseline", "baseline_rate", "trace_reset", "step_rule",
-                   "step_rule_kwargs", "init", "init_scale", "obs_scale", "chunk")  # fmt: skip
+EXPERIMENT_ARGS = (
+    "alpha",
+    "beta",
+    "runs",
+    "episodes",
+    "protocol",
+    "eval_protocol",
+    "eval_every",
+    "actions",
+    "coefficients",
+    "seed",
+    "bin",
+    "net_arch",
+    "baseline",
+    "baseline_rate",
+    "trace_reset",
+    "step_rule",
+    "step_rule_kwargs",
+    "init",
+    "init_scale",
+    "obs_scale",
+    "chunk",
+)
 
 
 def _check_spec_alone(args: argparse.Namespace) -> None:
@@ -207,11 +233,20 @@ def _reproduce_locked(args: argparse.Namespace, argv: list[str], out: Path, task
     command = "sb3-olpomdp reproduce " + " ".join(shlex.quote(a) for a in argv)
     try:
         with stop_on_signals():
-            launch(select_tasks(todo, resume=True, rerun_changed=True), args.jobs, args.backend, args.ray_address,
-                   progress=not args.no_progress, root=out / RUNS_DIR)  # fmt: skip
+            launch(
+                select_tasks(todo, resume=True, rerun_changed=True),
+                args.jobs,
+                args.backend,
+                args.ray_address,
+                progress=not args.no_progress,
+                root=out / RUNS_DIR,
+            )
     except SweepInterrupted as err:
-        print(f"sb3-olpomdp reproduce: interrupted by {err}; the settings being trained are checkpointed in "
-              f"{out / RUNS_DIR}; run the same command again to continue", file=sys.stderr)  # fmt: skip
+        print(
+            f"sb3-olpomdp reproduce: interrupted by {err}; the settings being trained are checkpointed in "
+            f"{out / RUNS_DIR}; run the same command again to continue",
+            file=sys.stderr,
+        )
         return err.exit_code
     errors = _publish(out, todo, n_seeds, command)
     cells, labels = saved_settings(out)

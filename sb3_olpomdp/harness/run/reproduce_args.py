@@ -51,8 +51,11 @@ from sb3_olpomdp.options import OLPOMDPOptions
 PAPER_ALPHAS = (1e-6, 1e-5, 1e-4)
 PAPER_BETAS = (0.999, 0.99, 0.97)
 #: the env id of each start protocol (the spec's ``env``)
-PROTOCOL_ENVS = {"fixed": "URIS/TargetFollowingFixed-v0", "random": "URIS/TargetFollowing-v0",
-                 "chase": "URIS/TargetFollowingChase-v0"}  # fmt: skip
+PROTOCOL_ENVS = {
+    "fixed": "URIS/TargetFollowingFixed-v0",
+    "random": "URIS/TargetFollowing-v0",
+    "chase": "URIS/TargetFollowingChase-v0",
+}
 RUNS_DIR = "runs"
 
 
@@ -129,9 +132,14 @@ def setting_name(alpha: float, beta: float) -> str:
 
 #: The flags of :class:`~sb3_olpomdp.options.OLPOMDPOptions`' fields, for its error messages.
 _FLAGS = {
-    "learning_rate": "--alpha", "beta": "--beta", "baseline_rate": "--baseline-rate", "step_rule_kwargs":
-    "--step-rule-kwargs", "init_scale": "--init-scale", "obs_scale": "--obs-scale", "net_arch": "--net-arch",
-}  # fmt: skip
+    "learning_rate": "--alpha",
+    "beta": "--beta",
+    "baseline_rate": "--baseline-rate",
+    "step_rule_kwargs": "--step-rule-kwargs",
+    "init_scale": "--init-scale",
+    "obs_scale": "--obs-scale",
+    "net_arch": "--net-arch",
+}
 
 
 def check_arguments(args: argparse.Namespace) -> None:
@@ -211,8 +219,10 @@ def options_variant(options: OLPOMDPOptions, actions: str, coefficients: dict | 
     """The variant keys of a setting's ``meta`` (the engine's keys of VARIANT_DEFAULTS): the learning rule's
     options besides alpha, beta and net_arch, with ``step_rule_kwargs`` only the values that differ from the step
     rule's defaults (None if none does), and the env's action set and coefficient overrides."""
-    found = {key: getattr(options, key) for key in ("baseline", "baseline_rate", "trace_reset", "step_rule", "init",
-                                                    "init_scale")}  # fmt: skip
+    found = {
+        key: getattr(options, key)
+        for key in ("baseline", "baseline_rate", "trace_reset", "step_rule", "init", "init_scale")
+    }
     found["step_rule_kwargs"] = options.changed_rule_kwargs
     found["obs_scale"] = None if options.obs_scale is None else list(options.obs_scale)
     return found | {"actions": actions, "coefficients": coefficients}

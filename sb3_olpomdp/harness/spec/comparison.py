@@ -42,8 +42,15 @@ from sb3_olpomdp.harness.spec.seeds import check_seed, check_seed_count
 from sb3_olpomdp.harness.spec.yaml_limits import read_yaml_file
 from sb3_olpomdp.harness.zoo.hyperparams import find_section, normalize_kwargs, to_model_kwargs
 
-__all__ = ["AlgoSpec", "ComparisonSpec", "EvalSpec", "check_hyperparameter_names", "fused_available", "load_spec",
-           "parse_spec"]  # fmt: skip
+__all__ = [
+    "AlgoSpec",
+    "ComparisonSpec",
+    "EvalSpec",
+    "check_hyperparameter_names",
+    "fused_available",
+    "load_spec",
+    "parse_spec",
+]
 
 TOP_KEYS_REQUIRED = ("name", "env", "algos", "seeds", "n_timesteps", "eval", "threshold")
 TOP_KEYS_OPTIONAL = ("env_kwargs", "eval_env_kwargs", "hyperparams", "engine", "grid", "cells", "multirun")
@@ -300,8 +307,17 @@ def _cell_spec(ctx: _Context, entry: str, algo: str, overrides: dict, cell: Cell
     if algo == "olpomdp" and n_timesteps % n_envs:
         raise UsageError(f"n_timesteps for {label!r} ({n_timesteps}) must be a multiple of n_envs ({n_envs})")
     runs = runs or (ctx.multirun.runs if ctx.multirun is not None else 1)
-    return AlgoSpec(label=label, algo=algo, hyperparams=hp, n_timesteps=n_timesteps, engine=engine,
-                    env_kwargs=cell_env, cell=cell.name, runs=runs, hyperparams_source=source)  # fmt: skip
+    return AlgoSpec(
+        label=label,
+        algo=algo,
+        hyperparams=hp,
+        n_timesteps=n_timesteps,
+        engine=engine,
+        env_kwargs=cell_env,
+        cell=cell.name,
+        runs=runs,
+        hyperparams_source=source,
+    )
 
 
 def _check_path_names(name: str, entries: dict[str, dict], cells: tuple[Cell, ...]) -> None:
@@ -355,10 +371,19 @@ def parse_spec(raw: Any, base_dir: Path | None = None) -> ComparisonSpec:
     for entry in algo_specs:  # a cell's label joins its entry's and its cell's names
         check_path_name("algos", entry.label)
     return ComparisonSpec(
-        name=name, env=env_id, env_kwargs=env_kwargs, algos=tuple(algo_specs), seeds=seeds, eval=eval_spec,
-        threshold=threshold, hyperparams_dir=hp_dir.resolve(), eval_env_kwargs=eval_env_kwargs, multirun=multirun,
-        grid=dict(raw.get("grid") or {}), source=raw,
-    )  # fmt: skip
+        name=name,
+        env=env_id,
+        env_kwargs=env_kwargs,
+        algos=tuple(algo_specs),
+        seeds=seeds,
+        eval=eval_spec,
+        threshold=threshold,
+        hyperparams_dir=hp_dir.resolve(),
+        eval_env_kwargs=eval_env_kwargs,
+        multirun=multirun,
+        grid=dict(raw.get("grid") or {}),
+        source=raw,
+    )
 
 
 def load_spec(path: str | Path) -> ComparisonSpec:

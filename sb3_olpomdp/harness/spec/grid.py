@@ -47,9 +47,8 @@ class Cell:
 
 def _check_key(where: str, key: Any, multirun: bool) -> str:
     """``key`` if a grid (or a cell override) may set it, else :class:`UsageError` naming it."""
-    allowed = (
-        "a hyperparameter of the algos (e.g. learning_rate), env_kwargs.<name> or policy_kwargs.<name>"
-        + (", or runs" if multirun else "")
+    allowed = "a hyperparameter of the algos (e.g. learning_rate), env_kwargs.<name> or policy_kwargs.<name>" + (
+        ", or runs" if multirun else ""
     )
     if not isinstance(key, str) or not key:
         raise UsageError(f"spec key {where!r} has a key {key!r}; allowed: {allowed}")

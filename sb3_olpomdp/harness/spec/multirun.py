@@ -53,8 +53,13 @@ class MultirunSpec:
 
         :param runs: the cell's runs
         """
-        return {"runs": int(runs), "episodes": self.episodes, "bin": self.bin, "eval_protocol": self.eval_protocol,
-                "eval_every": self.eval_every}  # fmt: skip
+        return {
+            "runs": int(runs),
+            "episodes": self.episodes,
+            "bin": self.bin,
+            "eval_protocol": self.eval_protocol,
+            "eval_every": self.eval_every,
+        }
 
     def runtime(self) -> dict[str, Any]:
         """What does not change a cell's numbers: engine call size and checkpoint period."""
@@ -106,5 +111,12 @@ def parse_multirun(raw: Any, top: dict[str, Any]) -> MultirunSpec:
     if not isinstance(seconds, (int, float)) or isinstance(seconds, bool) or seconds < 0:
         raise UsageError(f"spec key 'multirun.checkpoint_seconds' must be a number >= 0, got {seconds!r}")
     chunk = _positive_int("chunk", raw.get("chunk", 500))
-    return MultirunSpec(runs=runs, episodes=episodes, bin=bin_, eval_protocol=protocol, eval_every=every,
-                        chunk=chunk, checkpoint_seconds=float(seconds))  # fmt: skip
+    return MultirunSpec(
+        runs=runs,
+        episodes=episodes,
+        bin=bin_,
+        eval_protocol=protocol,
+        eval_every=every,
+        chunk=chunk,
+        checkpoint_seconds=float(seconds),
+    )

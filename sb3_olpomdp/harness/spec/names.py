@@ -42,8 +42,10 @@ def _problem(name: str, name_max: int) -> str | None:
             return f"contains the non-printing character U+{ord(ch):04X}"
     length = len(name.encode("utf-8"))
     if length > name_max - SUFFIX_ROOM:
-        return (f"is {length} bytes long, more than {name_max - SUFFIX_ROOM} (names of up to {name_max} bytes, of "
-                f"which the harness keeps {SUFFIX_ROOM} for its suffixes)")  # fmt: skip
+        return (
+            f"is {length} bytes long, more than {name_max - SUFFIX_ROOM} (names of up to {name_max} bytes, of "
+            f"which the harness keeps {SUFFIX_ROOM} for its suffixes)"
+        )
     return None
 
 
@@ -58,8 +60,10 @@ def check_path_name(where: str, name: Any, name_max: int = DEFAULT_NAME_MAX) -> 
         raise UsageError(f"spec key {where!r} must name things with strings, got {type(name).__name__} {name!r}")
     problem = _problem(name, name_max)
     if problem is not None:
-        raise UsageError(f"spec key {where!r}: the name {_shown(name)} {problem}; it names a folder in --out, so "
-                         "it must be a name, not a path")  # fmt: skip
+        raise UsageError(
+            f"spec key {where!r}: the name {_shown(name)} {problem}; it names a folder in --out, so "
+            "it must be a name, not a path"
+        )
     return name
 
 

@@ -263,8 +263,10 @@ def _parse_task(
         env.close()
     runnable = [label for label in chosen if label not in not_applicable]
     if not runnable:
-        raise UsageError(f"{where}: none of its algos can run on {env_id}: " + "; ".join(
-            f"{label}: {why}" for label, why in not_applicable.items()))  # fmt: skip
+        raise UsageError(
+            f"{where}: none of its algos can run on {env_id}: "
+            + "; ".join(f"{label}: {why}" for label, why in not_applicable.items())
+        )
     sub: dict[str, Any] = {
         "name": f"{raw['name']}/{name}",
         "env": env_id,
@@ -328,6 +330,10 @@ def parse_suite(raw: Any, base_dir: Path | None = None) -> SuiteSpec:
     tasks = tuple(_parse_task(str(name), task, raw, entries, base_dir) for name, task in tasks_raw.items())
     first = tasks[0].spec
     return SuiteSpec(
-        name=raw["name"], tasks=tasks, algos=algos, seeds=first.seeds, hyperparams_dir=first.hyperparams_dir,
+        name=raw["name"],
+        tasks=tasks,
+        algos=algos,
+        seeds=first.seeds,
+        hyperparams_dir=first.hyperparams_dir,
         source=raw,
-    )  # fmt: skip
+    )

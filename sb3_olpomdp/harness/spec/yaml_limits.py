@@ -75,8 +75,10 @@ class BoundedSafeLoader(yaml.SafeLoader):
     def compose_node(self, parent: yaml.Node | None, index: Any) -> yaml.Node:  # noqa: D102 - see the class
         event = self.peek_event()
         if isinstance(event, yaml.AliasEvent) and event.anchor in self._open:
-            raise YAMLLimitError(f"recursive anchor &{event.anchor} ({_line(event)}): an alias inside the node it "
-                                 "names makes a cycle; write the value out")  # fmt: skip
+            raise YAMLLimitError(
+                f"recursive anchor &{event.anchor} ({_line(event)}): an alias inside the node it "
+                "names makes a cycle; write the value out"
+            )
         anchor = getattr(event, "anchor", None) or ""
         self._depth += 1
         if self._depth > self.max_depth:
@@ -91,8 +93,10 @@ class BoundedSafeLoader(yaml.SafeLoader):
         if node not in self._sizes:  # an alias returns a node already counted
             self._sizes[node] = 1 + sum(self._sizes.get(child, 1) for child in _children(node))
         if self._sizes[node] > self.max_nodes:
-            raise YAMLLimitError(f"the document expands to more than {self.max_nodes:,} nodes ({_line(node)}: "
-                                 "aliases of aliases, a 'billion laughs'?); write the values out")  # fmt: skip
+            raise YAMLLimitError(
+                f"the document expands to more than {self.max_nodes:,} nodes ({_line(node)}: "
+                "aliases of aliases, a 'billion laughs'?); write the values out"
+            )
         return node
 
     def construct_undefined(self, node: yaml.Node) -> Any:

@@ -28,8 +28,15 @@ from typing import Any
 from sb3_olpomdp.errors import UsageError
 
 #: module prefixes whose role classes a hyperparameter file may name (imports of them have no side effects)
-ALLOWED_MODULES = ("stable_baselines3", "sb3_contrib", "rl_zoo3.callbacks", "rl_zoo3.wrappers", "gymnasium.wrappers",
-                   "sb3_olpomdp", "uris_auv")  # fmt: skip
+ALLOWED_MODULES = (
+    "stable_baselines3",
+    "sb3_contrib",
+    "rl_zoo3.callbacks",
+    "rl_zoo3.wrappers",
+    "gymnasium.wrappers",
+    "sb3_olpomdp",
+    "uris_auv",
+)
 #: hyperparameter key -> "module:Class" every allow-listed object under it must derive from
 ROLE_BASES = {
     "callback": "stable_baselines3.common.callbacks:BaseCallback",
@@ -104,8 +111,9 @@ def entry_names(key: str, value: Any) -> Iterator[Any]:
     for item in value if isinstance(value, list) else [value]:
         if isinstance(item, dict):
             if len(item) != 1:
-                raise UsageError(f"hyperparameter {key!r}: each entry is NAME or {{NAME: {{keyword: value}}}}, "
-                                 f"got {item!r}")  # fmt: skip
+                raise UsageError(
+                    f"hyperparameter {key!r}: each entry is NAME or {{NAME: {{keyword: value}}}}, got {item!r}"
+                )
             ((name, kwargs),) = item.items()
             if kwargs is not None and not isinstance(kwargs, dict):
                 raise UsageError(f"hyperparameter {key!r}: the keyword arguments of {name!r} must be a mapping")

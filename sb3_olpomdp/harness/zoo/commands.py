@@ -279,8 +279,10 @@ def enjoy_main(argv: Sequence[str]) -> int:
     gif = _pop_option(argv, "--gif")
     trusted = _pop_trusted(argv)
     if any(a in ("-h", "--help") for a in argv):
-        print("sb3-olpomdp enjoy: rl-zoo3's enjoy; extra option: --gif PATH  record the episode(s) to a GIF\n\n"
-              f"{TRUST_HELP}")  # fmt: skip
+        print(
+            "sb3-olpomdp enjoy: rl-zoo3's enjoy; extra option: --gif PATH  record the episode(s) to a GIF\n\n"
+            f"{TRUST_HELP}"
+        )
     else:
         _check_algo_env(algos, argv)
     if gif is not None:
