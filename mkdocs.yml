@@ -28,6 +28,7 @@ hooks:
 exclude_docs: |
   /dropin.md
   /benchmarks_sb3_path.md
+  /report_scaling.md
   *.py
   *.sh
 
