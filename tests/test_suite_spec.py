@@ -333,7 +333,7 @@ def test_suite_tensorboard_resolves_every_chart_and_carries_the_aggregates(suite
         layout = board.get("/data/plugin/custom_scalars/layout")
         titles = [c["title"] for c in layout["category"]]
         assert "suite: two" in titles and titles.count("runs") == 1
-        assert any(t.startswith("comparison: two/cartpole") for t in titles)
+        assert any(t.startswith("comparison: two.cartpole") for t in titles)
     finally:
         board.close()
 

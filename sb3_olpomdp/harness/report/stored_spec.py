@@ -30,6 +30,11 @@ def _problem(spec: Any) -> str | None:
         return "has no list 'seeds'"
     if spec.get("multirun"):
         return None
+    if "tasks" in spec:  # a suite: each task's own OUT/<task>/spec.yml holds its threshold and evaluation
+        tasks = spec["tasks"]
+        if not isinstance(tasks, dict) or not all(isinstance(name, str) for name in tasks):
+            return "has no mapping 'tasks' of task names"
+        return None
     ev = spec.get("eval")
     if not _number(spec.get("threshold")):
         return "has no finite number 'threshold'"
@@ -53,6 +58,8 @@ def load_stored_spec(path: Path) -> dict[str, Any]:
     try:
         for entry in spec["algos"]:
             check_path_name("algos", entry["label"])
+        for name in spec.get("tasks") or {}:
+            check_path_name("tasks", name)
         for i, seed in enumerate(spec["seeds"]):
             check_seed(f"spec key 'seeds[{i}]'", seed)
     except UsageError as err:

@@ -207,6 +207,14 @@ def launch(
         run_local([asdict(t) for t in todo], jobs=jobs, progress=progress)
 
 
+def check_out(out: Path, names: list[tuple[str, str]], tasks: list[RunTask]) -> None:
+    """Before anything is written: the spec's names fit ``out``'s file system, every run folder is inside ``out``,
+    and ``out`` is writable (each a :class:`UsageError` naming what is wrong)."""
+    check_names_fit(out, names)
+    check_inside(out, tasks)
+    check_writable(out)
+
+
 def run_compare(
     spec: ComparisonSpec,
     out: Path,
@@ -218,10 +226,8 @@ def run_compare(
 ) -> list[dict[str, Any]]:
     """Run (or finish, with ``resume``) the sweep; return the ``result.json`` of every run."""
     out = Path(out)
-    check_names_fit(out, [("algos", entry.label) for entry in spec.algos])
     tasks = make_tasks(spec, out)
-    check_inside(out, tasks)
-    check_writable(out)
+    check_out(out, [("algos", entry.label) for entry in spec.algos], tasks)
     with sweep_lock(out):
         todo = select_tasks(tasks, resume)
         if resume:

@@ -18,9 +18,8 @@ import yaml
 from sb3_olpomdp.errors import UsageError
 from sb3_olpomdp.harness.run.compare import (
     SPEC_COPY,
-    check_inside,
+    check_out,
     check_resume,
-    check_writable,
     launch,
     make_tasks,
     select_tasks,
@@ -28,7 +27,6 @@ from sb3_olpomdp.harness.run.compare import (
 from sb3_olpomdp.harness.run.lock import sweep_lock
 from sb3_olpomdp.harness.run.runner import RunTask, read_result, write_text_atomic
 from sb3_olpomdp.harness.run.scores import task_scores, write_scores
-from sb3_olpomdp.harness.spec.names import check_names_fit
 from sb3_olpomdp.harness.spec.suite import SuiteSpec
 from sb3_olpomdp.harness.spec.yaml_limits import read_yaml_file
 
@@ -107,11 +105,8 @@ def run_suite(
     :param progress: show the progress bar
     """
     out = Path(out)
-    names = [("tasks", task.name) for task in suite.tasks] + [("algos", label) for label in suite.algos]
-    check_names_fit(out, names)
     tasks = suite_tasks(suite, out)
-    check_inside(out, tasks)
-    check_writable(out)
+    check_out(out, [("tasks", task.name) for task in suite.tasks] + [("algos", label) for label in suite.algos], tasks)
     with sweep_lock(out):
         todo = select_tasks(tasks, resume)
         if resume:

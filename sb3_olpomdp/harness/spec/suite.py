@@ -268,7 +268,7 @@ def _parse_task(
             + "; ".join(f"{label}: {why}" for label, why in not_applicable.items())
         )
     sub: dict[str, Any] = {
-        "name": f"{raw['name']}/{name}",
+        "name": f"{raw['name']}.{name}",  # a name, not a path (the harness's names become folders)
         "env": env_id,
         "env_kwargs": env_kwargs,
         "eval_env_kwargs": raw_task.get("eval_env_kwargs") or {},
