@@ -346,7 +346,9 @@ def test_plan_calibrates_every_cell_and_counts_its_steps() -> None:
     cells = result["cells"]
     assert list(zip(cells["task"], cells["algo"])) == [("cartpole", "ppo"), ("cartpole", "dqn"), ("pendulum", "ppo")]
     assert list(cells["env_steps"]) == [512, 512, 512] and result["env_steps"] == 1536 and result["runs"] == 6
-    assert (cells["steps_per_second"] > 0).all() and (cells["seconds_per_run"] > result["startup_seconds"]).all()
+    # every cell was calibrated (a measured rate, not a default), and a run's estimate includes the start-up
+    measured = cells["steps_per_second"].notna() & cells["steps_per_second"].gt(0)
+    assert measured.all() and cells["seconds_per_run"].gt(result["startup_seconds"]).all()
     # six runs on two workers: at least half their sum, at most their sum
     assert result["run_seconds"] / 2 <= result["seconds"] <= result["run_seconds"]
     text = render(result)
