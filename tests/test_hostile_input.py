@@ -85,6 +85,11 @@ def _compare_refused(tmp_path: Path, spec: Path, *words: str, extra: tuple[str, 
 
 
 # ------------------------------------------------------------------- 1. no file runs code (train)
+def _train_args(logs: Path) -> list[str]:
+    """``sb3-olpomdp train`` of OLPOMDP on URIS for 200 steps, logging to ``logs``."""
+    return ["train", "--algo", "olpomdp", "--env", URIS, "-n", "200", "-f", str(logs)]
+
+
 def _payload(tmp_path: Path) -> tuple[Path, dict]:
     marker = tmp_path / "PWNED"
     return marker, {"subprocess.run": {"args": f"touch {marker}", "shell": True}}
@@ -94,7 +99,7 @@ def _payload(tmp_path: Path) -> tuple[Path, dict]:
 @pytest.mark.parametrize("where", ["--hyperparams", "--conf-file"])
 def test_train_names_no_code_to_run(tmp_path: Path, key: str, where: str) -> None:
     marker, entry = _payload(tmp_path)
-    args = ["train", "--algo", "olpomdp", "--env", URIS, "-n", "200", "-f", str(tmp_path / "logs")]
+    args = _train_args(tmp_path / "logs")
     if where == "--hyperparams":
         args += ["--hyperparams", f"{key}:[{entry!r}]"]
     else:
@@ -142,15 +147,7 @@ def test_trusted_module_and_allow_listed_classes_run(tmp_path: Path) -> None:
         "vec_env_wrapper:'stable_baselines3.common.vec_env.VecMonitor'",
     ]
     args = [
-        "train",
-        "--algo",
-        "olpomdp",
-        "--env",
-        URIS,
-        "-n",
-        "200",
-        "-f",
-        str(tmp_path / "logs"),
+        *_train_args(tmp_path / "logs"),
         "--hyperparams",
         *hyperparams,
     ]
@@ -217,15 +214,7 @@ def zoo_folder(tmp_path_factory: pytest.TempPathFactory) -> Path:
     """A log folder written by ``sb3-olpomdp train`` (with VecNormalize statistics)."""
     root = tmp_path_factory.mktemp("zoo")
     proc = _cli(
-        "train",
-        "--algo",
-        "olpomdp",
-        "--env",
-        URIS,
-        "-n",
-        "200",
-        "-f",
-        str(root / "logs"),
+        *_train_args(root / "logs"),
         "--hyperparams",
         "normalize:True",
         "--seed",
@@ -470,15 +459,7 @@ def test_spec_bounded(tmp_path: Path, text: str, words: list[str]) -> None:
 def test_train_hyperparams_expression_bounded(tmp_path: Path) -> None:
     _refused(
         _cli(
-            "train",
-            "--algo",
-            "olpomdp",
-            "--env",
-            URIS,
-            "-n",
-            "200",
-            "-f",
-            str(tmp_path / "logs"),
+            *_train_args(tmp_path / "logs"),
             "--hyperparams",
             "learning_rate:" + "1+" * 20_000 + "1",
             cwd=tmp_path,
