@@ -1,4 +1,4 @@
-"""The ``sb3-olpomdp`` command: ``train | enjoy | compare | report | reproduce``.
+"""The ``sb3-olpomdp`` command: ``train | enjoy | compare | tune | report | reproduce``.
 
 ``train`` and ``enjoy`` are rl-zoo3's own commands with ``olpomdp`` added to its algorithms (see
 :mod:`sb3_olpomdp.harness.zoo.commands`); the other subcommands are this project's. Every subcommand lives in its
@@ -21,6 +21,7 @@ SUBCOMMANDS: dict[str, tuple[str, str, str]] = {
     "train": ("sb3_olpomdp.harness.zoo.commands", "train_main", "rl-zoo3's train, with olpomdp among the algorithms"),
     "enjoy": ("sb3_olpomdp.harness.zoo.commands", "enjoy_main", "rl-zoo3's enjoy: show or record (--gif) an agent"),
     "compare": ("sb3_olpomdp.harness.run.compare", "compare_main", "run every (algo, seed) of a comparison spec"),
+    "tune": ("sb3_olpomdp.harness.run.tune", "tune_main", "tune a suite's cells with rl-zoo3's optuna, one budget"),
     "report": ("sb3_olpomdp.harness.report.sweep", "report_main", "learning curves, convergence, rliable aggregates"),
     "reproduce": ("sb3_olpomdp.harness.run.reproduce_args", "reproduce_main", "the paper's Sec. 4 on the fused engine"),
 }

@@ -46,6 +46,7 @@ from sb3_olpomdp.harness.report import tables
 from sb3_olpomdp.harness.report.curves import BOOT_SEED, N_BOOT
 from sb3_olpomdp.harness.report.improvement import improvement_intervals
 from sb3_olpomdp.harness.report.run_data import RunProblem
+from sb3_olpomdp.harness.report.stored_spec import eval_mode_phrase
 from sb3_olpomdp.harness.report.stratified import (
     AGGREGATES,
     aggregates,
@@ -361,14 +362,20 @@ def task_markdown(task: TaskData) -> str:
     if spec.get("eval_env_kwargs"):
         kwargs += f", evaluated with `{spec['eval_env_kwargs']}`"
     header = (
-        f"### {task.name}: `{spec['env']}`{kwargs}\n\nThreshold {threshold:g}; normalised by the random policy "
+        f"### {task.name}: `{spec['env']}`{kwargs}\n\nThreshold {threshold:g}; normalised by the {_lower_phrase(spec)} "
         f"({task.random:.4g}) and the reference ({_reference_phrase(spec)}: {task.reference:.4g}); "
         f"{len(spec.get('seeds') or [])} seeds; evaluation every {spec['eval']['freq']} steps, "
-        f"{spec['eval']['n_episodes']} episodes (deterministic={spec['eval']['deterministic']})."
+        f"{spec['eval']['n_episodes']} episodes ({eval_mode_phrase(spec['eval']['deterministic'])})."
     )
     skipped = [f"- not applicable: {a}: {why}" for a, why in (spec.get("not_applicable") or {}).items()]
     skipped += [f"- left out by the spec: {a}" for a in spec.get("left_out") or []]
     return "\n".join([header, "", tables.markdown(pd.DataFrame(rows)), *([""] + skipped if skipped else [])])
+
+
+def _lower_phrase(spec: dict[str, Any]) -> str:
+    """The lower anchor of a task's normalisation: the random policy, or the best deterministic memoryless one."""
+    kind = (spec.get("random") or {}).get("kind", "random")
+    return "best deterministic memoryless policy" if kind == "deterministic_exact" else "random policy"
 
 
 def _reference_phrase(spec: dict[str, Any]) -> str:

@@ -40,8 +40,9 @@ def _problem(spec: Any) -> str | None:
         return "has no finite number 'threshold'"
     if not isinstance(ev, dict) or not all(_number(ev.get(k)) for k in ("freq", "n_episodes")):
         return "has no 'eval' with numbers 'freq' and 'n_episodes'"
-    if not isinstance(ev.get("deterministic"), bool):
-        return "has no 'eval.deterministic' (true or false)"
+    mode = ev.get("deterministic")
+    if not isinstance(mode, bool) and not (isinstance(mode, dict) and all(isinstance(v, bool) for v in mode.values())):
+        return "has no 'eval.deterministic' (true, false or a mapping of algo entries to true or false)"
     return None
 
 
@@ -65,3 +66,16 @@ def load_stored_spec(path: Path) -> dict[str, Any]:
     except UsageError as err:
         raise UsageError(f"{str(path)!r}: {err}") from None
     return spec
+
+
+def eval_mode_phrase(mode: Any) -> str:
+    """A stored ``eval.deterministic`` in words: ``greedy actions``, ``sampled actions``, or per entry
+    (``greedy for dqn, qrdqn; sampled for the others``)."""
+    if not isinstance(mode, dict):
+        return "greedy actions" if mode else "sampled actions"
+    default = bool(mode.get("default", True))
+    others = [label for label, value in mode.items() if label != "default" and bool(value) != default]
+    if not others:
+        return eval_mode_phrase(default)
+    first, rest = ("greedy", "sampled") if not default else ("sampled", "greedy")
+    return f"{first} for {', '.join(others)}; {rest} for the others"

@@ -43,7 +43,7 @@ from sb3_olpomdp.harness.report.curves import (
 )
 from sb3_olpomdp.harness.report.figures import plot_curves
 from sb3_olpomdp.harness.report.run_data import RunProblem, load_runs, startup_note, with_all_seeds
-from sb3_olpomdp.harness.report.stored_spec import load_stored_spec
+from sb3_olpomdp.harness.report.stored_spec import eval_mode_phrase, load_stored_spec
 from sb3_olpomdp.harness.report.tensorboard import write_tensorboard
 from sb3_olpomdp.harness.run.atomic import write_text_atomic
 
@@ -143,7 +143,7 @@ def spec_line(spec: dict[str, Any]) -> str:
     return (
         f"env `{spec.get('env')}`{_kwargs_note(spec)}, seeds {spec.get('seeds')}, evaluation every "
         f"{spec['eval']['freq']} steps ({spec['eval']['n_episodes']} episodes, "
-        f"deterministic={spec['eval']['deterministic']}), threshold {float(spec['threshold']):g}."
+        f"{eval_mode_phrase(spec['eval']['deterministic'])}), threshold {float(spec['threshold']):g}."
     )
 
 

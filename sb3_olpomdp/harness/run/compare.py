@@ -91,7 +91,7 @@ def make_tasks(spec: ComparisonSpec, out: Path) -> list[RunTask]:
                     n_timesteps=entry.n_timesteps,
                     eval_freq=spec.eval.freq,
                     n_eval_episodes=spec.eval.n_episodes,
-                    deterministic=spec.eval.deterministic,
+                    deterministic=spec.eval.deterministic_for(entry.entry or entry.label),
                     run_dir=str(run_dir_for(out, entry.label, seed).resolve()),
                     engine=entry.engine,
                 )

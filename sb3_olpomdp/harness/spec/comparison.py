@@ -10,7 +10,7 @@ Example::
     algos: [olpomdp, dqn, ppo]          # or a mapping name -> hyperparameter overrides
     seeds: 3                            # a count (0..n-1) or a list of ints
     n_timesteps: {olpomdp: 30000, dqn: 30000, ppo: 30000}   # or one int for all
-    eval: {freq: 5000, n_episodes: 5, deterministic: true}
+    eval: {freq: 5000, n_episodes: 5, deterministic: true}   # or per entry: {default: false, dqn: true}
     threshold: -150
     hyperparams: zoo_configs            # optional folder of rl-zoo3 yml files (default: the shipped ones)
     engine: {olpomdp: fused}            # optional: algo -> sb3 | fused
@@ -63,11 +63,27 @@ ENGINES = ("sb3", "fused")
 
 @dataclass(frozen=True)
 class EvalSpec:
-    """Periodic evaluation on a separate env: every ``freq`` env steps, ``n_episodes`` episodes."""
+    """Periodic evaluation on a separate env: every ``freq`` env steps, ``n_episodes`` episodes, with greedy
+    (``deterministic``) or sampled actions.
+
+    ``deterministic`` may differ per algo entry (``by_entry``): e.g. each learner's policy as the method defines it,
+    greedy for a value method (DQN's exploration is a device of training) and sampled for a stochastic policy.
+    """
 
     freq: int
     n_episodes: int = 5
     deterministic: bool = True
+    #: entry label -> greedy or not, for the entries that differ from ``deterministic``
+    by_entry: dict[str, bool] = field(default_factory=dict)
+
+    def deterministic_for(self, entry: str) -> bool:
+        """Whether the algo entry ``entry`` is evaluated with greedy actions."""
+        return self.by_entry.get(entry, self.deterministic)
+
+    def to_dict(self) -> dict[str, Any]:
+        """The ``eval`` section as a spec writes it (``deterministic`` a bool, or a mapping with ``default``)."""
+        mode: Any = {"default": self.deterministic, **self.by_entry} if self.by_entry else self.deterministic
+        return {"freq": self.freq, "n_episodes": self.n_episodes, "deterministic": mode}
 
 
 @dataclass(frozen=True)
@@ -87,6 +103,8 @@ class AlgoSpec:
     runs: int = 1
     #: where the hyperparameters came from: the rl-zoo3-format file and section, and the spec's overrides
     hyperparams_source: str = ""
+    #: the ``algos`` entry the cell belongs to ("": the label is the entry)
+    entry: str = ""
 
 
 @dataclass(frozen=True)
@@ -113,6 +131,7 @@ class ComparisonSpec:
     def to_dict(self) -> dict[str, Any]:
         """JSON/YAML-friendly form (what ``compare`` stores as ``OUT/spec.yml`` for ``report``)."""
         out = dataclasses.asdict(self)
+        out["eval"] = self.eval.to_dict()
         out["hyperparams_dir"] = str(self.hyperparams_dir)
         out.pop("source")
         return out
@@ -194,14 +213,38 @@ def _parse_seeds(raw: Any) -> tuple[int, ...]:
     return seeds
 
 
-def _parse_eval(raw: Any) -> EvalSpec:
+def _parse_eval(raw: Any, entries: list[str]) -> EvalSpec:
     ev = _check_type("eval", raw, dict)
     _check_keys("eval.", ev, EVAL_KEYS_REQUIRED, EVAL_KEYS_OPTIONAL)
+    default, by_entry = parse_eval_mode(ev.get("deterministic", True), entries)
     return EvalSpec(
         freq=_positive_int("eval.freq", ev["freq"]),
         n_episodes=_positive_int("eval.n_episodes", ev.get("n_episodes", 5)),
-        deterministic=_check_type("eval.deterministic", ev.get("deterministic", True), bool),
+        deterministic=default,
+        by_entry=by_entry,
     )
+
+
+def parse_eval_mode(raw: Any, entries: list[str], known: list[str] | None = None) -> tuple[bool, dict[str, bool]]:
+    """``eval.deterministic``: a bool, or ``{default: BOOL, <entry>: BOOL, ...}``; returns ``(default, by entry)``.
+
+    :param raw: the value as read
+    :param entries: the spec's algo entries
+    :param known: the entries a key may name (default: ``entries``; a suite's task allows all the suite's)
+    :raises UsageError: not a bool, a value not a bool, or a key that names no entry
+    """
+    if isinstance(raw, bool):
+        return raw, {}
+    form = "true, false or a mapping {default: BOOL, <algo entry>: BOOL, ...}"
+    if not isinstance(raw, dict):
+        raise UsageError(f"spec key 'eval.deterministic' must be {form}, got {raw!r}")
+    allowed = ["default", *(entries if known is None else known)]
+    for key, value in raw.items():
+        if key not in allowed:
+            raise UsageError(f"spec key 'eval.deterministic.{key}' names no algo entry; allowed: {', '.join(allowed)}")
+        if not isinstance(value, bool):
+            raise UsageError(f"spec key 'eval.deterministic.{key}' must be true or false, got {value!r}")
+    return raw.get("default", True), {k: v for k, v in raw.items() if k != "default"}
 
 
 def _parse_hp_dir(raw: Any, base_dir: Path | None) -> Path:
@@ -275,6 +318,7 @@ class _Context:
 def _cell_spec(ctx: _Context, entry: str, algo: str, overrides: dict, cell: Cell, n_entries: int) -> AlgoSpec:
     """The :class:`AlgoSpec` of one (algo entry, grid cell), validated."""
     label = entry if not cell.name else (cell.name if n_entries == 1 else f"{entry}_{cell.name}")
+    where = f"{entry} (grid cell {cell.name})" if cell.name else label
     engine = _engine_of(entry, algo, ctx.engine_raw, ctx.multirun)
     hp, source = find_section(ctx.hp_dir, algo, ctx.env_id, label=entry)
     hp.update(overrides)
@@ -285,7 +329,6 @@ def _cell_spec(ctx: _Context, entry: str, algo: str, overrides: dict, cell: Cell
         check_env_kwargs(f"grid.env_kwargs (cell {cell.name})", ctx.env_id, {**ctx.env_kwargs, **cell_env})
     n_timesteps = _budget(entry, ctx.n_raw, ctx.multirun, {**ctx.env_kwargs, **cell_env})
     policy, n_envs, kwargs = to_model_kwargs(hp)  # validates the section
-    where = f"{entry} (grid cell {cell.name})" if cell.name else label
     check_hyperparameter_names(where, algo, engine, ctx.env_id, policy, kwargs)
     if ctx.multirun is not None:
         from sb3_olpomdp.harness.run.multirun import check_cell
@@ -317,6 +360,7 @@ def _cell_spec(ctx: _Context, entry: str, algo: str, overrides: dict, cell: Cell
         cell=cell.name,
         runs=runs,
         hyperparams_source=source,
+        entry=entry,
     )
 
 
@@ -353,12 +397,13 @@ def parse_spec(raw: Any, base_dir: Path | None = None) -> ComparisonSpec:
     name = _check_type("name", raw["name"], str)
     env_id, env_kwargs, eval_env_kwargs = _parse_env(raw, multirun is not None)
     seeds = _parse_seeds(raw["seeds"])
+    entries, n_raw, engine_raw = _parse_entries(raw)
     if multirun is None:
-        eval_spec, threshold = _parse_eval(raw["eval"]), float(_check_type("threshold", raw["threshold"], (int, float)))
+        eval_spec = _parse_eval(raw["eval"], list(entries))
+        threshold = float(_check_type("threshold", raw["threshold"], (int, float)))
     else:  # the curves are bins of episodes; the summary's thresholds are fixed
         eval_spec, threshold = EvalSpec(freq=1, n_episodes=multirun.bin, deterministic=False), -150.0
     hp_dir = _parse_hp_dir(raw.get("hyperparams"), base_dir)
-    entries, n_raw, engine_raw = _parse_entries(raw)
     cells = parse_grid(raw.get("grid"), raw.get("cells"), multirun is not None)
     _check_path_names(name, entries, cells)
     ctx = _Context(env_id, env_kwargs, hp_dir, multirun, n_raw, engine_raw)

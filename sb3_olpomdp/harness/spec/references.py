@@ -48,6 +48,32 @@ RANDOM_RETURNS: dict[str, Callable[[], float]] = {
     "aliased_tasks.gridworld": lambda: _uniform_return("gridworld", "Aliased/Gridworld-v0"),
 }
 
+def _best_deterministic_return(task: str, env_id: str) -> float:
+    import itertools
+
+    import gymnasium as gym
+    import numpy as np
+    from aliased_tasks import memoryless_return
+    from aliased_tasks.optimum import TASKS
+
+    n_observations, n_actions = TASKS[task]
+    horizon = gym.spec(env_id).max_episode_steps
+    choices = itertools.product(range(n_actions), repeat=n_observations)
+    return max(float(memoryless_return(task, np.eye(n_actions)[list(c)], horizon=horizon)) for c in choices)
+
+
+#: task name -> the exact expected return of the best deterministic memoryless policy within the registered time
+#: limit (every greedy policy of a memoryless value method is one of these): a lower anchor for an aliased task on
+#: which the random policy is nearly optimal (the short corridor: random -12, optimum -11.66, deterministic -500)
+DETERMINISTIC_RETURNS: dict[str, Callable[[], float]] = {
+    "aliased_tasks.short_corridor_best_deterministic": lambda: _best_deterministic_return(
+        "short_corridor", "Aliased/ShortCorridor-v0"
+    ),
+    "aliased_tasks.gridworld_best_deterministic": lambda: _best_deterministic_return(
+        "gridworld", "Aliased/Gridworld-v0"
+    ),
+}
+
 #: optimum name -> the expected return of the best policy of its task (exact)
 OPTIMA: dict[str, Callable[[], float]] = {
     "aliased_tasks.short_corridor_optimum": _short_corridor_optimum,
@@ -77,7 +103,8 @@ class ScoreSpec:
     """How one normalising score of a task is obtained.
 
     ``kind`` is ``random`` (a uniformly random policy, measured), ``random_exact`` (its exact expected return,
-    :data:`RANDOM_RETURNS`), ``number`` (given), ``reward_threshold`` (the env's registered solved threshold),
+    :data:`RANDOM_RETURNS`), ``deterministic_exact`` (the best deterministic memoryless policy's, exact:
+    :data:`DETERMINISTIC_RETURNS`), ``number`` (given), ``reward_threshold`` (the env's registered solved threshold),
     ``optimum`` (:data:`OPTIMA`) or ``controller`` (:data:`CONTROLLERS`, measured). ``value`` is known at parse
     time for every kind but the measured ones.
     """
@@ -102,6 +129,8 @@ class ScoreSpec:
             return f"random policy ({self.episodes} episodes)"
         if self.kind == "random_exact":
             return "random policy (exact expected return)"
+        if self.kind == "deterministic_exact":
+            return "best deterministic memoryless policy (exact expected return)"
         if self.kind == "controller":
             return f"{self.name.rsplit('.', 1)[-1]} ({self.episodes} episodes)"
         if self.kind == "optimum":
@@ -135,8 +164,9 @@ def _measure_options(where: str, raw: dict[str, Any]) -> dict[str, Any]:
 
 
 def parse_random(where: str, raw: Any) -> ScoreSpec:
-    """The task's ``random:`` entry (optional): ``{episodes: N, seed: S}`` (measured), or ``{exact: NAME}`` (the
-    uniformly random policy's exact expected return, :data:`RANDOM_RETURNS`).
+    """The task's ``random:`` entry (optional), the lower anchor of its normalisation: ``{episodes: N, seed: S}``
+    (a uniformly random policy, measured), or ``{exact: NAME}``: the uniformly random policy's exact expected return
+    (:data:`RANDOM_RETURNS`) or the best deterministic memoryless policy's (:data:`DETERMINISTIC_RETURNS`).
 
     :param where: the spec key (``tasks.<name>.random``)
     :param raw: the entry as read (``None``: the defaults)
@@ -146,12 +176,13 @@ def parse_random(where: str, raw: Any) -> ScoreSpec:
         raise UsageError(f"spec key {where!r} must be a mapping like {{episodes: 100}}, got {raw!r}")
     if "exact" in raw:
         _only(where, raw, ("exact",))
-        name = _allowed(f"{where}.exact", raw["exact"], RANDOM_RETURNS)
+        table = {**RANDOM_RETURNS, **DETERMINISTIC_RETURNS}
+        name = _allowed(f"{where}.exact", raw["exact"], table)
         try:
-            value = RANDOM_RETURNS[name]()
+            value = table[name]()
         except ImportError as err:
             raise UsageError(f"spec key {where + '.exact'!r}: {name} needs a package that is missing: {err}") from None
-        return ScoreSpec(kind="random_exact", value=value, name=name)
+        return ScoreSpec(kind="random_exact" if name in RANDOM_RETURNS else "deterministic_exact", value=value, name=name)
     unknown = sorted(set(raw) - {"episodes", "seed"})
     if unknown:
         raise UsageError(f"unknown key {where}.{unknown[0]!r} in spec; allowed: episodes, seed (or exact)")

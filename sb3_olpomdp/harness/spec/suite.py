@@ -39,7 +39,7 @@ from pathlib import Path
 from typing import Any
 
 from sb3_olpomdp.errors import UsageError
-from sb3_olpomdp.harness.spec.comparison import ComparisonSpec, parse_spec, read_spec
+from sb3_olpomdp.harness.spec.comparison import ComparisonSpec, parse_eval_mode, parse_spec, read_spec
 from sb3_olpomdp.harness.spec.references import ScoreSpec, parse_random, parse_reference
 
 __all__ = ["SuiteSpec", "TaskSpec", "cannot_run", "is_suite", "load_any_spec", "parse_suite"]
@@ -104,7 +104,7 @@ class SuiteSpec:
                 "env": task.spec.env,
                 "env_kwargs": dict(task.spec.env_kwargs),
                 "eval_env_kwargs": dict(task.spec.eval_env_kwargs),
-                "eval": dataclasses.asdict(task.spec.eval),
+                "eval": task.spec.eval.to_dict(),
                 "threshold": task.spec.threshold,
                 "group": task.group,
                 "random": dataclasses.asdict(task.random),
@@ -222,6 +222,19 @@ def _task_algos(where: str, raw: Any, labels: list[str]) -> list[str]:
     return [label for label in labels if label in raw]
 
 
+def _task_eval(where: str, raw: Any, runnable: list[str], labels: list[str]) -> Any:
+    """The task's ``eval`` for its own spec: a per-entry ``deterministic`` mapping may name any of the suite's
+    algos (checked here) and keeps only the task's."""
+    if not isinstance(raw, dict) or not isinstance(raw.get("deterministic"), dict):
+        return raw
+    try:
+        parse_eval_mode(raw["deterministic"], runnable, known=labels)
+    except UsageError as err:
+        raise UsageError(f"{where}: {err}") from None
+    kept = {k: v for k, v in raw["deterministic"].items() if k == "default" or k in runnable}
+    return {**raw, "deterministic": kept}
+
+
 def _parse_task(
     name: str, raw_task: Any, raw: dict[str, Any], entries: dict[str, dict], base_dir: Path | None
 ) -> TaskSpec:
@@ -275,7 +288,7 @@ def _parse_task(
         "algos": {label: dict(entries[label]) for label in runnable},
         "seeds": raw["seeds"],
         "n_timesteps": _budgets(f"{where}.n_timesteps", raw_task["n_timesteps"], runnable),
-        "eval": raw_task.get("eval", raw.get("eval")),
+        "eval": _task_eval(f"{where}.eval", raw_task.get("eval", raw.get("eval")), runnable, list(entries)),
         "threshold": raw_task["threshold"],
     }
     if raw.get("hyperparams") is not None:

@@ -197,6 +197,9 @@ name resolve only from stable_baselines3, sb3_contrib, rl_zoo3.callbacks, rl_zoo
 sb3_olpomdp and uris_auv. A .py --conf-file (or a Python package given as --conf-file) is code by name: rl-zoo3
 runs it; so are the --gym-packages modules, which rl-zoo3 imports.
   --trust-module MODULE  also resolve those names from MODULE and its submodules (repeatable): you trust its code
+
+Evaluation (and the objective of -optimize) acts greedily, as rl-zoo3 does outside Atari and MiniGrid:
+  --stochastic-eval      evaluate each policy as it acts in training instead (sampled actions; for DQN, epsilon-greedy)
 """
 
 
@@ -217,6 +220,7 @@ def train_main(argv: Sequence[str]) -> int:
     ``--trust-module MODULE`` (:data:`TRUST_HELP`)."""
     argv = list(argv)
     trusted = _pop_trusted(argv)
+    stochastic_eval = _pop_flag(argv, "--stochastic-eval")
     if any(a in ("-h", "--help") for a in argv):
         algos = register_olpomdp()
         print(f"sb3-olpomdp train: rl-zoo3's train, with olpomdp among the algorithms.\n\n{TRUST_HELP}")
@@ -242,7 +246,12 @@ def train_main(argv: Sequence[str]) -> int:
         raise UsageError(f"--conf-file {conf!r} does not exist")
     from rl_zoo3.train import train
 
-    with _argv("sb3-olpomdp train", argv), _argparse_errors_as_usage_errors(), guarded_zoo(trusted):
+    with (
+        _argv("sb3-olpomdp train", argv),
+        _argparse_errors_as_usage_errors(),
+        guarded_zoo(trusted),
+        _stochastic_eval(stochastic_eval),
+    ):
         try:
             train()
         except ValueError as err:
@@ -250,6 +259,39 @@ def train_main(argv: Sequence[str]) -> int:
                 raise UsageError(str(err)) from None
             raise
     return 0
+
+
+def _pop_flag(argv: list[str], name: str) -> bool:
+    """Remove every ``name`` from ``argv``; whether there was one."""
+    found = name in argv
+    argv[:] = [a for a in argv if a != name]
+    return found
+
+
+@contextlib.contextmanager
+def _stochastic_eval(enabled: bool) -> Iterator[None]:
+    """While ``rl_zoo3.train`` runs, its ``ExperimentManager`` evaluates with sampled actions (``enabled``).
+
+    rl-zoo3 decides ``deterministic_eval`` in the manager's constructor (greedy unless Atari or MiniGrid) and has no
+    option for it; it is used by both the training ``EvalCallback`` and the ``-optimize`` objective.
+    """
+    if not enabled:
+        yield
+        return
+    import rl_zoo3.train
+    from rl_zoo3.exp_manager import ExperimentManager
+
+    class StochasticEvalManager(ExperimentManager):
+        def __init__(self, *args: object, **kwargs: object) -> None:
+            super().__init__(*args, **kwargs)  # type: ignore[arg-type]
+            self.deterministic_eval = False
+
+    saved = rl_zoo3.train.ExperimentManager
+    rl_zoo3.train.ExperimentManager = StochasticEvalManager  # type: ignore[misc]
+    try:
+        yield
+    finally:
+        rl_zoo3.train.ExperimentManager = saved  # type: ignore[misc]
 
 
 def _pop_option(argv: list[str], name: str, what: str = "a .gif path") -> str | None:

@@ -56,6 +56,17 @@ def find_section(
         ``rl-zoo3 <version>``)
     :raises UsageError: no such file or section.
     """
+    path, key, source = locate_section(folder, algo, env_id, fallback, label)
+    return _section(path, read_sections(path), key), source
+
+
+def locate_section(
+    folder: Path, algo: str, env_id: str, fallback: bool = True, label: str | None = None
+) -> tuple[Path, str, str]:
+    """Where :func:`find_section` finds the section of (``algo``, ``env_id``): ``(file, section key, source)``.
+
+    :raises UsageError: no such file or section.
+    """
     folders = [(Path(folder), Path(folder).name)]
     zoo = rl_zoo3_hyperparams_dir() if fallback else None
     if zoo is not None and zoo.resolve() != Path(folder).resolve():
@@ -67,9 +78,14 @@ def find_section(
     for key in [*keys, "default"]:  # no exact section anywhere: a "default" section, if one exists
         for path, where, sections in loaded:
             if key in sections:
-                return _section(path, sections, key), f"{where}/{path.name} [{key}]"
+                return path, key, f"{where}/{path.name} [{key}]"
     tried = " or ".join(str(path) for path, _ in files)
     raise UsageError(f"no hyperparameters for algo {algo!r} on env {env_id!r} in {tried}")
+
+
+def is_published(source: str) -> bool:
+    """Whether a section's source (:func:`locate_section`) is rl-zoo3's own tuned files."""
+    return source.startswith("rl-zoo3 ")
 
 
 def _zoo_version() -> str:

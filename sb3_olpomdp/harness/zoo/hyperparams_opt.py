@@ -4,8 +4,11 @@ With it, ``sb3-olpomdp train --algo olpomdp -optimize`` works.
 
 rl-zoo3 looks samplers and converters up by algorithm name in ``rl_zoo3.hyperparams_opt.HYPERPARAMS_SAMPLER``
 and ``HYPERPARAMS_CONVERTER``; :func:`register` adds ``"olpomdp"`` to both (rl-zoo3 has no plug-in hook).
-The space covers the step size alpha, the trace discount beta and the variant (reward baseline, step rule,
-trace reset), plus the hidden-layer width.
+The space is the two constants of the paper's update (Table 1) -- the step size alpha and the trace discount
+beta -- and the hidden-layer width. Which update is tuned is the hyperparameter section's: rl-zoo3 lays the sampled
+values over the section (``zoo_configs/olpomdp.yml``: the paper's update, plain gradient steps with no baseline and
+no trace reset; ``zoo_configs/olpomdp_variant.yml``: the convergence variant, its average-reward baseline, Adam and
+trace reset), so the same budget tunes either without turning one into the other.
 """
 
 from __future__ import annotations
@@ -22,8 +25,6 @@ def convert_olpomdp_params(sampled_params: dict[str, Any]) -> dict[str, Any]:
     params = dict(sampled_params)
     params["beta"] = 1.0 - params.pop("one_minus_beta")
     params["policy_kwargs"] = {"net_arch": NET_ARCHS[params.pop("net_arch")]}
-    if params.get("baseline") == "none":
-        params["baseline"] = None
     return params
 
 
@@ -42,9 +43,6 @@ def sample_olpomdp_params(
     sampled = {
         "learning_rate": trial.suggest_float("learning_rate", 1e-6, 1e-1, log=True),
         "one_minus_beta": trial.suggest_float("one_minus_beta", 1e-4, 0.5, log=True),
-        "baseline": trial.suggest_categorical("baseline", ["none", "average"]),
-        "step_rule": trial.suggest_categorical("step_rule", ["sgd", "adam", "rmsprop"]),
-        "trace_reset": trial.suggest_categorical("trace_reset", [False, True]),
         "net_arch": trial.suggest_categorical("net_arch", list(NET_ARCHS)),
     }
     return convert_olpomdp_params(sampled)
