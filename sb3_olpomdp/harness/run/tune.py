@@ -39,8 +39,9 @@ RELATIVE_COST = {"ppo_lstm": 60.0, "qrdqn": 6.0, "dqn": 4.0, "a2c": 1.0, "ppo": 
 
 def _storage(path: Path) -> Any:
     import optuna
+    from optuna.storages.journal import JournalFileBackend
 
-    return optuna.storages.JournalStorage(optuna.storages.journal.JournalFileBackend(str(path)))
+    return optuna.storages.JournalStorage(JournalFileBackend(str(path)))
 
 
 def load_study(path: Path, name: str) -> Any | None:
@@ -69,7 +70,9 @@ def finished(study: Any | None) -> int:
     """Trials that count towards the budget: completed or pruned."""
     from optuna.trial import TrialState
 
-    return 0 if study is None else len(study.get_trials(deepcopy=False, states=(TrialState.COMPLETE, TrialState.PRUNED)))
+    if study is None:
+        return 0
+    return len(study.get_trials(deepcopy=False, states=(TrialState.COMPLETE, TrialState.PRUNED)))
 
 
 def train_argv(cell: TunedCell, tuning: TuningSpec, study_path: Path, log_folder: Path, seed: int) -> list[str]:
@@ -110,7 +113,7 @@ def _summary(cell: TunedCell, tuning: TuningSpec, study: Any | None, error: str 
         "best value": None if best is None else float(best.value),
         "best trial": None if best is None else best.number,
         "seconds": round(seconds, 1),
-        "status": error or ("done" if count[TrialState.COMPLETE] + count[TrialState.PRUNED] >= tuning.trials else "partial"),
+        "status": error or ("done" if finished(study) >= tuning.trials else "partial"),
     }
 
 
@@ -178,7 +181,8 @@ def tune_cell(cell: TunedCell, tuning: TuningSpec, out: Path, children: _Childre
     if finished(study) < tuning.trials:
         seed = tuning.seed + (0 if study is None else len(study.trials))  # a resumed sampler does not replay
         with tempfile.TemporaryDirectory(prefix="sb3-olpomdp-tune-") as log_folder:
-            cmd = [sys.executable, "-m", "sb3_olpomdp.cli", *train_argv(cell, tuning, study_path, Path(log_folder), seed)]
+            argv = train_argv(cell, tuning, study_path, Path(log_folder), seed)
+            cmd = [sys.executable, "-m", "sb3_olpomdp.cli", *argv]
             with open(cell_dir / "tune.log", "a") as log:
                 with children.lock:
                     if children.stopping:

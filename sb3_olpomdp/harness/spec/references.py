@@ -48,6 +48,7 @@ RANDOM_RETURNS: dict[str, Callable[[], float]] = {
     "aliased_tasks.gridworld": lambda: _uniform_return("gridworld", "Aliased/Gridworld-v0"),
 }
 
+
 def _best_deterministic_return(task: str, env_id: str) -> float:
     import itertools
 
@@ -182,7 +183,8 @@ def parse_random(where: str, raw: Any) -> ScoreSpec:
             value = table[name]()
         except ImportError as err:
             raise UsageError(f"spec key {where + '.exact'!r}: {name} needs a package that is missing: {err}") from None
-        return ScoreSpec(kind="random_exact" if name in RANDOM_RETURNS else "deterministic_exact", value=value, name=name)
+        kind = "random_exact" if name in RANDOM_RETURNS else "deterministic_exact"
+        return ScoreSpec(kind=kind, value=value, name=name)
     unknown = sorted(set(raw) - {"episodes", "seed"})
     if unknown:
         raise UsageError(f"unknown key {where}.{unknown[0]!r} in spec; allowed: episodes, seed (or exact)")
