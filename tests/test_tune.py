@@ -5,6 +5,7 @@ killed by SIGTERM resumed to exactly its budget."""
 from __future__ import annotations
 
 import os
+import shutil
 import signal
 import subprocess
 import sys
@@ -16,6 +17,7 @@ import yaml
 
 from sb3_olpomdp.errors import UsageError
 from sb3_olpomdp.harness.run.tune import load_study
+from sb3_olpomdp.harness.spec.suite import parse_suite
 from sb3_olpomdp.harness.spec.tuning import load_tuning
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -27,12 +29,12 @@ def _write(tmp_path: Path, suite: dict, tuning: dict) -> Path:
     return tmp_path / "tuning.yml"
 
 
-def _suite(steps: int = 1024, **algos: dict) -> dict:
+def _suite(steps: int = 1024, hyperparams: Path = ROOT / "zoo_configs", **algos: dict) -> dict:
     return {
         "name": "s",
         "algos": algos or {"olpomdp_variant": {"algo": "olpomdp"}, "dqn": {}},
         "seeds": 1,
-        "hyperparams": str(ROOT / "zoo_configs"),
+        "hyperparams": str(hyperparams),
         "eval": {"freq": 512, "n_episodes": 2, "deterministic": {"default": False, "dqn": True}},
         "tasks": {
             "corridor": {
@@ -94,13 +96,19 @@ def test_bad_tuning_specs_are_named(tmp_path, tuning: dict, suite_algos: dict | 
         load_tuning(_write(tmp_path, suite, tuning))
 
 
+def _tune_cmd(spec: Path, out: Path) -> list[str]:
+    return [sys.executable, "-m", "sb3_olpomdp.cli", "tune", str(spec), "--out", str(out), "--jobs", "2"]
+
+
 def _tune(spec: Path, out: Path, **kwargs: object) -> subprocess.Popen:
-    cmd = [sys.executable, "-m", "sb3_olpomdp.cli", "tune", str(spec), "--out", str(out), "--jobs", "2"]
-    return subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, **kwargs)
+    return subprocess.Popen(_tune_cmd(spec, out), stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, **kwargs)
 
 
-def test_each_cell_is_evaluated_as_the_suite_evaluates_it(tmp_path) -> None:
-    spec = _write(tmp_path, _suite(), {"trials": 2, "n_startup_trials": 1, "n_evaluations": 2, "pruner": "none"})
+def test_each_cell_is_evaluated_as_the_suite_evaluates_it_and_exported_as_rl_zoo3_reads_it(tmp_path) -> None:
+    zoo = tmp_path / "zoo"
+    shutil.copytree(ROOT / "zoo_configs", zoo)
+    tuning = {"trials": 2, "n_startup_trials": 1, "n_evaluations": 2, "pruner": "none"}
+    spec = _write(tmp_path, _suite(hyperparams=zoo), tuning)
     proc = _tune(spec, tmp_path / "out")
     _, err = proc.communicate(timeout=600)
     assert proc.returncode == 0, err[-3000:]
@@ -122,6 +130,23 @@ def test_each_cell_is_evaluated_as_the_suite_evaluates_it(tmp_path) -> None:
     again.communicate(timeout=300)
     assert again.returncode == 0
     assert len(load_study(study_path, "dqn:Aliased/ShortCorridor-v0").trials) == 2
+
+    gridworld_before = yaml.safe_load((zoo / "dqn.yml").read_text())["Aliased/Gridworld-v0"]
+    export = [*_tune_cmd(spec, tmp_path / "out"), "--export"]
+    done = subprocess.run(export, capture_output=True, text=True, timeout=300)
+    assert done.returncode == 0, done.stderr[-3000:]
+    once = {name: (zoo / name).read_text() for name in ("dqn.yml", "olpomdp_variant.yml")}
+    assert subprocess.run(export, capture_output=True, timeout=300).returncode == 0
+    assert {name: (zoo / name).read_text() for name in once} == once  # exporting again changes nothing
+    cells = {c.label: c for c in parse_suite(yaml.safe_load((tmp_path / "suite.yml").read_text())).tasks[0].spec.algos}
+    params = best["olpomdp_variant"]["best"]["params"]
+    variant = cells["olpomdp_variant"].hyperparams
+    assert variant["learning_rate"] == params["learning_rate"] and variant["beta"] == 1 - params["one_minus_beta"]
+    assert variant["step_rule"] == "adam" and variant["trace_reset"] is True  # the section's variant is kept
+    assert cells["dqn"].hyperparams["learning_rate"] == best["dqn"]["best"]["params"]["learning_rate"]
+    assert "# Tuned with sb3-olpomdp tune (t): 2 trials of 1024 env steps on task corridor" in once["dqn.yml"]
+    # Aliased/Gridworld-v0 aliased the section that was replaced: it keeps what it had
+    assert yaml.safe_load((zoo / "dqn.yml").read_text())["Aliased/Gridworld-v0"] == gridworld_before
 
 
 def test_a_tuning_killed_by_sigterm_resumes_to_its_budget(tmp_path) -> None:

@@ -241,6 +241,23 @@ def run_tuning(tuning: TuningSpec, out: Path, jobs: int = 1) -> list[dict[str, A
     return rows
 
 
+def export_main(tuning: TuningSpec, out: Path) -> int:
+    """``tune --export``: the finished cells' sections written; the others named (exit 1 if any)."""
+    from sb3_olpomdp.harness.run.tune_export import export_cell
+
+    unfinished = []
+    for cell in tuning.cells:
+        study = load_study(out / cell.folder / STUDY_FILE, cell.study_name)
+        if finished(study) < tuning.trials:
+            unfinished.append(f"{cell.label} on {cell.env} ({finished(study)} of {tuning.trials} trials)")
+            continue
+        files = export_cell(cell, tuning, out)
+        print(f"exported {cell.label} on {cell.env} to {', '.join(str(f) for f in files)}")
+    for line in unfinished:
+        print(f"not exported, tuning not finished: {line}")
+    return 1 if unfinished else 0
+
+
 def tune_main(argv: Sequence[str]) -> int:
     """``sb3-olpomdp tune``."""
     parser = argparse.ArgumentParser(prog="sb3-olpomdp tune", description=__doc__.split("\n\n")[0])
@@ -248,8 +265,16 @@ def tune_main(argv: Sequence[str]) -> int:
     parser.add_argument("--out", default=None, help="output folder (default: the spec's folder / tuning)")
     parser.add_argument("--jobs", type=int, default=1, help="cells tuned at once")
     parser.add_argument("--list", action="store_true", help="print the cells to tune and those not tuned, run nothing")
+    parser.add_argument(
+        "--export",
+        action="store_true",
+        help="write every finished cell's best trial into its hyperparameter file, run nothing",
+    )
     args = parser.parse_args(list(argv))
     tuning = load_tuning(args.spec)
+    out = Path(args.out) if args.out else Path(args.spec).parent / "tuning"
+    if args.export:
+        return export_main(tuning, out)
     if args.list:
         for cell in tuning.cells:
             mode = "greedy" if cell.deterministic_eval else "sampled"
@@ -257,7 +282,6 @@ def tune_main(argv: Sequence[str]) -> int:
         for label, env, why in tuning.not_tuned:
             print(f"not tuned: {label} on {env}: {why}")
         return 0
-    out = Path(args.out) if args.out else Path(args.spec).parent / "tuning"
     try:
         rows = run_tuning(tuning, out, jobs=max(1, args.jobs))
     except SweepInterrupted as err:

@@ -13,6 +13,8 @@ Example (see :file:`comparisons/results/suite/tuning.yml`)::
     seed: 0                        # the sampler's seed
     fixed:                         # (entry, env id) cells that are not tuned, with the reason
       olpomdp_paper: {URIS/TargetFollowing-v0: "the paper's alpha, beta and network (Sec. 3.3)"}
+    export_also:                   # --export writes these cells' sections into a second file too
+      olpomdp_variant: {file: olpomdp.yml, envs: [CartPole-v1, Acrobot-v1]}
 
 Which cells are tuned: every (algo entry, env id) of the suite whose hyperparameter section is not rl-zoo3's own
 published one (those are tuned already) and not ``fixed``. Tasks that share an env id (a task and its variants by
@@ -37,7 +39,7 @@ from sb3_olpomdp.harness.zoo.hyperparams import is_published, locate_section
 __all__ = ["TunedCell", "TuningSpec", "load_tuning"]
 
 KEYS_REQUIRED = ("name", "suite", "trials")
-KEYS_OPTIONAL = ("n_evaluations", "n_startup_trials", "sampler", "pruner", "seed", "fixed")
+KEYS_OPTIONAL = ("n_evaluations", "n_startup_trials", "sampler", "pruner", "seed", "fixed", "export_also")
 SAMPLERS = ("tpe", "random")
 PRUNERS = ("median", "halving", "none")
 #: a tuned cell's folder under ``--out``: ``<entry>/<env id with '/' as '_'>``
@@ -90,6 +92,8 @@ class TuningSpec:
     cells: tuple[TunedCell, ...]
     #: (entry, env id, why) of every cell of the suite that is not tuned
     not_tuned: tuple[tuple[str, str, str], ...] = field(default=())
+    #: (entry, env id) -> the other hyperparameter file ``--export`` writes the cell's section into
+    export_also: dict[tuple[str, str], Path] = field(default_factory=dict)
 
 
 def _int(key: str, value: Any, low: int) -> int:
@@ -122,6 +126,27 @@ def _fixed(raw: Any, suite: SuiteSpec) -> dict[tuple[str, str], str]:
             if not isinstance(why, str) or not why.strip():
                 raise UsageError(f"tuning spec key 'fixed.{label}.{env}' must be the reason (a string)")
             out[(label, env)] = why
+    return out
+
+
+def _export_also(raw: Any, cells: list[TunedCell], hp_dir: Path) -> dict[tuple[str, str], Path]:
+    if raw is None:
+        return {}
+    if not isinstance(raw, dict):
+        raise UsageError(f"tuning spec key 'export_also' must map algo entries to {{file, envs}}, got {raw!r}")
+    tuned = {(c.label, c.env) for c in cells}
+    out = {}
+    for label, target in raw.items():
+        where = f"export_also.{label}"
+        if not isinstance(target, dict) or set(target) != {"file", "envs"} or not isinstance(target["envs"], list):
+            raise UsageError(f"tuning spec key {where!r} must be {{file: NAME.yml, envs: [ENV ID, ...]}}")
+        name = target["file"]
+        if not isinstance(name, str) or "/" in name or not name.endswith(".yml") or name.startswith("."):
+            raise UsageError(f"tuning spec key {where + '.file'!r} must name a .yml file of the hyperparameter folder")
+        for env in target["envs"]:
+            if (label, env) not in tuned:
+                raise UsageError(f"tuning spec key {where + '.envs'!r}: {label} is not tuned on {env!r}")
+            out[(label, env)] = hp_dir / name
     return out
 
 
@@ -203,4 +228,5 @@ def load_tuning(path: str | Path) -> TuningSpec:
         seed=_int("seed", raw.get("seed", 0), 0),
         cells=tuple(cells),
         not_tuned=tuple(not_tuned),
+        export_also=_export_also(raw.get("export_also"), cells, suite.hyperparams_dir),
     )
