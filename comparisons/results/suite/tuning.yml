@@ -3,7 +3,8 @@
 # long as the study's runs of the task, evaluated as the study evaluates (greedy for DQN/QR-DQN, else sampled).
 #   sb3-olpomdp tune comparisons/results/suite/tuning.yml --list            # which cells, and which not and why
 #   sb3-olpomdp tune comparisons/results/suite/tuning.yml --jobs 2          # resumable: run it again after a stop
-# Sized so that all of it takes about 4 hours on 2 cores (RecurrentPPO's ~100 env steps/s on URIS decides it).
+# Sized so that all of it takes about 4 hours on 2 cores. RecurrentPPO, the reference with memory, is not tuned (see
+# zoo_configs/ppo_lstm.yml: under rl-zoo3's sampler its trials alone would take more than the whole budget).
 name: suite_tuning
 suite: spec.yml
 trials: 8                           # completed or pruned, per tuned (algo entry, env id)
@@ -15,3 +16,11 @@ seed: 0
 fixed:
   olpomdp_paper:
     URIS/TargetFollowing-v0: "the paper's alpha 1e-5, beta 0.999 and 4-3-4 network (Sec. 3.3): never tuned"
+  ppo_lstm:                         # the reference with memory: fixed settings chosen for cost (zoo_configs/ppo_lstm.yml)
+    URIS/TargetFollowing-v0: &lstm "the memory reference, fixed for cost: rl-zoo3's sampler's trials would exceed the budget"
+    Aliased/ShortCorridor-v0: *lstm
+    Aliased/Gridworld-v0: *lstm
+export_also:                        # what `sb3-olpomdp train --algo olpomdp --env E` uses off URIS: the tuned variant
+  olpomdp_variant:
+    file: olpomdp.yml
+    envs: [CartPole-v1, Acrobot-v1, MountainCar-v0, Pendulum-v1, Aliased/ShortCorridor-v0, Aliased/Gridworld-v0]
