@@ -1,0 +1,184 @@
+"""Learner cost per env step of every cell of a suite, with the suite's own hyperparameters, side by side in one
+process: the study's claim C2 (comparisons/results/suite/README.md).
+
+    python benchmarks/suite_cost.py [--spec comparisons/results/suite/spec.yml] [--steps 4096] [--repeats 3]
+                                    [--tasks uris corridor ...] [--clock cpu] [--out FILE.csv]
+
+Each cell's model, training env (its ``n_envs``, env kwargs, ``VecNormalize``) and hyperparameters are made as the
+study's runs make them (:func:`sb3_olpomdp.harness.run.runner.make_sb3_model`, seed 0). The learner time per env step
+is the time of ``learn`` minus the time of as many random-action steps of a twin of the same training env, divided
+by the env steps taken (counted at the env), as in ``benchmarks/throughput.py``: after a warm-up of one chunk
+(``learning_starts`` set to 0 so that the steps timed are learning steps), ``--repeats`` chunks of ``--steps``
+env steps (at least one rollout: PPO, A2C and RecurrentPPO learn in whole rollouts), the chunks of every cell of a
+task interleaved round by round, and the best chunk kept. The clock is this process's CPU time with torch, BLAS
+and OpenMP held to one thread (``--clock wall`` for wall-clock): the CPU and the load average are printed, and the
+ratios to the task's ``olpomdp_paper`` cell, measured in the same run, are what to compare across machines.
+"""
+
+# ruff: noqa: E402  (BLAS and OpenMP are held to one thread before NumPy and torch are imported)
+from __future__ import annotations
+
+import os
+
+for _name in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
+    os.environ.setdefault(_name, "1")
+
+import argparse
+import dataclasses
+import sys
+import tempfile
+import time
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pandas as pd
+import torch as th
+from stable_baselines3.common.vec_env import VecEnv, VecEnvWrapper
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from throughput import cpu_name, load_average  # noqa: E402  (this folder's own benchmark)
+
+from sb3_olpomdp.harness.run.compare import make_tasks
+from sb3_olpomdp.harness.run.runner import RunTask, make_sb3_model
+from sb3_olpomdp.harness.spec.suite import SuiteSpec, load_any_spec
+
+ROOT = Path(__file__).resolve().parents[1]
+#: the cell each task's ratios are to
+BASELINE = "olpomdp_paper"
+clock = time.process_time
+
+
+class CountSteps(VecEnvWrapper):
+    """Counts the env steps taken below any ``VecNormalize`` (``num_envs`` per vectorised step)."""
+
+    def __init__(self, venv: VecEnv) -> None:
+        super().__init__(venv)
+        self.steps = 0
+
+    def reset(self) -> Any:
+        return self.venv.reset()
+
+    def step_wait(self) -> Any:
+        self.steps += self.num_envs
+        return self.venv.step_wait()
+
+
+@dataclasses.dataclass
+class Cell:
+    """One cell being measured: its model, its counted env, a twin env for the env's own time, and the results."""
+
+    task: str
+    label: str
+    model: Any
+    counted: CountSteps
+    twin: Any
+    chunk: int
+    learn: float = float("inf")
+    env: float = float("inf")
+
+
+def _count(model: Any) -> CountSteps:
+    """Wrap the innermost VecEnv of ``model.env`` (below VecNormalize) in :class:`CountSteps`."""
+    outer, env = None, model.env
+    while isinstance(env, VecEnvWrapper):
+        outer, env = env, env.venv
+    counted = CountSteps(env)
+    if outer is None:
+        model.env = counted
+    else:
+        outer.venv = counted
+    return counted
+
+
+def make_cell(task_name: str, run: RunTask, steps: int) -> Cell:
+    """The cell's model as its run makes it, ready to learn in chunks of at least one rollout."""
+    tmp = tempfile.mkdtemp(prefix="sb3-olpomdp-cost-")
+    model, _, _, _ = make_sb3_model(dataclasses.replace(run, run_dir=tmp, seed=0))
+    twin, _, _, _ = make_sb3_model(dataclasses.replace(run, run_dir=tmp, seed=1))
+    if getattr(model, "learning_starts", 0):
+        model.learning_starts = 0
+    n_envs = model.n_envs
+    rollout = int(getattr(model, "n_steps", 1) or 1) * n_envs  # on-policy learners learn whole rollouts
+    chunk = max(steps, rollout) // n_envs * n_envs
+    raw_twin = twin.env
+    while isinstance(raw_twin, VecEnvWrapper):  # the env's own steps: below any VecNormalize
+        raw_twin = raw_twin.venv
+    cell = Cell(task_name, run.label, model, _count(model), raw_twin, chunk)
+    model.learn(chunk, progress_bar=False)  # warm-up: first-call costs, buffers, compiled kernels
+    return cell
+
+
+def random_steps_seconds(env: Any, n_steps: int) -> float:
+    """Seconds for ``n_steps`` env steps of ``env`` (a twin training env) with random actions drawn beforehand."""
+    env.action_space.seed(0)
+    n_calls = n_steps // env.num_envs
+    actions = [np.array([env.action_space.sample() for _ in range(env.num_envs)]) for _ in range(n_calls)]
+    env.reset()
+    start = clock()
+    for action in actions:
+        env.step(action)
+    return clock() - start
+
+
+def measure_round(cell: Cell) -> None:
+    """One chunk of learning and one of the twin env's random steps; keep the best of each (per env step)."""
+    before = cell.counted.steps
+    start = clock()
+    cell.model.learn(cell.chunk, reset_num_timesteps=False, progress_bar=False)
+    seconds = clock() - start
+    taken = cell.counted.steps - before
+    cell.learn = min(cell.learn, seconds / taken)
+    cell.env = min(cell.env, random_steps_seconds(cell.twin, taken) / taken)
+
+
+def table(cells: list[Cell]) -> pd.DataFrame:
+    """One row per cell: learner microseconds per env step, env-steps/s of learning, and the ratio to the task's
+    ``olpomdp_paper`` cell."""
+    rows = []
+    for cell in cells:
+        learner = (cell.learn - cell.env) * 1e6
+        rows.append({"task": cell.task, "algo": cell.label, "learner us/step": learner, "env-steps/s": 1 / cell.learn})
+    df = pd.DataFrame(rows)
+    base = df[df.algo == BASELINE].set_index("task")["learner us/step"]
+    df[f"x {BASELINE}"] = [r["learner us/step"] / base.get(r["task"], np.nan) for _, r in df.iterrows()]
+    return df
+
+
+def main() -> None:
+    global clock
+    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    parser.add_argument("--spec", default=str(ROOT / "comparisons/results/suite/spec.yml"))
+    parser.add_argument("--steps", type=int, default=4096, help="env steps per chunk (at least one rollout)")
+    parser.add_argument("--repeats", type=int, default=3, help="chunks per cell (the best is kept)")
+    parser.add_argument("--tasks", nargs="+", default=None, help="only these tasks")
+    parser.add_argument("--clock", choices=("cpu", "wall"), default="cpu")
+    parser.add_argument("--out", default=None, help="also write the table as CSV")
+    args = parser.parse_args()
+    clock = time.process_time if args.clock == "cpu" else time.perf_counter
+    th.set_num_threads(1)
+    suite = load_any_spec(args.spec)
+    if not isinstance(suite, SuiteSpec):
+        raise SystemExit(f"{args.spec} is not a suite spec")
+    print(f"CPU: {cpu_name()}; load average {load_average()}; clock: {args.clock} time; torch {th.__version__}")
+    cells: list[Cell] = []
+    for task in suite.tasks:
+        if args.tasks and task.name not in args.tasks:
+            continue
+        runs = [r for r in make_tasks(task.spec, Path(tempfile.gettempdir())) if r.seed == task.spec.seeds[0]]
+        of_task = [make_cell(task.name, run, args.steps) for run in runs]
+        for _ in range(args.repeats):  # round by round, so that a change of load hits every cell of the task
+            for cell in of_task:
+                measure_round(cell)
+        cells += of_task
+        for cell in of_task:
+            print(f"  {task.name} {cell.label}: {(cell.learn - cell.env) * 1e6:,.1f} us/env-step", flush=True)
+    df = table(cells)
+    print(f"\nload average at the end: {load_average()}")
+    print(df.to_markdown(index=False, floatfmt=",.1f"))
+    if args.out:
+        df.to_csv(args.out, index=False)
+
+
+if __name__ == "__main__":
+    main()
