@@ -74,8 +74,14 @@ class Cell:
     counted: CountSteps
     twin: Any
     chunk: int
-    learn: float = float("inf")
-    env: float = float("inf")
+    #: per chunk: seconds per env step of learn, and of the twin env's random steps
+    learn: list[float] = dataclasses.field(default_factory=list)
+    env: list[float] = dataclasses.field(default_factory=list)
+
+    @property
+    def learner_us(self) -> list[float]:
+        """Learner microseconds per env step of each chunk."""
+        return [(a - b) * 1e6 for a, b in zip(self.learn, self.env)]
 
 
 def _count(model: Any) -> CountSteps:
@@ -122,23 +128,32 @@ def random_steps_seconds(env: Any, n_steps: int) -> float:
 
 
 def measure_round(cell: Cell) -> None:
-    """One chunk of learning and one of the twin env's random steps; keep the best of each (per env step)."""
+    """One chunk of learning and one of the twin env's random steps, per env step."""
     before = cell.counted.steps
     start = clock()
     cell.model.learn(cell.chunk, reset_num_timesteps=False, progress_bar=False)
     seconds = clock() - start
     taken = cell.counted.steps - before
-    cell.learn = min(cell.learn, seconds / taken)
-    cell.env = min(cell.env, random_steps_seconds(cell.twin, taken) / taken)
+    cell.learn.append(seconds / taken)
+    cell.env.append(random_steps_seconds(cell.twin, taken) / taken)
 
 
 def table(cells: list[Cell]) -> pd.DataFrame:
-    """One row per cell: learner microseconds per env step, env-steps/s of learning, and the ratio to the task's
-    ``olpomdp_paper`` cell."""
+    """One row per cell: learner microseconds per env step (the best chunk's learn minus the best chunk's env, and
+    the range over chunks), env-steps/s of learning, and the ratio to the task's ``olpomdp_paper`` cell."""
     rows = []
     for cell in cells:
-        learner = (cell.learn - cell.env) * 1e6
-        rows.append({"task": cell.task, "algo": cell.label, "learner us/step": learner, "env-steps/s": 1 / cell.learn})
+        learner = (min(cell.learn) - min(cell.env)) * 1e6
+        rows.append(
+            {
+                "task": cell.task,
+                "algo": cell.label,
+                "learner us/step": learner,
+                "chunks min": min(cell.learner_us),
+                "chunks max": max(cell.learner_us),
+                "env-steps/s": 1 / min(cell.learn),
+            }
+        )
     df = pd.DataFrame(rows)
     base = df[df.algo == BASELINE].set_index("task")["learner us/step"]
     df[f"x {BASELINE}"] = [r["learner us/step"] / base.get(r["task"], np.nan) for _, r in df.iterrows()]
@@ -172,7 +187,7 @@ def main() -> None:
                 measure_round(cell)
         cells += of_task
         for cell in of_task:
-            print(f"  {task.name} {cell.label}: {(cell.learn - cell.env) * 1e6:,.1f} us/env-step", flush=True)
+            print(f"  {task.name} {cell.label}: {min(cell.learner_us):,.1f} us/env-step", flush=True)
     df = table(cells)
     print(f"\nload average at the end: {load_average()}")
     print(df.to_markdown(index=False, floatfmt=",.1f"))
