@@ -41,7 +41,7 @@ def help_flags(subcommand: str, capsys: pytest.CaptureFixture[str]) -> set[str]:
     return set(HELP_OPTION.findall(options)) - {"-h", "--help"}
 
 
-@pytest.mark.parametrize("subcommand", ["compare", "report", "reproduce"])
+@pytest.mark.parametrize("subcommand", ["compare", "tune", "report", "reproduce"])
 def test_cli_page_lists_every_flag_of_the_subcommand_and_no_other(
     subcommand: str, capsys: pytest.CaptureFixture[str]
 ) -> None:
