@@ -1,7 +1,7 @@
 """Learner cost per env step of every cell of a suite, with the suite's own hyperparameters, side by side in one
 process: the study's claim C2 (comparisons/results/suite/README.md).
 
-    python benchmarks/suite_cost.py [--spec comparisons/results/suite/spec.yml] [--steps 4096] [--repeats 3]
+    python benchmarks/suite_cost.py [--spec comparisons/suite.yml] [--steps 4096] [--repeats 3]
                                     [--tasks uris corridor ...] [--clock cpu] [--out FILE.csv]
 
 Each cell's model, training env (its ``n_envs``, env kwargs, ``VecNormalize``) and hyperparameters are made as the
@@ -163,7 +163,7 @@ def table(cells: list[Cell]) -> pd.DataFrame:
 def main() -> None:
     global clock
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    parser.add_argument("--spec", default=str(ROOT / "comparisons/results/suite/spec.yml"))
+    parser.add_argument("--spec", default=str(ROOT / "comparisons/suite.yml"))
     parser.add_argument("--steps", type=int, default=4096, help="env steps per chunk (at least one rollout)")
     parser.add_argument("--repeats", type=int, default=3, help="chunks per cell (the best is kept)")
     parser.add_argument("--tasks", nargs="+", default=None, help="only these tasks")

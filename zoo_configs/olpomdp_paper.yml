@@ -4,7 +4,7 @@
 #
 # URIS: the paper's settings, never tuned (Sec. 3.3-4): 4-3-4 tanh net with softmax outputs, alpha 1e-5,
 # beta 0.999. Every other env: alpha, beta and the hidden width are tuned with rl-zoo3's optuna path, the same budget
-# as every other tuned cell (comparisons/results/suite/tuning.yml); until a section says "tuned", its values are the
+# as every other tuned cell (comparisons/suite_tuning.yml); until a section says "tuned", its values are the
 # starting point only.
 URIS/TargetFollowing-v0:
   policy: MlpPolicy

@@ -4,7 +4,7 @@
 #
 # What the variant is (baseline, baseline_rate, step_rule, trace_reset) and how the env is batched (n_envs,
 # normalize) are fixed here; alpha, beta and the hidden width are tuned with rl-zoo3's optuna path, the same budget
-# as every other tuned cell (comparisons/results/suite/tuning.yml). Until a section says "tuned", its values are the
+# as every other tuned cell (comparisons/suite_tuning.yml). Until a section says "tuned", its values are the
 # hand-found starting points: URIS from comparisons/quick.yml (its obs_scale left out: the degraded-sensing tasks have
 # other inputs); CartPole, Acrobot, MountainCar and the aliased tasks from zoo_configs/olpomdp.yml's episodic
 # setting (4 envs); Pendulum from zoo_configs/olpomdp.yml (256 envs, VecNormalize, baseline_rate 1.0).

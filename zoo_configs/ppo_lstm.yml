@@ -2,7 +2,7 @@
 # (rl-zoo3 format, one section per env id). Not tuned, and the same settings on every task, fixed before the study
 # (comparisons/results/suite/) had any result: rl-zoo3's ppo_lstm sampler reaches batch sizes of 8-32 and 20 epochs,
 # where an LSTM update costs 15-50 minutes per trial of the study's length here (its first trials ran at 30-65 env
-# steps/s on URIS), so the study's tuning budget (8 trials per cell, comparisons/results/suite/tuning.yml) would have
+# steps/s on URIS), so the study's tuning budget (8 trials per cell, comparisons/suite_tuning.yml) would have
 # taken more than the whole 4-hour tuning on this one algorithm. The settings are chosen for cost: one minibatch per
 # rollout (the LSTM's time loop runs once per minibatch, whatever its size), 4 epochs and a 64-unit LSTM:
 # 2,789 env steps/s on URIS with rates hidden against 156 for sb3-contrib-like defaults (n_steps 128, batch 256,

@@ -1,7 +1,7 @@
 """A tuning spec: which cells of a suite are tuned with rl-zoo3's optuna path, and the one budget every tuned cell
 gets. ``sb3-olpomdp tune`` runs it (:mod:`~sb3_olpomdp.harness.run.tune`).
 
-Example (see :file:`comparisons/results/suite/tuning.yml`)::
+Example (see :file:`comparisons/suite_tuning.yml`)::
 
     name: suite_tuning
     suite: spec.yml                # the suite whose cells are tuned (relative to this file)

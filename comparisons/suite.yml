@@ -1,11 +1,11 @@
 # The study of issue 27: direct policy search against value methods across tasks, fully and partially observable.
 # Fixed before any of its results were seen (the grid, the budgets, the evaluation, the thresholds and the
-# normalisation); README.md in this folder says why each is what it is and what is measured.
-#   sb3-olpomdp tune comparisons/results/suite/tuning.yml --jobs 2           # first: the tuned cells' hyperparameters
-#   sb3-olpomdp compare comparisons/results/suite/spec.yml --out runs/suite --jobs 2 --resume
+# normalisation); comparisons/results/suite/README.md says why each is what it is and what is measured.
+#   sb3-olpomdp tune comparisons/suite_tuning.yml --out comparisons/results/suite/tuning --jobs 2   # first, then --export
+#   sb3-olpomdp compare comparisons/suite.yml --out runs/suite --jobs 2 --resume
 #   sb3-olpomdp report runs/suite
 # Hyperparameters per (algo, env id): rl-zoo3's published section where there is one, else the section in
-# zoo_configs/<label>.yml (zoo_configs/<algo>.yml) as tuned by tuning.yml, the same budget for every tuned cell.
+# zoo_configs/<label>.yml (zoo_configs/<algo>.yml) as tuned by suite_tuning.yml, the same budget for every tuned cell.
 name: suite
 algos:
   olpomdp_paper: {algo: olpomdp}    # the paper's update (Table 1): zoo_configs/olpomdp_paper.yml
@@ -17,7 +17,7 @@ algos:
   qrdqn: {}
   ppo_lstm: {}                      # sb3-contrib's RecurrentPPO: the partially observable tasks only
 seeds: 5
-hyperparams: ../../../zoo_configs
+hyperparams: ../zoo_configs
 # Each learner's policy as its method defines it: greedy in Q for DQN and QR-DQN (their exploration is a device of
 # training), sampled for the stochastic policies. ARS's policy is deterministic (SB3-contrib's ARSPolicy).
 eval: {freq: 10000, n_episodes: 10, deterministic: {default: false, dqn: true, qrdqn: true}}

@@ -1,12 +1,13 @@
 # The tuning of the study's cells that rl-zoo3 has no published hyperparameters for (issue 27): every such cell
 # gets the same budget, rl-zoo3's optuna path (its sampler for the algorithm, TPE, the median pruner), trials as
 # long as the study's runs of the task, evaluated as the study evaluates (greedy for DQN/QR-DQN, else sampled).
-#   sb3-olpomdp tune comparisons/results/suite/tuning.yml --list            # which cells, and which not and why
-#   sb3-olpomdp tune comparisons/results/suite/tuning.yml --jobs 2          # resumable: run it again after a stop
+#   sb3-olpomdp tune comparisons/suite_tuning.yml --list                    # which cells, and which not and why
+#   sb3-olpomdp tune comparisons/suite_tuning.yml --out comparisons/results/suite/tuning --jobs 2   # resumable
+#   sb3-olpomdp tune comparisons/suite_tuning.yml --out comparisons/results/suite/tuning --export   # when done
 # Sized so that all of it takes about 4 hours on 2 cores. RecurrentPPO, the reference with memory, is not tuned (see
 # zoo_configs/ppo_lstm.yml: under rl-zoo3's sampler its trials alone would take more than the whole budget).
 name: suite_tuning
-suite: spec.yml
+suite: suite.yml
 trials: 8                           # completed or pruned, per tuned (algo entry, env id)
 n_startup_trials: 4                 # random trials before TPE; the median pruner prunes none of them
 n_evaluations: 4
