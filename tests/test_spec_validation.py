@@ -110,13 +110,18 @@ def test_parse_rejects(changes: dict, word: str) -> None:
 def test_shipped_specs_validate() -> None:
     from sb3_olpomdp.harness.spec.comparison import load_spec, read_spec
     from sb3_olpomdp.harness.spec.suite import is_suite
+    from sb3_olpomdp.harness.spec.tuning import load_tuning
     from sb3_olpomdp.harness.zoo.commands import comparisons_dir
 
     names = sorted(p.name for p in comparisons_dir().glob("*.yml"))
-    assert {"quick.yml", "dps_vs_value.yml"} <= set(names)
+    assert {"quick.yml", "dps_vs_value.yml", "suite.yml", "suite_tuning.yml"} <= set(names)
     for name in names:
-        if is_suite(read_spec(comparisons_dir() / name)):
-            continue  # suites: tests/test_suite_quick.py
+        raw = read_spec(comparisons_dir() / name)
+        if "trials" in raw:  # a tuning spec (and the suite it names)
+            assert load_tuning(comparisons_dir() / name).cells
+            continue
+        if is_suite(raw):
+            continue  # suites: tests/test_suite_quick.py, and the study's through its tuning spec
         spec = load_spec(comparisons_dir() / name)
         assert len(spec.seeds) * min(a.runs for a in spec.algos) >= 3  # independent runs (a multi-run cell has R)
     full = load_spec(comparisons_dir() / "dps_vs_value.yml")

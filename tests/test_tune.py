@@ -178,3 +178,11 @@ def test_a_tuning_killed_by_sigterm_resumes_to_its_budget(tmp_path) -> None:
     states = [t.state.name for t in load_study(study_path, "ppo:Aliased/ShortCorridor-v0").trials]
     assert states.count("COMPLETE") + states.count("PRUNED") == 3  # exactly the budget, the lost trial not counted
     assert states.count("FAIL") == 1 and "RUNNING" not in states
+
+
+def test_compare_on_a_tuning_spec_says_to_run_tune(tmp_path, capsys) -> None:
+    from sb3_olpomdp.cli import main
+
+    spec = _write(tmp_path, _suite(), {"trials": 2})
+    assert main(["compare", str(spec), "--out", str(tmp_path / "out")]) == 2
+    assert "is a tuning spec (it names a suite and trials): run it with sb3-olpomdp tune" in capsys.readouterr().err

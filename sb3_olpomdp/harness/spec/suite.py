@@ -139,6 +139,8 @@ def load_any_spec(path: str | Path) -> ComparisonSpec | SuiteSpec:
     :raises UsageError: the file is missing, is not YAML, or does not validate.
     """
     raw = read_spec(path)
+    if isinstance(raw, dict) and "suite" in raw and "trials" in raw:
+        raise UsageError(f"{path} is a tuning spec (it names a suite and trials): run it with sb3-olpomdp tune")
     if is_suite(raw):
         return parse_suite(raw, base_dir=Path(path).parent)
     return parse_spec(raw, base_dir=Path(path).parent)
