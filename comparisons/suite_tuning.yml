@@ -14,6 +14,11 @@ n_evaluations: 4
 sampler: tpe
 pruner: median
 seed: 0
+# The same cap on every trial of every cell: a trial still learning after 10 CPU minutes is pruned. rl-zoo3's DQN and
+# QR-DQN samplers reach settings (e.g. 512-sample batches of 108 quantiles) that learn 200k URIS steps in over an
+# hour, where 8 trials would take most of the budget; a setting that slow could not run the study's 15 URIS runs in
+# its 8 hours either.
+trial_cpu_seconds: 600
 fixed:
   olpomdp_paper:
     URIS/TargetFollowing-v0: "the paper's alpha 1e-5, beta 0.999 and 4-3-4 network (Sec. 3.3): never tuned"

@@ -86,6 +86,9 @@ def train_argv(cell: TunedCell, tuning: TuningSpec, study_path: Path, log_folder
         "--storage", str(study_path), "--study-name", cell.study_name, "-f", str(log_folder),
         "--no-optim-plots", "--num-threads", "1", "--vec-env", "dummy", "--verbose", "0",
     ]  # fmt: skip
+    if tuning.trial_cpu_seconds is not None:  # rl-zoo3's own callback hyperparameter, built afresh per trial
+        limit = {"sb3_olpomdp.harness.zoo.trial_limit.TrialCPULimit": {"seconds": tuning.trial_cpu_seconds}}
+        argv += ["--hyperparams", f"callback:{[limit]!r}"]
     if not cell.deterministic_eval:
         argv.append("--stochastic-eval")
     if cell.env_kwargs:
@@ -209,7 +212,12 @@ def summary_markdown(tuning: TuningSpec, rows: list[dict[str, Any]]) -> str:
         f"Every tuned cell: {tuning.trials} trials (completed or pruned) with rl-zoo3's optuna path, sampler "
         f"`{tuning.sampler}` (first {tuning.n_startup_trials} random, seed {tuning.seed}), pruner `{tuning.pruner}`, "
         f"{tuning.n_evaluations} evaluations per trial; each trial trains for its task's budget and its objective is "
-        "the last evaluation's mean return.",
+        "the last evaluation's mean return"
+        + (
+            f"; a trial still learning after {tuning.trial_cpu_seconds:g} CPU seconds is pruned."
+            if tuning.trial_cpu_seconds
+            else "."
+        ),
         "",
         pd.DataFrame(rows).to_markdown(index=False),
         "",

@@ -11,6 +11,7 @@ Example (see :file:`comparisons/suite_tuning.yml`)::
     sampler: tpe                   # rl-zoo3's --sampler: tpe | random
     pruner: median                 # rl-zoo3's --pruner: median | halving | none
     seed: 0                        # the sampler's seed
+    trial_cpu_seconds: 600         # optional: a trial still learning after this much CPU time is pruned
     fixed:                         # (entry, env id) cells that are not tuned, with the reason
       olpomdp_paper: {URIS/TargetFollowing-v0: "the paper's alpha, beta and network (Sec. 3.3)"}
     export_also:                   # --export writes these cells' sections into a second file too
@@ -39,7 +40,16 @@ from sb3_olpomdp.harness.zoo.hyperparams import is_published, locate_section
 __all__ = ["TunedCell", "TuningSpec", "load_tuning"]
 
 KEYS_REQUIRED = ("name", "suite", "trials")
-KEYS_OPTIONAL = ("n_evaluations", "n_startup_trials", "sampler", "pruner", "seed", "fixed", "export_also")
+KEYS_OPTIONAL = (
+    "n_evaluations",
+    "n_startup_trials",
+    "sampler",
+    "pruner",
+    "seed",
+    "trial_cpu_seconds",
+    "fixed",
+    "export_also",
+)
 SAMPLERS = ("tpe", "random")
 PRUNERS = ("median", "halving", "none")
 #: a tuned cell's folder under ``--out``: ``<entry>/<env id with '/' as '_'>``
@@ -89,6 +99,8 @@ class TuningSpec:
     sampler: str
     pruner: str
     seed: int
+    #: CPU seconds after which a trial still learning is pruned (``None``: no cap)
+    trial_cpu_seconds: float | None
     cells: tuple[TunedCell, ...]
     #: (entry, env id, why) of every cell of the suite that is not tuned
     not_tuned: tuple[tuple[str, str, str], ...] = field(default=())
@@ -226,6 +238,9 @@ def load_tuning(path: str | Path) -> TuningSpec:
         sampler=_choice("sampler", raw.get("sampler", "tpe"), SAMPLERS),
         pruner=_choice("pruner", raw.get("pruner", "median"), PRUNERS),
         seed=_int("seed", raw.get("seed", 0), 0),
+        trial_cpu_seconds=None
+        if raw.get("trial_cpu_seconds") is None
+        else _int("trial_cpu_seconds", raw["trial_cpu_seconds"], 1),
         cells=tuple(cells),
         not_tuned=tuple(not_tuned),
         export_also=_export_also(raw.get("export_also"), cells, suite.hyperparams_dir),
