@@ -98,3 +98,13 @@ def test_spec_page_lists_every_key_the_parser_allows(
     documented = set(ROW.findall(section(DOCS / "spec.md", heading)))
     assert set(keys) - documented == set(), f"spec keys missing from {heading} of docs/harness/spec.md"
     assert documented - set(keys) == set(), f"{heading} of docs/harness/spec.md lists keys the parser refuses"
+
+
+def test_spec_page_lists_every_key_of_a_tuning_spec(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    path = tmp_path / "tuning.yml"
+    path.write_text(yaml.safe_dump({"name": "t", "suite": "suite.yml", "trials": 1, "bogus": 1}))
+    assert main(["tune", str(path)]) == 2
+    err = capsys.readouterr().err.strip()
+    keys = set(err.rsplit("allowed: ", 1)[1].split(", "))
+    documented = set(ROW.findall(section(DOCS / "spec.md", "## Tuning specs")))
+    assert keys == documented, "docs/harness/spec.md's tuning keys differ from the parser's"

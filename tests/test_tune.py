@@ -186,3 +186,27 @@ def test_compare_on_a_tuning_spec_says_to_run_tune(tmp_path, capsys) -> None:
     spec = _write(tmp_path, _suite(), {"trials": 2})
     assert main(["compare", str(spec), "--out", str(tmp_path / "out")]) == 2
     assert "is a tuning spec (it names a suite and trials): run it with sb3-olpomdp tune" in capsys.readouterr().err
+
+
+def test_the_cpu_cap_prunes_a_trial_still_learning() -> None:
+    import optuna
+    from stable_baselines3 import PPO
+
+    from sb3_olpomdp.harness.zoo.trial_limit import TrialCPULimit
+
+    steps: list[int] = []
+
+    def objective(trial: optuna.Trial) -> float:
+        model = PPO("MlpPolicy", "CartPole-v1", n_steps=64, batch_size=64, n_epochs=1, seed=0, device="cpu")
+        try:
+            model.learn(1_000_000, callback=TrialCPULimit(seconds=0.5))
+        finally:
+            steps.append(model.num_timesteps)
+        return 0.0
+
+    study = optuna.create_study()
+    study.optimize(objective, n_trials=1)
+    assert study.trials[0].state == optuna.trial.TrialState.PRUNED
+    assert 0 < steps[0] < 1_000_000  # stopped by the cap, part-way
+    with pytest.raises(ValueError, match="seconds > 0"):
+        TrialCPULimit(seconds=0)
