@@ -62,7 +62,7 @@ def close_stale_trials(study: Any) -> int:
 
     stale = study.get_trials(deepcopy=False, states=(TrialState.RUNNING,))
     for trial in stale:
-        study._storage.set_trial_state_values(trial._trial_id, state=TrialState.FAIL)
+        study.tell(trial.number, state=TrialState.FAIL)
     return len(stale)
 
 
@@ -260,7 +260,10 @@ def export_main(tuning: TuningSpec, out: Path) -> int:
             unfinished.append(f"{cell.label} on {cell.env} ({finished(study)} of {tuning.trials} trials)")
             continue
         files = export_cell(cell, tuning, out)
-        print(f"exported {cell.label} on {cell.env} to {', '.join(str(f) for f in files)}")
+        if files:
+            print(f"exported {cell.label} on {cell.env} to {', '.join(str(f) for f in files)}")
+        else:
+            print(f"not exported, no trial completed (all pruned or failed): {cell.label} on {cell.env}")
     for line in unfinished:
         print(f"not exported, tuning not finished: {line}")
     return 1 if unfinished else 0
