@@ -144,6 +144,7 @@ def test_each_cell_is_evaluated_as_the_suite_evaluates_it_and_exported_as_rl_zoo
     assert variant["learning_rate"] == params["learning_rate"] and variant["beta"] == 1 - params["one_minus_beta"]
     assert variant["step_rule"] == "adam" and variant["trace_reset"] is True  # the section's variant is kept
     assert cells["dqn"].hyperparams["learning_rate"] == best["dqn"]["best"]["params"]["learning_rate"]
+    assert cells["dqn"].hyperparams_source == "zoo/dqn.yml [Aliased/ShortCorridor-v0] (tuned: t)"  # the report's
     assert "# Tuned with sb3-olpomdp tune (t): 2 trials of 1024 env steps on task corridor" in once["dqn.yml"]
     # Aliased/Gridworld-v0 aliased the section that was replaced: it keeps what it had
     assert yaml.safe_load((zoo / "dqn.yml").read_text())["Aliased/Gridworld-v0"] == gridworld_before

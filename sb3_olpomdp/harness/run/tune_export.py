@@ -20,9 +20,10 @@ import yaml
 from sb3_olpomdp.errors import UsageError
 from sb3_olpomdp.harness.run.atomic import write_text_atomic
 from sb3_olpomdp.harness.spec.tuning import TunedCell, TuningSpec
+from sb3_olpomdp.harness.zoo.hyperparams import TUNED_RECORD
 
-#: the first line of a written section's record
-RECORD_MARK = "# Tuned with sb3-olpomdp tune"
+#: the first line of a written section's record (what the harness reads back: ``hyperparams.TUNED_RECORD``)
+RECORD_MARK = TUNED_RECORD.removesuffix(" (")
 
 
 def _expression(value: Any) -> str:

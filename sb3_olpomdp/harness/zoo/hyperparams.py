@@ -78,9 +78,25 @@ def locate_section(
     for key in [*keys, "default"]:  # no exact section anywhere: a "default" section, if one exists
         for path, where, sections in loaded:
             if key in sections:
-                return path, key, f"{where}/{path.name} [{key}]"
+                return path, key, f"{where}/{path.name} [{key}]{tuned_note(path, key)}"
     tried = " or ".join(str(path) for path, _ in files)
     raise UsageError(f"no hyperparameters for algo {algo!r} on env {env_id!r} in {tried}")
+
+
+#: the first words of the record ``sb3-olpomdp tune --export`` writes above a section it tuned
+TUNED_RECORD = "# Tuned with sb3-olpomdp tune ("
+
+
+def tuned_note(path: Path, key: str) -> str:
+    """`` (tuned: NAME)`` if the section ``key`` of ``path`` carries the record of a ``tune --export`` (the comment
+    lines right above it), else ``""``."""
+    lines = path.read_text().splitlines()
+    for i, line in enumerate(lines):
+        if line.startswith(f"{key}:"):
+            above = lines[max(0, i - 2) : i]
+            record = next((x for x in above if x.startswith(TUNED_RECORD)), None)
+            return "" if record is None else f" (tuned: {record[len(TUNED_RECORD) :].split(')', 1)[0]})"
+    return ""
 
 
 def is_published(source: str) -> bool:
