@@ -34,10 +34,11 @@ from typing import Any
 import numpy as np
 import pandas as pd
 import torch as th
-from stable_baselines3.common.vec_env import VecEnv, VecEnvWrapper
+from stable_baselines3.common.vec_env import VecEnvWrapper
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from throughput import cpu_name, load_average  # noqa: E402  (this folder's own benchmark)
+import throughput  # noqa: E402  (this folder's own benchmark: its step counter, env timing and machine lines)
+from throughput import CountSteps, cpu_name, load_average  # noqa: E402
 
 from sb3_olpomdp.harness.run.compare import make_tasks
 from sb3_olpomdp.harness.run.runner import RunTask, make_sb3_model
@@ -47,21 +48,6 @@ ROOT = Path(__file__).resolve().parents[1]
 #: the cell each task's ratios are to
 BASELINE = "olpomdp_paper"
 clock = time.process_time
-
-
-class CountSteps(VecEnvWrapper):
-    """Counts the env steps taken below any ``VecNormalize`` (``num_envs`` per vectorised step)."""
-
-    def __init__(self, venv: VecEnv) -> None:
-        super().__init__(venv)
-        self.steps = 0
-
-    def reset(self) -> Any:
-        return self.venv.reset()
-
-    def step_wait(self) -> Any:
-        self.steps += self.num_envs
-        return self.venv.step_wait()
 
 
 @dataclasses.dataclass
@@ -115,18 +101,6 @@ def make_cell(task_name: str, run: RunTask, steps: int) -> Cell:
     return cell
 
 
-def random_steps_seconds(env: Any, n_steps: int) -> float:
-    """Seconds for ``n_steps`` env steps of ``env`` (a twin training env) with random actions drawn beforehand."""
-    env.action_space.seed(0)
-    n_calls = n_steps // env.num_envs
-    actions = [np.array([env.action_space.sample() for _ in range(env.num_envs)]) for _ in range(n_calls)]
-    env.reset()
-    start = clock()
-    for action in actions:
-        env.step(action)
-    return clock() - start
-
-
 def measure_round(cell: Cell) -> None:
     """One chunk of learning and one of the twin env's random steps, per env step."""
     before = cell.counted.steps
@@ -135,7 +109,7 @@ def measure_round(cell: Cell) -> None:
     seconds = clock() - start
     taken = cell.counted.steps - before
     cell.learn.append(seconds / taken)
-    cell.env.append(random_steps_seconds(cell.twin, taken) / taken)
+    cell.env.append(throughput.random_steps_seconds(cell.twin, taken) / taken)
 
 
 def table(cells: list[Cell]) -> pd.DataFrame:
@@ -171,6 +145,7 @@ def main() -> None:
     parser.add_argument("--out", default=None, help="also write the table as CSV")
     args = parser.parse_args()
     clock = time.process_time if args.clock == "cpu" else time.perf_counter
+    throughput.clock = clock
     th.set_num_threads(1)
     suite = load_any_spec(args.spec)
     if not isinstance(suite, SuiteSpec):
