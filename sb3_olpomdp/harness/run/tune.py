@@ -7,7 +7,8 @@ with the cell's env kwargs, env steps per trial and evaluation (``--stochastic-e
 actions). Its optuna study is kept in ``OUT/<entry>/<env>/study.log`` (optuna's journal: one JSON line per event),
 so a killed tuning loses at most the trials that were running: on the next ``tune`` those are marked failed and
 the cell runs until ``trials`` trials have completed or been pruned. Then, per cell, ``trials.csv`` (every trial)
-and ``best.yml`` (the best trial's parameters and value), and for the whole spec ``OUT/summary.md``.
+and ``best.yml`` (the best trial's parameters and value), and for the whole spec ``OUT/summary.md`` (written again
+as each cell finishes).
 
 Cells run ``--jobs`` at a time, the costliest first (env steps per trial times a rough per-step cost of the
 algorithm: an order only, never a result). A cell whose process fails is recorded as failed; the others go on.
@@ -21,7 +22,7 @@ import sys
 import tempfile
 import threading
 from collections.abc import Sequence
-from concurrent.futures import ThreadPoolExecutor
+from concurrent.futures import ThreadPoolExecutor, as_completed
 from pathlib import Path
 from typing import Any
 
@@ -237,15 +238,30 @@ def run_tuning(tuning: TuningSpec, out: Path, jobs: int = 1) -> list[dict[str, A
     children = _Children()
     with sweep_lock(out):
         with ThreadPoolExecutor(max_workers=jobs) as pool:
-            futures = [pool.submit(tune_cell, cell, tuning, out, children) for cell in order]
+            futures = {id(cell): pool.submit(tune_cell, cell, tuning, out, children) for cell in order}
             try:
                 with stop_on_signals():
-                    done = {id(c): f.result() for c, f in zip(order, futures)}
+                    for future in as_completed(futures.values()):
+                        future.result()
+                        write_text_atomic(out / "summary.md", summary_markdown(tuning, _rows(tuning, out, futures)))
             except BaseException:
                 children.end_all()
                 raise
-        rows = [done[id(c)] for c in tuning.cells]
+        rows = _rows(tuning, out, futures)
         write_text_atomic(out / "summary.md", summary_markdown(tuning, rows))
+    return rows
+
+
+def _rows(tuning: TuningSpec, out: Path, futures: dict[int, Any]) -> list[dict[str, Any]]:
+    """The summary rows: a finished cell's own, the others' from their studies as they stand."""
+    rows = []
+    for cell in tuning.cells:
+        future = futures.get(id(cell))
+        if future is not None and future.done() and future.exception() is None:
+            rows.append(future.result())
+        else:
+            study = load_study(out / cell.folder / STUDY_FILE, cell.study_name)
+            rows.append(_summary(cell, tuning, study, "not finished"))
     return rows
 
 
@@ -275,7 +291,9 @@ def tune_main(argv: Sequence[str]) -> int:
     parser.add_argument("spec", help="tuning spec (YAML)")
     parser.add_argument("--out", default=None, help="output folder (default: the spec's folder / tuning)")
     parser.add_argument("--jobs", type=int, default=1, help="cells tuned at once")
-    parser.add_argument("--list", action="store_true", help="print the cells to tune and those not tuned, run nothing")
+    parser.add_argument(
+        "--list", action="store_true", help="print the cells to tune (with their trials done) and those not tuned"
+    )
     parser.add_argument(
         "--export",
         action="store_true",
@@ -289,7 +307,11 @@ def tune_main(argv: Sequence[str]) -> int:
     if args.list:
         for cell in tuning.cells:
             mode = "greedy" if cell.deterministic_eval else "sampled"
-            print(f"tune {cell.label} on {cell.env} ({cell.task}; {cell.n_timesteps} steps/trial, {mode} eval)")
+            done = finished(load_study(out / cell.folder / STUDY_FILE, cell.study_name))
+            print(
+                f"tune {cell.label} on {cell.env} ({cell.task}; {cell.n_timesteps} steps/trial, {mode} eval): "
+                f"{done} of {tuning.trials} trials done in {out}"
+            )
         for label, env, why in tuning.not_tuned:
             print(f"not tuned: {label} on {env}: {why}")
         return 0
