@@ -21,32 +21,11 @@ from pathlib import Path
 import pandas as pd
 import pytest
 import yaml
+from cli_helpers import TINY, run_cli
 
 from sb3_olpomdp.errors import UsageError
 
-#: the smallest comparison: one olpomdp run of 200 steps on CartPole
-TINY = {
-    "name": "t",
-    "env": "CartPole-v1",
-    "algos": {"olpomdp": {}},
-    "seeds": 1,
-    "n_timesteps": 200,
-    "eval": {"freq": 100, "n_episodes": 1},
-    "threshold": 0,
-}
 URIS = "URIS/TargetFollowing-v0"
-
-
-def _cli(*args: str, cwd: Path | None = None, timeout: float = 180) -> subprocess.CompletedProcess:
-    env = os.environ | {"PYTHONPATH": os.pathsep.join(p for p in (str(cwd or ""), os.environ.get("PYTHONPATH")) if p)}
-    return subprocess.run(
-        [sys.executable, "-m", "sb3_olpomdp.cli", *args],
-        capture_output=True,
-        text=True,
-        timeout=timeout,
-        cwd=cwd,
-        env=env,
-    )
 
 
 def _refused(proc: subprocess.CompletedProcess, *words: str) -> str:
@@ -78,7 +57,7 @@ def _compare_refused(tmp_path: Path, spec: Path, *words: str, extra: tuple[str, 
     """``compare SPEC --out OUT`` refused, and nothing at all created (not even OUT)."""
     before = _tree(tmp_path)
     line = _refused(
-        _cli("compare", str(spec), "--out", str(tmp_path / "out"), "--no-progress", *extra, cwd=tmp_path), *words
+        run_cli("compare", str(spec), "--out", str(tmp_path / "out"), "--no-progress", *extra, cwd=tmp_path), *words
     )
     assert _new_paths(tmp_path, before) == set()
     return line
@@ -106,7 +85,7 @@ def test_train_names_no_code_to_run(tmp_path: Path, key: str, where: str) -> Non
         conf = tmp_path / "conf.yml"
         conf.write_text(yaml.safe_dump({URIS: {"n_timesteps": 200, "policy": "MlpPolicy", key: [entry]}}))
         args += ["--conf-file", str(conf)]
-    _refused(_cli(*args, cwd=tmp_path), key, "'subprocess.run' is not allowed", "--trust-module subprocess")
+    _refused(run_cli(*args, cwd=tmp_path), key, "'subprocess.run' is not allowed", "--trust-module subprocess")
     assert not marker.exists()
     assert not (tmp_path / "logs").exists()  # refused before rl-zoo3 made its log folder
 
@@ -114,9 +93,9 @@ def test_train_names_no_code_to_run(tmp_path: Path, key: str, where: str) -> Non
 def test_train_dotted_policy_and_allowed_module_functions_are_refused(tmp_path: Path) -> None:
     """A function of an allowed package (SB3's ``load_from_pkl`` unpickles a file) is not a wrapper class."""
     base = ["train", "--algo", "olpomdp", "--env", URIS, "-n", "200", "-f", str(tmp_path / "logs"), "--hyperparams"]
-    _refused(_cli(*base, "policy:'os.system'", cwd=tmp_path), "'policy'", "'os.system' is not allowed")
+    _refused(run_cli(*base, "policy:'os.system'", cwd=tmp_path), "'policy'", "'os.system' is not allowed")
     _refused(
-        _cli(*base, "env_wrapper:'stable_baselines3.common.save_util.load_from_pkl'", cwd=tmp_path),
+        run_cli(*base, "env_wrapper:'stable_baselines3.common.save_util.load_from_pkl'", cwd=tmp_path),
         "'env_wrapper'",
         "load_from_pkl' is not allowed",
     )
@@ -151,20 +130,20 @@ def test_trusted_module_and_allow_listed_classes_run(tmp_path: Path) -> None:
         "--hyperparams",
         *hyperparams,
     ]
-    _refused(_cli(*args, cwd=tmp_path), "'mycallbacks.Marker' is not allowed", "--trust-module mycallbacks")
+    _refused(run_cli(*args, cwd=tmp_path), "'mycallbacks.Marker' is not allowed", "--trust-module mycallbacks")
     assert not (tmp_path / "ran").exists()
-    proc = _cli(*args, "--trust-module", "mycallbacks", cwd=tmp_path)
+    proc = run_cli(*args, "--trust-module", "mycallbacks", cwd=tmp_path)
     assert proc.returncode == 0, proc.stderr[-3000:]
     assert (tmp_path / "ran").read_text() == "200"
 
 
 def test_trust_module_is_a_module_name_and_in_the_help(tmp_path: Path) -> None:
     _refused(
-        _cli("train", "--algo", "olpomdp", "--env", URIS, "--trust-module", "../x", cwd=tmp_path),
+        run_cli("train", "--algo", "olpomdp", "--env", URIS, "--trust-module", "../x", cwd=tmp_path),
         "--trust-module '../x' is not a Python module name",
     )
     for command in ("train", "enjoy"):
-        proc = _cli(command, "--help", cwd=tmp_path)
+        proc = run_cli(command, "--help", cwd=tmp_path)
         assert proc.returncode == 0, proc.stderr
         assert "--trust-module MODULE" in proc.stdout and "A .py --conf-file" in proc.stdout
 
@@ -213,7 +192,7 @@ def test_allow_list(key: str, name: str, allowed: bool) -> None:
 def zoo_folder(tmp_path_factory: pytest.TempPathFactory) -> Path:
     """A log folder written by ``sb3-olpomdp train`` (with VecNormalize statistics)."""
     root = tmp_path_factory.mktemp("zoo")
-    proc = _cli(
+    proc = run_cli(
         *_train_args(root / "logs"),
         "--hyperparams",
         "normalize:True",
@@ -231,7 +210,7 @@ def _params_dir(logs: Path) -> Path:
 
 
 def _enjoy(tmp_path: Path, logs: Path) -> subprocess.CompletedProcess:
-    return _cli("enjoy", "--algo", "olpomdp", "--env", URIS, "-f", str(logs), "-n", "5", "--no-render", cwd=tmp_path)
+    return run_cli("enjoy", "--algo", "olpomdp", "--env", URIS, "-f", str(logs), "-n", "5", "--no-render", cwd=tmp_path)
 
 
 def test_log_folder_loader_reads_what_rl_zoo3_writes(zoo_folder: Path, tmp_path: Path) -> None:
@@ -388,7 +367,7 @@ def test_resume_never_deletes_through_a_symlink(tmp_path: Path) -> None:
     (out / "olpomdp").symlink_to(elsewhere, target_is_directory=True)
     before = _tree(tmp_path)
     _refused(
-        _cli("compare", str(spec), "--out", str(out), "--resume", "--no-progress", cwd=tmp_path),
+        run_cli("compare", str(spec), "--out", str(out), "--resume", "--no-progress", cwd=tmp_path),
         "is not inside --out",
         "symlink",
     )
@@ -458,7 +437,7 @@ def test_spec_bounded(tmp_path: Path, text: str, words: list[str]) -> None:
 
 def test_train_hyperparams_expression_bounded(tmp_path: Path) -> None:
     _refused(
-        _cli(
+        run_cli(
             *_train_args(tmp_path / "logs"),
             "--hyperparams",
             "learning_rate:" + "1+" * 20_000 + "1",
@@ -508,7 +487,9 @@ def sweep(tmp_path_factory: pytest.TempPathFactory) -> Path:
     root = tmp_path_factory.mktemp("sweep")
     spec = {**TINY, "algos": {"olpomdp": {}, "other": {"algo": "olpomdp", "learning_rate": 1.0e-3}}, "seeds": 2}
     (root / "spec.yml").write_text(yaml.safe_dump(spec))
-    proc = _cli("compare", str(root / "spec.yml"), "--out", str(root / "out"), "--jobs", "2", "--no-progress", cwd=root)
+    proc = run_cli(
+        "compare", str(root / "spec.yml"), "--out", str(root / "out"), "--jobs", "2", "--no-progress", cwd=root
+    )
     assert proc.returncode == 0, proc.stderr[-3000:]
     return root / "out"
 
@@ -554,7 +535,7 @@ def test_report_names_every_unreadable_run_and_reports_the_rest(sweep: Path, tmp
     for run, how in broken.items():
         BREAK[how](out / run)
     BREAK["bad startup_seconds"](out / "other" / "seed-0") if (out / "other" / "seed-0").exists() else None
-    proc = _cli("report", str(out), cwd=tmp_path)
+    proc = run_cli("report", str(out), cwd=tmp_path)
     assert proc.returncode == 0, proc.stderr[-3000:]
     assert "Traceback" not in proc.stderr
     left_out = proc.stdout[proc.stdout.index("left out") :]
@@ -572,7 +553,7 @@ def test_report_with_no_readable_run_is_one_line(sweep: Path, tmp_path: Path) ->
     shutil.copytree(sweep, out)
     for run in out.glob("*/seed-*"):
         (run / "result.json").write_text("{")
-    _refused(_cli("report", str(out), cwd=tmp_path), "no run", "olpomdp/seed-0", "other/seed-1")
+    _refused(run_cli("report", str(out), cwd=tmp_path), "no run", "olpomdp/seed-0", "other/seed-1")
 
 
 @pytest.mark.parametrize(
@@ -598,7 +579,7 @@ def test_report_on_a_hostile_stored_spec(sweep: Path, tmp_path: Path, spec: obje
     else:
         (out / "spec.yml").write_text(yaml.safe_dump(spec))
     before = _tree(tmp_path)
-    _refused(_cli("report", str(out), cwd=tmp_path), "spec.yml", *words)
+    _refused(run_cli("report", str(out), cwd=tmp_path), "spec.yml", *words)
     assert _new_paths(tmp_path, before) == set()
 
 
@@ -661,7 +642,7 @@ def test_second_compare_on_a_held_out_is_refused_naming_the_first(tmp_path: Path
         _wait_for(lambda: _lock_holder(out) == first.pid, 120, "the first compare to hold the lock")
         _wait_for(lambda: (out / "olpomdp" / "seed-0" / "task.json").exists(), 120, "the first run to start")
         line = _refused(
-            _cli("compare", str(spec), "--out", str(out), "--resume", "--no-progress", cwd=tmp_path, timeout=90),
+            run_cli("compare", str(spec), "--out", str(out), "--resume", "--no-progress", cwd=tmp_path, timeout=90),
             "is in use by another sweep",
             f"pid {first.pid}",
             "started",
@@ -737,7 +718,7 @@ def test_compare_rejects_before_any_run(tmp_path: Path, text: str, words: list[s
 def test_largest_seed_runs(tmp_path: Path) -> None:
     """The bound is the real one: seed 2**32 - 1 trains and evaluates."""
     spec = _spec_file(tmp_path, seeds=[2**32 - 1])
-    proc = _cli("compare", str(spec), "--out", str(tmp_path / "out"), "--no-progress", cwd=tmp_path)
+    proc = run_cli("compare", str(spec), "--out", str(tmp_path / "out"), "--no-progress", cwd=tmp_path)
     assert proc.returncode == 0, proc.stdout + proc.stderr[-3000:]
     result = json.loads((tmp_path / "out" / "olpomdp" / f"seed-{2**32 - 1}" / "result.json").read_text())
     assert result["status"] == "ok"
@@ -747,7 +728,7 @@ def test_largest_seed_runs(tmp_path: Path) -> None:
 def test_reproduce_rejects_a_bad_seed(tmp_path: Path, seed: str) -> None:
     before = _tree(tmp_path)
     _refused(
-        _cli(
+        run_cli(
             "reproduce",
             "--seed",
             seed,
@@ -773,7 +754,7 @@ def test_train_conf_file_with_a_python_tag(tmp_path: Path) -> None:
     payload = f"!!python/object/apply:os.system ['touch {tmp_path}/PWNED']"
     conf.write_text(f"{URIS}:\n  n_timesteps: 200\n  policy: {payload}\n")
     _refused(
-        _cli(
+        run_cli(
             "train",
             "--algo",
             "olpomdp",

@@ -3,32 +3,17 @@
 from __future__ import annotations
 
 import subprocess
-import sys
 from pathlib import Path
 
 import pytest
 import yaml
+from cli_helpers import TINY, run_cli
 
 from sb3_olpomdp.errors import UsageError
 from sb3_olpomdp.harness.spec.expressions import parse_expression
 from sb3_olpomdp.harness.zoo.guard import ZOO_EXPRESSION_KEYS
 
 EVIL = "__import__('os').system('echo X > {marker}')"
-TINY = {
-    "name": "t",
-    "env": "CartPole-v1",
-    "algos": {"olpomdp": {}},
-    "seeds": 1,
-    "n_timesteps": 200,
-    "eval": {"freq": 100, "n_episodes": 1},
-    "threshold": 0,
-}
-
-
-def _cli(*args: str, cwd: Path | None = None, timeout: float = 180) -> subprocess.CompletedProcess:
-    return subprocess.run(
-        [sys.executable, "-m", "sb3_olpomdp.cli", *args], capture_output=True, text=True, timeout=timeout, cwd=cwd
-    )
 
 
 def _one_line_error(proc: subprocess.CompletedProcess, *words: str) -> str:
@@ -127,7 +112,7 @@ def test_compare_does_not_run_spec_strings(tmp_path: Path) -> None:
     marker = tmp_path / "PWNED"
     spec = {**TINY, "algos": {"olpomdp": {"policy_kwargs": EVIL.format(marker=marker)}}}
     (tmp_path / "s.yml").write_text(yaml.safe_dump(spec))
-    proc = _cli("compare", str(tmp_path / "s.yml"), "--out", str(tmp_path / "out"), "--no-progress")
+    proc = run_cli("compare", str(tmp_path / "s.yml"), "--out", str(tmp_path / "out"), "--no-progress")
     _one_line_error(proc, "policy_kwargs")
     assert not marker.exists() and not (tmp_path / "out").exists()
 
@@ -142,11 +127,13 @@ def test_train_does_not_run_config_or_command_line_strings(tmp_path: Path) -> No
     )
     logs = str(tmp_path / "logs")
     _one_line_error(
-        _cli("train", "--algo", "ppo", "--env", "CartPole-v1", "--conf-file", str(conf), "-f", logs), "policy_kwargs"
+        run_cli("train", "--algo", "ppo", "--env", "CartPole-v1", "--conf-file", str(conf), "-f", logs), "policy_kwargs"
     )
     evil_arg = "policy_kwargs:" + EVIL.format(marker=marker)
     _one_line_error(
-        _cli("train", "--algo", "olpomdp", "--env", "CartPole-v1", "-n", "64", "--hyperparams", evil_arg, "-f", logs),
+        run_cli(
+            "train", "--algo", "olpomdp", "--env", "CartPole-v1", "-n", "64", "--hyperparams", evil_arg, "-f", logs
+        ),
         "policy_kwargs",
     )
     assert not marker.exists()
@@ -154,14 +141,14 @@ def test_train_does_not_run_config_or_command_line_strings(tmp_path: Path) -> No
 
 # ------------------------------------------------------------------------- one line, status 2 (item 6)
 def test_enjoy_without_a_trained_model(tmp_path: Path) -> None:
-    proc = _cli(
+    proc = run_cli(
         "enjoy", "--algo", "olpomdp", "--env", "URIS/TargetFollowing-v0", "-f", str(tmp_path / "logs"), "--no-render"
     )
     _one_line_error(proc, "no trained model")
 
 
 def test_train_with_a_value_the_algorithm_refuses(tmp_path: Path) -> None:
-    proc = _cli(
+    proc = run_cli(
         "train",
         "--algo",
         "olpomdp",
@@ -229,5 +216,5 @@ def test_output_folder_that_cannot_be_written(tmp_path: Path) -> None:
     blocker = tmp_path / "a-file"
     blocker.write_text("")
     _one_line_error(
-        _cli("compare", str(tmp_path / "s.yml"), "--out", str(blocker / "out"), "--no-progress"), "cannot be written"
+        run_cli("compare", str(tmp_path / "s.yml"), "--out", str(blocker / "out"), "--no-progress"), "cannot be written"
     )
