@@ -166,6 +166,18 @@ def test_a_zip_saved_by_ppo_is_refused_as_another_algorithms_before_unpickling(t
     assert not marker.exists()
 
 
+def _refusal_and_peak(path, match: str) -> tuple[str, int]:
+    """``OLPOMDP.load(path)``'s ValueError (matching ``match``) and the peak of memory it allocated meanwhile."""
+    tracemalloc.start()
+    try:
+        with pytest.raises(ValueError, match=match) as err:
+            OLPOMDP.load(path)
+        peak = tracemalloc.get_traced_memory()[1]
+    finally:
+        tracemalloc.stop()
+    return str(err.value), peak
+
+
 @pytest.mark.parametrize(
     "entry, value, match",
     [
@@ -196,14 +208,8 @@ def test_a_zip_saved_by_ppo_is_refused_as_another_algorithms_before_unpickling(t
 def test_a_tagged_entry_that_is_not_what_it_claims_is_refused_naming_it(entry, value, match, tmp_path):
     OLPOMDP("MlpPolicy", "CartPole-v1", step_rule="adam", seed=0).save(tmp_path / "clean.zip")
     edited = rewrite(tmp_path / "clean.zip", tmp_path / "edited.zip", **{entry: value})
-    tracemalloc.start()
-    try:
-        with pytest.raises(ValueError, match=match) as err:
-            OLPOMDP.load(edited)
-        peak = tracemalloc.get_traced_memory()[1]
-    finally:
-        tracemalloc.stop()
-    assert "\n" not in str(err.value) and "edited.zip" in str(err.value)
+    message, peak = _refusal_and_peak(edited, match)
+    assert "\n" not in message and "edited.zip" in message
     assert peak < 64 * 2**20  # nothing big was allocated on the file's word
 
 
@@ -231,14 +237,8 @@ def test_load_checks_the_hyperparameters_it_reads_as_init_checks_its_arguments(e
         tmp_path / "clean.zip"
     )
     edited = rewrite(tmp_path / "clean.zip", tmp_path / "edited.zip", **entries)
-    tracemalloc.start()
-    try:
-        with pytest.raises(ValueError, match=match) as err:
-            OLPOMDP.load(edited)
-        peak = tracemalloc.get_traced_memory()[1]
-    finally:
-        tracemalloc.stop()
-    assert "\n" not in str(err.value) and str(err.value).startswith(f"OLPOMDP.load({str(edited)!r}): ")
+    message, peak = _refusal_and_peak(edited, match)
+    assert "\n" not in message and message.startswith(f"OLPOMDP.load({str(edited)!r}): ")
     assert peak < 64 * 2**20  # refused before the traces (113 TiB for the absurd n_envs) were asked for
 
 
