@@ -17,18 +17,18 @@ budget:
   sampler: tpe
   pruner: median
 best:
-  trial: 0
-  value: -500.0
+  trial: 8
+  value: -119.8
   params:
-    one_minus_gamma: 0.0022881136684755237
-    batch_size_pow: 9
-    learning_rate: 0.0002437679519894711
-    train_freq: 6
-    subsample_steps: 3
-    exploration_final_eps: 0.12917882261333122
-    exploration_fraction: 0.21879360563134626
-    target_update_interval: 6353
-    net_arch: small
+    one_minus_gamma: 0.016602609590247303
+    batch_size_pow: 5
+    learning_rate: 0.0003091962989857713
+    train_freq: 4
+    subsample_steps: 4
+    exploration_final_eps: 0.1843899139137469
+    exploration_fraction: 0.1546671151898897
+    target_update_interval: 52
+    net_arch: medium
   user_attrs:
-    gamma: 0.9977118863315245
-    batch_size: 512
+    gamma: 0.9833973904097527
+    batch_size: 32
