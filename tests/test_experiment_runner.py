@@ -56,6 +56,12 @@ def _spec_file(tmp_path: Path, raw: dict = SPEC) -> Path:
     return path
 
 
+def _reproduce_argv(alphas: list[str], out, *extra: str) -> list[str]:
+    """``reproduce`` of the test's setting (beta 0.9, RUNS runs of EPISODES episodes, SEED) for ``alphas``."""
+    setting = ["--beta", "0.9", "--runs", str(RUNS), "--episodes", str(EPISODES), "--seed", str(SEED)]
+    return ["reproduce", "--alpha", *alphas, *setting, "--out", str(out), *extra, "--no-progress", "--no-figures"]
+
+
 def test_compare_cells_are_the_engine_driven_directly_with_any_jobs(tmp_path, expected):
     path = _spec_file(tmp_path)
     cells = {}
@@ -84,25 +90,7 @@ def test_compare_cells_are_the_engine_driven_directly_with_any_jobs(tmp_path, ex
 
 def test_reproduce_gives_the_cells_of_the_spec(tmp_path, expected):
     out = tmp_path / "r"
-    argv = [
-        "--alpha",
-        "1e-3",
-        "--beta",
-        "0.9",
-        "--runs",
-        str(RUNS),
-        "--episodes",
-        str(EPISODES),
-        "--seed",
-        str(SEED),
-        "--chunk",
-        "100",
-        "--out",
-        str(out),
-        "--no-progress",
-        "--no-figures",
-    ]
-    assert main(["reproduce", *argv]) == 0
+    assert main(_reproduce_argv(["1e-3"], out, "--chunk", "100")) == 0
     meta, binned, theta = load_cell(out / "settings" / "a0.001_b0.9.npz")
     np.testing.assert_array_equal(binned, expected["a0.001_b0.9"][0])
     np.testing.assert_array_equal(theta, expected["a0.001_b0.9"][1])
@@ -220,29 +208,7 @@ def test_sigterm_to_compare_checkpoints_the_running_cell_and_resume_ends_with_th
 def test_reproduce_on_a_local_ray_gives_the_same_cells(tmp_path, expected):
     pytest.importorskip("ray")
     out = tmp_path / "ray"
-    argv = [
-        "reproduce",
-        "--alpha",
-        "1e-3",
-        "1e-4",
-        "--beta",
-        "0.9",
-        "--runs",
-        str(RUNS),
-        "--episodes",
-        str(EPISODES),
-        "--seed",
-        str(SEED),
-        "--out",
-        str(out),
-        "--backend",
-        "ray",
-        "--jobs",
-        "2",
-        "--no-progress",
-        "--no-figures",
-    ]
-    assert main(argv) == 0
+    assert main(_reproduce_argv(["1e-3", "1e-4"], out, "--backend", "ray", "--jobs", "2")) == 0
     pids = set()
     for label, (binned, theta) in expected.items():
         _, got, got_theta = load_cell(out / "settings" / f"{label}.npz")
