@@ -6,7 +6,7 @@
 # taken more than the whole 4-hour tuning on this one algorithm. The settings are chosen for cost: one minibatch per
 # rollout (the LSTM's time loop runs once per minibatch, whatever its size), 4 epochs and a 64-unit LSTM:
 # 2,789 env steps/s on URIS with rates hidden against 156 for sb3-contrib-like defaults (n_steps 128, batch 256,
-# 10 epochs, 256 units), 8,192 steps each, one process, Intel Xeon (AVX-512), 2026-12-18. The learning rate,
+# 10 epochs, 256 units), 8,192 steps each, one process, Intel Xeon (AVX-512), 2026-12-18 (benchmarks/lstm_settings.py). The learning rate,
 # gamma and network are PPO's hand-tuned URIS choices (zoo_configs/ppo.yml).
 URIS/TargetFollowing-v0: &fixed
   policy: MlpLstmPolicy
