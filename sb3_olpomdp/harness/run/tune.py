@@ -76,6 +76,15 @@ def finished(study: Any | None) -> int:
     return len(study.get_trials(deepcopy=False, states=(TrialState.COMPLETE, TrialState.PRUNED)))
 
 
+def best_trial(study: Any | None) -> Any | None:
+    """The completed trial with the highest value (``None``: no trial completed)."""
+    from optuna.trial import TrialState
+
+    trials = [] if study is None else study.get_trials(deepcopy=False, states=(TrialState.COMPLETE,))
+    complete = [t for t in trials if t.value is not None]
+    return max(complete, key=lambda t: t.value) if complete else None
+
+
 def train_argv(cell: TunedCell, tuning: TuningSpec, study_path: Path, log_folder: Path, seed: int) -> list[str]:
     """The ``sb3-olpomdp train -optimize`` command line of one cell."""
     argv = [
@@ -102,8 +111,7 @@ def _summary(cell: TunedCell, tuning: TuningSpec, study: Any | None, error: str 
 
     trials = [] if study is None else study.get_trials(deepcopy=False)
     count = {s: sum(t.state == s for t in trials) for s in (TrialState.COMPLETE, TrialState.PRUNED, TrialState.FAIL)}
-    complete = [t for t in trials if t.state == TrialState.COMPLETE and t.value is not None]
-    best = max(complete, key=lambda t: t.value) if complete else None
+    best = best_trial(study)
     seconds = sum(t.duration.total_seconds() for t in trials if t.duration is not None)
     return {
         "entry": cell.label,
@@ -123,15 +131,12 @@ def _summary(cell: TunedCell, tuning: TuningSpec, study: Any | None, error: str 
 
 def write_records(cell: TunedCell, tuning: TuningSpec, cell_dir: Path, study: Any | None) -> None:
     """``trials.csv`` (every trial, as optuna's ``trials_dataframe``) and ``best.yml`` of one cell."""
-    from optuna.trial import TrialState
-
     if study is None:
         return
     write_text_atomic(cell_dir / "trials.csv", study.trials_dataframe().to_csv(index=False))
-    complete = [t for t in study.get_trials(deepcopy=False) if t.state == TrialState.COMPLETE and t.value is not None]
-    if not complete:
+    best = best_trial(study)
+    if best is None:
         return
-    best = max(complete, key=lambda t: t.value)
     record = {
         "entry": cell.label,
         "algo": cell.algo,

@@ -56,8 +56,8 @@ def find_section(
         ``rl-zoo3 <version>``)
     :raises UsageError: no such file or section.
     """
-    path, key, source = locate_section(folder, algo, env_id, fallback, label)
-    return _section(path, read_sections(path), key), source
+    path, key, source, sections = _locate(folder, algo, env_id, fallback, label)
+    return _section(path, sections, key), source
 
 
 def locate_section(
@@ -67,6 +67,13 @@ def locate_section(
 
     :raises UsageError: no such file or section.
     """
+    return _locate(folder, algo, env_id, fallback, label)[:3]
+
+
+def _locate(
+    folder: Path, algo: str, env_id: str, fallback: bool, label: str | None
+) -> tuple[Path, str, str, dict[str, Any]]:
+    """:func:`locate_section`'s answer and the sections of the file it found (read once)."""
     folders = [(Path(folder), Path(folder).name)]
     zoo = rl_zoo3_hyperparams_dir() if fallback else None
     if zoo is not None and zoo.resolve() != Path(folder).resolve():
@@ -78,7 +85,7 @@ def locate_section(
     for key in [*keys, "default"]:  # no exact section anywhere: a "default" section, if one exists
         for path, where, sections in loaded:
             if key in sections:
-                return path, key, f"{where}/{path.name} [{key}]{tuned_note(path, key)}"
+                return path, key, f"{where}/{path.name} [{key}]{tuned_note(path, key)}", sections
     tried = " or ".join(str(path) for path, _ in files)
     raise UsageError(f"no hyperparameters for algo {algo!r} on env {env_id!r} in {tried}")
 
