@@ -19,7 +19,8 @@ import torch as th
 import uris_auv  # noqa: F401  (registers the URIS ids)
 from sb3_contrib import RecurrentPPO
 from stable_baselines3.common.env_util import make_vec_env
-from throughput import cpu_name
+
+from sb3_olpomdp.harness.run.machine import cpu_name
 
 SETTINGS = {
     "defaults": dict(n_steps=128, batch_size=256, n_epochs=10, policy_kwargs=dict(net_arch=[64, 64], ortho_init=False)),

@@ -33,6 +33,8 @@ from pathlib import Path
 import numpy as np
 import yaml
 
+from sb3_olpomdp.harness.run.machine import cpu_name
+
 DEFAULT_GRID = ("1x3x10", "1x6x10", "1x7x10", "3x7x10", "10x7x5", "10x7x10")
 SB3_KEYS = (
     "rollout/ep_rew_mean",
@@ -187,16 +189,6 @@ def _child(out: str) -> None:
     print(f"peak_rss_mb {resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024:.1f}")
 
 
-def _cpu() -> str:
-    try:
-        for line in Path("/proc/cpuinfo").read_text().splitlines():
-            if line.startswith("model name"):
-                return line.split(":", 1)[1].strip()
-    except OSError:
-        pass
-    return platform.processor() or platform.machine()
-
-
 def main() -> None:
     if len(sys.argv) == 3 and sys.argv[1] == "--child":
         _child(sys.argv[2])
@@ -209,7 +201,7 @@ def main() -> None:
     p.add_argument("--dump-keys", type=int, default=12, help="SB3 logger keys per dump (at most 12)")
     args = p.parse_args()
     print(
-        f"CPU: {_cpu()}, {len(os.sched_getaffinity(0))} cores; "
+        f"CPU: {cpu_name()}, {len(os.sched_getaffinity(0))} cores; "
         f"Python {platform.python_version()}; {args.steps} steps/run, evaluation every {args.eval_every}, "
         f"{args.dump_keys} SB3 keys every {args.dump_every}"
     )

@@ -38,9 +38,10 @@ from stable_baselines3.common.vec_env import VecEnvWrapper
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 import throughput  # noqa: E402  (this folder's own benchmark: its step counter, env timing and machine lines)
-from throughput import CountSteps, cpu_name, load_average  # noqa: E402
+from throughput import CountSteps, load_average  # noqa: E402
 
 from sb3_olpomdp.harness.run.compare import make_tasks
+from sb3_olpomdp.harness.run.machine import cpu_name
 from sb3_olpomdp.harness.run.runner import RunTask, make_sb3_model
 from sb3_olpomdp.harness.spec.suite import SuiteSpec, load_any_spec
 

@@ -53,6 +53,7 @@ from stable_baselines3.common.env_util import make_vec_env
 from stable_baselines3.common.vec_env import VecEnv, VecEnvWrapper
 
 from sb3_olpomdp import OLPOMDP
+from sb3_olpomdp.harness.run.machine import cpu_name
 from sb3_olpomdp.score_function import KERNELS_ENV
 
 ENVS = ("CartPole-v1", "URIS/TargetFollowing-v0")
@@ -171,19 +172,6 @@ def measure(contender: Contender, env_id: str, n_envs: int, steps: int, repeats:
             learn_per_step = min(learn_per_step, seconds / taken)
             env_per_step = min(env_per_step, random_steps_seconds(twin, taken) / taken)
     return Result((learn_per_step - env_per_step) * 1e6, 1.0 / learn_per_step, env_per_step * 1e6)
-
-
-def cpu_name() -> str:
-    """The CPU's model name and SIMD flags from ``/proc/cpuinfo`` (Linux), else ``platform.processor()``."""
-    try:
-        with open("/proc/cpuinfo") as f:
-            info = f.read()
-    except OSError:
-        return platform.processor() or platform.machine()
-    name = next((line.split(":", 1)[1].strip() for line in info.splitlines() if line.startswith("model name")), "?")
-    flags = next((line.split(":", 1)[1].split() for line in info.splitlines() if line.startswith("flags")), [])
-    simd = ", ".join(f"{flag} {'yes' if flag in flags else 'no'}" for flag in ("avx2", "avx512f"))
-    return f"{name} ({simd}; {os.cpu_count()} logical CPUs)"
 
 
 def load_average() -> str:

@@ -12,12 +12,12 @@ excess over 1 is the optimizer's own cost per step.
 from __future__ import annotations
 
 import argparse
-import platform
 import time
 
 import torch as th
 
 from sb3_olpomdp import OLPOMDP
+from sb3_olpomdp.harness.run.machine import cpu_name
 
 CONTENDERS = {
     "sgd": dict(step_rule="sgd"),
@@ -39,14 +39,6 @@ BUILTIN = {
 }
 
 
-def _cpu() -> str:
-    try:
-        with open("/proc/cpuinfo") as f:
-            return next(line.split(":", 1)[1].strip() for line in f if line.startswith("model name"))
-    except (OSError, StopIteration):
-        return platform.processor() or platform.machine()
-
-
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--steps", type=int, default=5000)
@@ -65,7 +57,7 @@ def main() -> None:
             start = time.perf_counter()
             model.learn(args.steps)
             best[name] = min(best[name], time.perf_counter() - start)
-    print(f"CPU: {_cpu()}; torch {th.__version__}, 1 thread; CartPole-v1, net_arch={args.net}, {args.steps} steps")
+    print(f"CPU: {cpu_name()}; torch {th.__version__}, 1 thread; CartPole-v1, net_arch={args.net}, {args.steps} steps")
     for name, seconds in best.items():
         ratio = f"  {seconds / best[BUILTIN[name]]:.2f}x {BUILTIN[name]}" if name in BUILTIN else ""
         print(f"{name:>18}: {1e6 * seconds / args.steps:7.1f} us/step{ratio}")

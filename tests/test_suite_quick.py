@@ -9,7 +9,9 @@ from pathlib import Path
 import pandas as pd
 import pytest
 
+from sb3_olpomdp.harness.report.run_data import machines_sentence, run_machines
 from sb3_olpomdp.harness.run.compare import compare_main
+from sb3_olpomdp.harness.run.machine import cpu_name
 from sb3_olpomdp.harness.spec.suite import load_any_spec
 from sb3_olpomdp.harness.zoo.commands import comparisons_dir
 
@@ -70,6 +72,29 @@ def test_every_run_finished_and_every_task_reported(quick: Path) -> None:
     assert lstm["n_tasks"] == len(PARTIALLY_OBSERVABLE)
     tasks_md = (quick / "report" / "tasks.md").read_text()
     assert tasks_md.count("### ") == len(suite.tasks) and "not applicable: qrdqn" in tasks_md
+
+
+def test_the_reports_name_the_machine_the_runs_ran_on(quick: Path) -> None:
+    """Wall-clock seconds compare only within one machine: every report names the CPU of its runs."""
+    suite = load_any_spec(SPEC)
+    n_runs = sum(len(t.spec.algos) for t in suite.tasks) * len(suite.seeds)
+    assert f"The runs ran on {cpu_name()}: {n_runs} runs." in (quick / "report" / "report.md").read_text()
+    uris_runs = len(next(t for t in suite.tasks if t.name == "uris").spec.algos) * len(suite.seeds)
+    assert f"The runs ran on {cpu_name()}: {uris_runs} runs." in (quick / "uris" / "report" / "report.md").read_text()
+
+
+def test_runs_on_two_machines_are_counted_apart(tmp_path: Path) -> None:
+    spec = {"algos": [{"label": "a"}, {"label": "b"}], "seeds": [0, 1]}
+    for label, seed, cpu in (("a", 0, "CPU X"), ("a", 1, "CPU X"), ("b", 0, "CPU Y"), ("b", 1, None)):
+        (tmp_path / label / f"seed-{seed}").mkdir(parents=True)
+        result = {"status": "ok"} | ({"cpu": cpu} if cpu else {})
+        (tmp_path / label / f"seed-{seed}" / "result.json").write_text(json.dumps(result))
+    counts = run_machines(tmp_path, spec)
+    assert counts == {"CPU X": 2, "CPU Y": 1, "not recorded": 1}
+    assert machines_sentence(counts) == (
+        "The runs ran on CPU X: 2 runs; CPU Y: 1 run; not recorded: 1 run. "
+        "Wall-clock seconds compare only between runs on the same machine."
+    )
 
 
 def test_tensorboard_shows_the_suite(quick: Path) -> None:

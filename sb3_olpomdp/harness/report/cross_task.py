@@ -34,6 +34,7 @@ from __future__ import annotations
 
 import itertools
 import json
+from collections import Counter
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -45,7 +46,7 @@ from sb3_olpomdp.errors import UsageError
 from sb3_olpomdp.harness.report import tables
 from sb3_olpomdp.harness.report.curves import BOOT_SEED, N_BOOT
 from sb3_olpomdp.harness.report.improvement import improvement_intervals
-from sb3_olpomdp.harness.report.run_data import RunProblem
+from sb3_olpomdp.harness.report.run_data import RunProblem, machines_sentence, run_machines
 from sb3_olpomdp.harness.report.stored_spec import eval_mode_phrase
 from sb3_olpomdp.harness.report.stratified import (
     AGGREGATES,
@@ -478,6 +479,9 @@ def _page(
         "(score - random) / (reference - random).",
         "",
     ]
+    machines = sum((run_machines(out / t.name, t.spec) for t in tasks), Counter())
+    if machines:
+        lines += [machines_sentence(machines), ""]
     for group, names in groups.items():
         lines += [f"## Aggregates: {group} ({', '.join(names)})", "", SUMMARY_NOTE, "", aggregates_markdown(agg, group)]
         lines += [

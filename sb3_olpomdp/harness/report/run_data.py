@@ -10,6 +10,7 @@ and is listed by ``report`` (``--strict``: an error).
 
 from __future__ import annotations
 
+from collections import Counter
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -156,5 +157,29 @@ def startup_note(out: Path, spec: dict[str, Any]) -> str:
     return (
         "Wall-clock seconds count from when learning starts (training and evaluations); each run's start-up "
         "(imports, env and model construction, the fused engine's compilation) is outside them and recorded as "
-        "`startup_seconds` in its result.json" + (f" (median start-up: {medians})." if medians else ".")
+        "`startup_seconds` in its result.json"
+        + (f" (median start-up: {medians})." if medians else ".")
+        + " "
+        + machines_sentence(run_machines(out, spec))
     )
+
+
+def run_machines(out: Path, spec: dict[str, Any]) -> Counter[str]:
+    """How many of the spec's runs under ``out`` ran on each CPU (``result.json``'s ``cpu``; runs that did not
+    record one count as ``"not recorded"``, runs without a result not at all)."""
+    counts: Counter[str] = Counter()
+    for label, seed in expected_runs(spec):
+        result = read_result(Path(out) / label / f"seed-{seed}")
+        if result is not None:
+            cpu = result.get("cpu")
+            counts[cpu if isinstance(cpu, str) and cpu else "not recorded"] += 1
+    return counts
+
+
+def machines_sentence(counts: Counter[str]) -> str:
+    """The CPUs the runs ran on, most runs first, and that wall-clock seconds compare within one machine only."""
+    if not counts:
+        return ""
+    each = "; ".join(f"{cpu}: {n} run{'s' if n != 1 else ''}" for cpu, n in counts.most_common())
+    more = " Wall-clock seconds compare only between runs on the same machine." if len(counts) > 1 else ""
+    return f"The runs ran on {each}.{more}"

@@ -11,8 +11,9 @@ Evaluation scalars (TensorBoard, ``step`` = env steps so far; also logged at ste
 * ``eval/eval_seconds``: of which spent in evaluations (subtract it for training-only time).
 
 ``result.json`` also records ``settings_hash`` (a hash of the run's own settings, see
-:meth:`RunTask.settings_hash`: ``compare --resume`` keeps a finished run only if it matches) and
-``last_eval_step``; a run ended by SIGTERM/SIGINT records ``status: interrupted``.
+:meth:`RunTask.settings_hash`: ``compare --resume`` keeps a finished run only if it matches), ``last_eval_step``
+and ``cpu``, the machine it ran on (:func:`~sb3_olpomdp.harness.run.machine.cpu_name`: wall-clock seconds compare
+only within one machine); a run ended by SIGTERM/SIGINT records ``status: interrupted``.
 
 Run as ``python -m sb3_olpomdp.harness.run.runner TASK.json`` (what both backends do: one process per run), or
 call :func:`run_task` in-process.
@@ -35,6 +36,7 @@ from typing import Any, cast
 
 from sb3_olpomdp.harness.run.atomic import write_json_atomic, write_text_atomic
 from sb3_olpomdp.harness.run.interrupts import SweepInterrupted, stop_on_signals
+from sb3_olpomdp.harness.run.machine import cpu_name
 
 __all__ = ["RunTask", "read_result", "run_task", "write_json_atomic", "write_text_atomic"]
 
@@ -269,6 +271,7 @@ def run_task(task: RunTask | dict[str, Any]) -> dict[str, Any]:
         "started_at": started,
         "pid": os.getpid(),
         "settings_hash": task.settings_hash(),
+        "cpu": cpu_name(),
     }
     interrupted = None
     try:
