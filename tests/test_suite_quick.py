@@ -112,3 +112,83 @@ def test_tensorboard_shows_the_suite(quick: Path) -> None:
             assert point[2] == pytest.approx(agg.loc[("all tasks", algo), "iqm"], rel=1e-5, abs=1e-6)
     finally:
         board.close()
+
+
+def _claims():  # noqa: ANN202 - the study's tool, tools/suite_claims.py
+    import importlib
+    import sys
+
+    sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tools"))
+    return importlib.import_module("suite_claims")
+
+
+def test_claims_apply_the_readme_rules_to_every_cell_of_the_report(quick: Path) -> None:
+    claims = _claims()
+    assert claims.main([str(quick)]) == 0
+    text = (quick / "claims.md").read_text()
+    suite = load_any_spec(SPEC)
+    olpomdp = [label for label, algo in suite.algos.items() if algo == "olpomdp"]
+    assert olpomdp == ["olpomdp", "olpomdp_variant"]
+    for x in (*olpomdp, "ars", "a2c", "ppo"):
+        assert text.count(f"- **{x}**: C1 ") == 1, x
+    for task in suite.tasks:
+        ran = {a.label for a in task.spec.algos}
+        rows = [line for line in text.splitlines() if line.startswith(f"| {task.name} ")]
+        assert len(rows) == len(ran & set(olpomdp)) * len(ran & {"dqn", "qrdqn"}), task.name
+    assert "Not measured yet" in text  # no cost.csv in the quick suite's folder
+
+
+def test_c3_verdict_reads_seeds_first_then_median_steps() -> None:
+    claims = _claims()
+
+    def row(converged: int, steps: float | None) -> pd.Series:
+        return pd.Series(
+            {"n_seeds": 5, "n_converged": converged, "fraction_converged": converged / 5, "steps_median": steps}
+        )
+
+    assert claims.c3_verdict(row(0, None), row(0, None)) == "nothing (neither reaches it)"
+    assert claims.c3_verdict(row(2, 1000.0), row(5, 9000.0)) == "slower"  # fewer seeds, though sooner
+    assert claims.c3_verdict(row(5, 9000.0), row(5, 1000.0)) == "slower"
+    assert claims.c3_verdict(row(5, 1000.0), row(5, 9000.0)) == "faster"
+    assert claims.c3_verdict(row(1, 5000.0), row(0, None)) == "faster"
+    assert claims.c3_verdict(row(3, 5000.0), row(3, 5000.0)) == "the same"
+
+
+def test_c1_holds_only_when_every_interval_lies_above_one_half() -> None:
+    claims = _claims()
+    rows = []
+    for group, (low_dqn, low_qr, p) in {
+        "partially observable": (0.55, 0.6, 0.8),
+        "fully observable": (0.2, 0.6, 0.5),
+    }.items():
+        rows += [
+            {"group": group, "algo_x": "x", "algo_y": "dqn", "p_x_better": p, "ci_low": low_dqn, "ci_high": 0.9},
+            {"group": group, "algo_x": "x", "algo_y": "qrdqn", "p_x_better": p, "ci_low": low_qr, "ci_high": 0.9},
+        ]
+    poi = pd.DataFrame(rows)
+    assert (
+        claims.c1(poi, ["x"], ["dqn", "qrdqn"])[-1] == "- **x**: C1 holds, and as a claim about partial observability."
+    )
+    poi.loc[(poi.group == "fully observable") & (poi.algo_y == "dqn"), ["ci_low", "p_x_better"]] = (0.7, 0.9)
+    poi.loc[(poi.group == "fully observable") & (poi.algo_y == "qrdqn"), "p_x_better"] = 0.9
+    assert claims.c1(poi, ["x"], ["dqn", "qrdqn"])[-1].endswith("as much on the fully observable tasks.")
+    poi.loc[(poi.group == "partially observable") & (poi.algo_y == "qrdqn"), "ci_low"] = 0.45
+    assert "does not hold" in claims.c1(poi, ["x"], ["dqn", "qrdqn"])[-1]
+
+
+def test_c2_holds_only_when_cheaper_than_every_value_method_on_every_task() -> None:
+    claims = _claims()
+    cost = pd.DataFrame(
+        [
+            {"task": "a", "algo": "olpomdp", "learner us/step": 50.0},
+            {"task": "a", "algo": "dqn", "learner us/step": 400.0},
+            {"task": "b", "algo": "olpomdp", "learner us/step": 60.0},
+            {"task": "b", "algo": "dqn", "learner us/step": 300.0},
+            {"task": "b", "algo": "qrdqn", "learner us/step": 55.0},
+        ]
+    )
+    assert claims.c2(cost, ["olpomdp"], ["dqn", "qrdqn"])[-1] == (
+        "- **olpomdp**: C2 does not hold (not cheaper than qrdqn on b)."
+    )
+    cost.loc[4, "learner us/step"] = 600.0
+    assert claims.c2(cost, ["olpomdp"], ["dqn", "qrdqn"])[-1] == "- **olpomdp**: C2 holds."

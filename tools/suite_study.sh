@@ -13,3 +13,4 @@ if [ ! -f "$out/cost.csv" ]; then                                              #
 fi
 sb3-olpomdp compare comparisons/suite.yml --out "$out" --jobs 2 --resume --no-progress
 sb3-olpomdp report "$out"
+python tools/suite_claims.py "$out"                                             # C1-C3 by the fixed rules
