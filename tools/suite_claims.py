@@ -32,7 +32,7 @@ from sb3_olpomdp.harness.spec.yaml_limits import read_yaml_file
 VALUE_ALGOS = ("dqn", "qrdqn")  # greedy value methods
 MEMORY_ALGOS = ("ppo_lstm",)  # the reference with memory: not an X of C1
 PARTIAL, FULL = "partially observable", "fully observable"
-RULES = (__doc__ or "").split("\n\n", 3)[3]  # the rules, as the docstring states them
+RULES = (__doc__ or "").split("\n\n", 3)[3].rstrip()  # the rules, as the docstring states them
 
 
 def labels_by_algo(spec: dict[str, Any]) -> tuple[list[str], list[str], list[str]]:
