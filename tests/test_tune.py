@@ -211,3 +211,25 @@ def test_the_cpu_cap_prunes_a_trial_still_learning() -> None:
     assert 0 < steps[0] < 1_000_000  # stopped by the cap, part-way
     with pytest.raises(ValueError, match="seconds > 0"):
         TrialCPULimit(seconds=0)
+
+
+def test_a_failed_trial_s_time_is_not_counted(tmp_path) -> None:
+    """A trial a killed process left running is closed as failed when tune runs again: its duration spans the
+    time nothing ran, so only the completed and pruned trials' seconds are counted."""
+    import optuna
+    from optuna.trial import TrialState
+
+    from sb3_olpomdp.harness.run.tune import close_stale_trials, counted_seconds
+
+    study = optuna.create_study(direction="maximize")
+    done = study.ask()
+    study.tell(done, 1.0)
+    pruned = study.ask()
+    study.tell(pruned, state=TrialState.PRUNED)
+    study.ask()  # left running by a killed process
+    time.sleep(0.5)
+    assert close_stale_trials(study) == 1
+    durations = {t.state: t.duration.total_seconds() for t in study.trials}
+    assert durations[TrialState.FAIL] >= 0.5
+    assert counted_seconds(study) == pytest.approx(durations[TrialState.COMPLETE] + durations[TrialState.PRUNED])
+    assert counted_seconds(None) == 0.0

@@ -76,6 +76,18 @@ def finished(study: Any | None) -> int:
     return len(study.get_trials(deepcopy=False, states=(TrialState.COMPLETE, TrialState.PRUNED)))
 
 
+def counted_seconds(study: Any | None) -> float:
+    """The seconds of the trials that count towards the budget (completed or pruned). A failed trial is left
+    out: one a killed process left running is closed when ``tune`` runs again, so its duration spans the time
+    nothing ran."""
+    from optuna.trial import TrialState
+
+    if study is None:
+        return 0.0
+    trials = study.get_trials(deepcopy=False, states=(TrialState.COMPLETE, TrialState.PRUNED))
+    return sum(t.duration.total_seconds() for t in trials if t.duration is not None)
+
+
 def best_trial(study: Any | None) -> Any | None:
     """The completed trial with the highest value (``None``: no trial completed)."""
     from optuna.trial import TrialState
@@ -112,7 +124,6 @@ def _summary(cell: TunedCell, tuning: TuningSpec, study: Any | None, error: str 
     trials = [] if study is None else study.get_trials(deepcopy=False)
     count = {s: sum(t.state == s for t in trials) for s in (TrialState.COMPLETE, TrialState.PRUNED, TrialState.FAIL)}
     best = best_trial(study)
-    seconds = sum(t.duration.total_seconds() for t in trials if t.duration is not None)
     return {
         "entry": cell.label,
         "env": cell.env,
@@ -124,7 +135,7 @@ def _summary(cell: TunedCell, tuning: TuningSpec, study: Any | None, error: str 
         "failed": count[TrialState.FAIL],
         "best value": None if best is None else float(best.value),
         "best trial": None if best is None else best.number,
-        "seconds": round(seconds, 1),
+        "seconds": round(counted_seconds(study), 1),
         "status": error or ("done" if finished(study) >= tuning.trials else "partial"),
     }
 
@@ -223,7 +234,8 @@ def summary_markdown(tuning: TuningSpec, rows: list[dict[str, Any]]) -> str:
             f"; a trial still learning after {tuning.trial_cpu_seconds:g} CPU seconds is pruned."
             if tuning.trial_cpu_seconds
             else "."
-        ),
+        )
+        + " `seconds`: the wall-clock seconds of the completed and pruned trials.",
         "",
         pd.DataFrame(rows).to_markdown(index=False),
         "",
