@@ -1,0 +1,25 @@
+entry: ars
+algo: ars
+env: Aliased/Gridworld-v0
+tuned on:
+  task: gridworld
+  env_kwargs: {}
+  shared with: []
+section: ars.yml [Aliased/Gridworld-v0]
+budget:
+  trials: 8
+  env steps per trial: 50000
+  evaluations per trial: 4
+  episodes per evaluation: 20
+  greedy evaluation: false
+  sampler: tpe
+  pruner: median
+best:
+  trial: 0
+  value: -43.3
+  params:
+    n_delta_pow: 4
+    learning_rate: 0.00044225442259978486
+    delta_std: 0.18480137906077673
+    top_frac_size: 0.567639023847052
+  user_attrs: {}
