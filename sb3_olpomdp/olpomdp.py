@@ -37,8 +37,12 @@ SUPPORTED_ACTION_SPACES = (spaces.Discrete, spaces.Box, spaces.MultiDiscrete, sp
 SUPPORTED_OBSERVATION_SPACES = (spaces.Box, spaces.Discrete, spaces.MultiDiscrete, spaces.MultiBinary)
 
 
-class NonFiniteError(FloatingPointError):
-    """A reward or the policy parameters became NaN or infinite during learning."""
+class NonFiniteError(FloatingPointError, ValueError):
+    """A reward or the policy parameters became NaN or infinite during learning.
+
+    Also a ``ValueError``, as SB3's own NaN errors are (a torch distribution given NaN parameters raises one): so
+    rl-zoo3's optuna objective prunes a trial whose sampled hyperparameters make OLPOMDP diverge, as it prunes
+    PPO's, and the study goes on."""
 
 
 class ForeignPolicyError(ValueError):

@@ -169,3 +169,44 @@ def test_a_torch_optimizers_state_overflowing_is_undone_the_same_way() -> None:
     model.env.envs[0].armed = False
     model.learn(100, reset_num_timesteps=False)
     assert all(np.all(np.isfinite(v)) for v in _optimizer_state(model).values())
+
+
+class _NaNOnce(_NaNAt):
+    """``_NaNAt`` whose NaN reward comes once in the process: the first trial diverges, the next ones do not."""
+
+    fired = False
+
+    def step(self, action):  # noqa: ANN001, ANN201
+        self.armed = self.armed and not _NaNOnce.fired
+        _NaNOnce.fired = _NaNOnce.fired or (self.armed and self.n_steps + 1 == NAN_AT)
+        return super().step(action)
+
+
+def _nan_reward_cartpole() -> gym.Env:
+    return _NaNOnce(gym.make("CartPole-v1"), "reward")
+
+
+def test_a_diverging_optuna_trial_is_pruned_and_the_study_goes_on(tmp_path: Path) -> None:
+    """rl-zoo3's objective prunes a trial that raises ValueError (SB3's NaN error): NonFiniteError is one, so a
+    trial whose OLPOMDP diverges does not end ``train -optimize`` (nor a cell of ``tune``): the next one runs."""
+    import optuna
+    import yaml
+
+    from sb3_olpomdp.harness.zoo.commands import train_main
+
+    env_id = "NaNRewardCartPole-v0"
+    if env_id not in gym.registry:
+        gym.register(env_id, entry_point=_nan_reward_cartpole, max_episode_steps=500)
+    conf = tmp_path / "olpomdp.yml"
+    conf.write_text(yaml.safe_dump({env_id: {"policy": "MlpPolicy", "n_timesteps": 400}}))
+    journal = tmp_path / "study.log"
+    argv = [
+        "--algo", "olpomdp", "--env", env_id, "--conf-file", str(conf), "-optimize", "--n-trials", "2",
+        "--n-timesteps", "400", "--n-evaluations", "1", "--eval-episodes", "1", "--n-startup-trials", "2",
+        "--sampler", "random", "--pruner", "none", "--storage", str(journal), "--study-name", "nan",
+        "-f", str(tmp_path / "logs"), "--no-optim-plots", "--vec-env", "dummy", "--verbose", "0",
+    ]  # fmt: skip
+    assert train_main(argv) == 0
+    storage = optuna.storages.JournalStorage(optuna.storages.journal.JournalFileBackend(str(journal)))
+    states = [t.state for t in optuna.load_study(study_name="nan", storage=storage).trials]
+    assert states == [optuna.trial.TrialState.PRUNED, optuna.trial.TrialState.COMPLETE]
