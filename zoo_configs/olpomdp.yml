@@ -18,25 +18,33 @@ URIS/TargetFollowingContinuous-v0: *uris
 # step per parameter. Tuned by hand, seed 0, 4 envs (mean return of the last 20 episodes):
 # CartPole: lr 1e-3 sgd -> 50-100 (collapses), lr 1e-4 sgd -> 120-310, lr 1e-4 adam -> 407-500 after 40k steps;
 # Acrobot: lr 1e-4 adam -> -91 after 200k steps (lr 3e-4 reached -87 at 80k, then collapsed to -500).
+# Tuned with sb3-olpomdp tune (suite_tuning): 8 trials of 100000 env steps on task cartpole, sampler tpe, pruner median;
+#   best: trial 1, last evaluation 191.3 (10 episodes, sampled actions); record: comparisons/results/suite/tuning/olpomdp_variant/CartPole-v1/
 CartPole-v1:
   policy: MlpPolicy
   n_envs: 4
-  n_timesteps: !!float 2e5
-  learning_rate: !!float 1e-4
-  beta: 0.99
+  n_timesteps: 100000.0
+  baseline: average
+  baseline_rate: 0.001
   trace_reset: true
   step_rule: adam
-  policy_kwargs: "dict(net_arch=[64])"
+  learning_rate: 0.0016961746387291002
+  beta: 0.9958445126102095
+  policy_kwargs: dict(net_arch=[16])
 
+# Tuned with sb3-olpomdp tune (suite_tuning): 8 trials of 100000 env steps on task acrobot, sampler tpe, pruner median;
+#   best: trial 0, last evaluation -126.6 (10 episodes, sampled actions); record: comparisons/results/suite/tuning/olpomdp_variant/Acrobot-v1/
 Acrobot-v1:
   policy: MlpPolicy
   n_envs: 4
-  n_timesteps: !!float 2e5
-  learning_rate: !!float 1e-4
-  beta: 0.99
+  n_timesteps: 100000.0
+  baseline: average
+  baseline_rate: 0.001
   trace_reset: true
   step_rule: adam
-  policy_kwargs: "dict(net_arch=[64])"
+  learning_rate: 0.0005547119471592127
+  beta: 0.9557957513022971
+  policy_kwargs: dict(net_arch=[3])
 
 # Pendulum-v1 (Box actions, Gaussian policy): NOT SOLVED. Random policy ~ -1200, good ~ -200; nothing tried
 # held better than -860. OLPOMDP's only baseline is a scalar, and Pendulum's reward-to-go depends far more on
@@ -57,18 +65,20 @@ Acrobot-v1:
 #     lr 3e-3 -> -1249
 #   1M, n_envs 256, br 1.0, lr 1e-3: beta 0.95 -> -1116 (log_std_init 0.5: -1217; [32]: -1113; obs-only
 #     VecNormalize: -1222), beta 0.98 -> -1158; n_envs 64 beta 0.95 -> -1193
+# Tuned with sb3-olpomdp tune (suite_tuning): 8 trials of 102400 env steps on task pendulum, sampler tpe, pruner median;
+#   best: trial 1, last evaluation -1033 (10 episodes, sampled actions); record: comparisons/results/suite/tuning/olpomdp_variant/Pendulum-v1/
 Pendulum-v1:
   policy: MlpPolicy
   n_envs: 256
-  n_timesteps: !!float 5.12e6
-  normalize: "dict(norm_obs=True, norm_reward=True)"
-  learning_rate: !!float 3e-4
-  beta: 0.98
+  n_timesteps: 102400.0
+  normalize: dict(norm_obs=True, norm_reward=True)
   baseline: average
   baseline_rate: 1.0
   trace_reset: true
   step_rule: adam
-  policy_kwargs: "dict(net_arch=[64])"
+  learning_rate: 0.0016961746387291002
+  beta: 0.9958445126102095
+  policy_kwargs: dict(net_arch=[16])
 
 # Drop-in checks on image and Dict observations (comparisons/dropin_image_dict.yml; the envs are SB3's own test
 # envs, registered by sb3_olpomdp.harness.zoo.dropin_envs). Both are short-horizon tasks, so beta is small.
@@ -95,14 +105,42 @@ DropIn/BitFlipping-v0:
 
 # Suite tasks without a tuned section yet (comparisons/suite_quick.yml): the CartPole/Acrobot setting (episodic
 # tasks: trace reset at episode ends, Adam), untuned here; the study (issue 27) tunes every cell with optuna.
-MountainCar-v0: &episodic
+# Tuned with sb3-olpomdp tune (suite_tuning): 8 trials of 120000 env steps on task mountaincar, sampler tpe, pruner median;
+#   best: trial 0, last evaluation -200 (10 episodes, sampled actions); record: comparisons/results/suite/tuning/olpomdp_variant/MountainCar-v0/
+MountainCar-v0:
   policy: MlpPolicy
   n_envs: 4
-  n_timesteps: !!float 2e5
-  learning_rate: !!float 1e-4
-  beta: 0.99
+  n_timesteps: 100000.0
+  baseline: average
+  baseline_rate: 0.001
   trace_reset: true
   step_rule: adam
-  policy_kwargs: "dict(net_arch=[64])"
-Aliased/ShortCorridor-v0: *episodic
-Aliased/Gridworld-v0: *episodic
+  learning_rate: 0.0005547119471592127
+  beta: 0.9557957513022971
+  policy_kwargs: dict(net_arch=[3])
+# Tuned with sb3-olpomdp tune (suite_tuning): 8 trials of 50000 env steps on task corridor, sampler tpe, pruner median;
+#   best: trial 0, last evaluation -11.1 (20 episodes, sampled actions); record: comparisons/results/suite/tuning/olpomdp_variant/Aliased_ShortCorridor-v0/
+Aliased/ShortCorridor-v0:
+  policy: MlpPolicy
+  n_envs: 4
+  n_timesteps: 100000.0
+  baseline: average
+  baseline_rate: 0.001
+  trace_reset: true
+  step_rule: adam
+  learning_rate: 0.0005547119471592127
+  beta: 0.9557957513022971
+  policy_kwargs: dict(net_arch=[3])
+# Tuned with sb3-olpomdp tune (suite_tuning): 8 trials of 50000 env steps on task gridworld, sampler tpe, pruner median;
+#   best: trial 4, last evaluation -18.8 (20 episodes, sampled actions); record: comparisons/results/suite/tuning/olpomdp_variant/Aliased_Gridworld-v0/
+Aliased/Gridworld-v0:
+  policy: MlpPolicy
+  n_envs: 4
+  n_timesteps: 100000.0
+  baseline: average
+  baseline_rate: 0.001
+  trace_reset: true
+  step_rule: adam
+  learning_rate: 3.985289249491629e-06
+  beta: 0.9998011726550771
+  policy_kwargs: dict(net_arch=[64, 64])

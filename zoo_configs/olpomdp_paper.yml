@@ -13,14 +13,51 @@ URIS/TargetFollowing-v0:
   beta: 0.999
   policy_kwargs: "dict(net_arch=[3])"
 
-CartPole-v1: &untuned
+# Tuned with sb3-olpomdp tune (suite_tuning): 8 trials of 100000 env steps on task cartpole, sampler tpe, pruner median;
+#   best: trial 7, last evaluation 24.2 (10 episodes, sampled actions); record: comparisons/results/suite/tuning/olpomdp_paper/CartPole-v1/
+CartPole-v1:
   policy: MlpPolicy
-  n_timesteps: !!float 1e5
-  learning_rate: !!float 1e-4
-  beta: 0.99
-  policy_kwargs: "dict(net_arch=[16])"
-Acrobot-v1: *untuned
-MountainCar-v0: *untuned
-Pendulum-v1: *untuned
-Aliased/ShortCorridor-v0: *untuned
-Aliased/Gridworld-v0: *untuned
+  n_timesteps: 100000.0
+  learning_rate: 1.5537958112065037e-06
+  beta: 0.9949379885815028
+  policy_kwargs: dict(net_arch=[16])
+# Tuned with sb3-olpomdp tune (suite_tuning): 8 trials of 100000 env steps on task acrobot, sampler tpe, pruner median;
+#   best: trial 7, last evaluation -455 (10 episodes, sampled actions); record: comparisons/results/suite/tuning/olpomdp_paper/Acrobot-v1/
+Acrobot-v1:
+  policy: MlpPolicy
+  n_timesteps: 100000.0
+  learning_rate: 1.5024531368947443e-05
+  beta: 0.9924119830950668
+  policy_kwargs: dict(net_arch=[3])
+# Tuned with sb3-olpomdp tune (suite_tuning): 8 trials of 120000 env steps on task mountaincar, sampler tpe, pruner median;
+#   best: trial 0, last evaluation -200 (10 episodes, sampled actions); record: comparisons/results/suite/tuning/olpomdp_paper/MountainCar-v0/
+MountainCar-v0:
+  policy: MlpPolicy
+  n_timesteps: 100000.0
+  learning_rate: 0.0005547119471592127
+  beta: 0.9557957513022971
+  policy_kwargs: dict(net_arch=[3])
+# Tuned with sb3-olpomdp tune (suite_tuning): 8 trials of 102400 env steps on task pendulum, sampler tpe, pruner median;
+#   best: trial 8, last evaluation -1182 (10 episodes, sampled actions); record: comparisons/results/suite/tuning/olpomdp_paper/Pendulum-v1/
+Pendulum-v1:
+  policy: MlpPolicy
+  n_timesteps: 100000.0
+  learning_rate: 7.863137905061008e-06
+  beta: 0.9987211791878469
+  policy_kwargs: dict(net_arch=[64, 64])
+# Tuned with sb3-olpomdp tune (suite_tuning): 8 trials of 50000 env steps on task corridor, sampler tpe, pruner median;
+#   best: trial 6, last evaluation -9.75 (20 episodes, sampled actions); record: comparisons/results/suite/tuning/olpomdp_paper/Aliased_ShortCorridor-v0/
+Aliased/ShortCorridor-v0:
+  policy: MlpPolicy
+  n_timesteps: 100000.0
+  learning_rate: 1.2061779723407113e-06
+  beta: 0.5622682842909199
+  policy_kwargs: dict(net_arch=[3])
+# Tuned with sb3-olpomdp tune (suite_tuning): 8 trials of 50000 env steps on task gridworld, sampler tpe, pruner median;
+#   best: trial 6, last evaluation -13.85 (20 episodes, sampled actions); record: comparisons/results/suite/tuning/olpomdp_paper/Aliased_Gridworld-v0/
+Aliased/Gridworld-v0:
+  policy: MlpPolicy
+  n_timesteps: 100000.0
+  learning_rate: 1.3132386271092402e-06
+  beta: 0.5983872549157063
+  policy_kwargs: dict(net_arch=[16])
