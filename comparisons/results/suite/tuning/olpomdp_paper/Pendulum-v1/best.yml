@@ -15,10 +15,10 @@ budget:
   sampler: tpe
   pruner: median
 best:
-  trial: 0
-  value: -1556.382666
+  trial: 8
+  value: -1182.3618929999998
   params:
-    learning_rate: 0.0005547119471592127
-    one_minus_beta: 0.04420424869770288
-    net_arch: paper
+    learning_rate: 7.863137905061008e-06
+    one_minus_beta: 0.0012788208121531075
+    net_arch: small
   user_attrs: {}
