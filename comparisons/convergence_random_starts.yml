@@ -1,16 +1,17 @@
 # Issue 5's convergence study, second protocol: every method trains from the paper's training starts
 # (Sec. 3.1: robot and target uniform in [-20, 20]^2, URIS/TargetFollowing-v0) and is evaluated from the
 # fixed protocol's corners (Sec. 4: target at (0, 0), robot at (+-20, +-20), 28 units away), 10 seeds.
-# OLPOMDP runs on the fused engine (one learner per run, numba); DQN and PPO on SB3 with zoo_configs/
-# (hand-tuned on this training protocol, see comparisons/results/dps_vs_value/).
+# OLPOMDP runs on the fused engine (one learner per run, numba); DQN and PPO on SB3 with the sections
+# hand-tuned on this training protocol (hyperparams_hand_tuned/, see comparisons/results/dps_vs_value/).
 #   sb3-olpomdp compare comparisons/convergence_random_starts.yml --out runs/convergence_random_starts --jobs 2
 #   sb3-olpomdp report runs/convergence_random_starts
 name: convergence_random_starts
 env: URIS/TargetFollowing-v0
 env_kwargs: {}
 eval_env_kwargs: {protocol: fixed}
+hyperparams: hyperparams_hand_tuned  # what these results were made with (zoo_configs/ now holds the suite's tuned ones)
 algos:
-  olpomdp_paper: {algo: olpomdp}    # alpha 1e-5, beta 0.999, 4-3-4 tanh net, SB3 init (zoo_configs/olpomdp.yml)
+  olpomdp_paper: {algo: olpomdp}    # alpha 1e-5, beta 0.999, 4-3-4 tanh net, SB3 init (olpomdp.yml)
   olpomdp_best:                     # the variant: OLGARB (exponential baseline) + Adam + trace reset + input scale
     algo: olpomdp
     learning_rate: !!float 5e-5

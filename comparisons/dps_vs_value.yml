@@ -6,10 +6,12 @@
 name: dps_vs_value
 env: URIS/TargetFollowing-v0        # the paper's training protocol (random robot and target positions)
 env_kwargs: {}
+hyperparams: hyperparams_hand_tuned  # the hand-tuned sections these results were made with (zoo_configs/ now
+                                    # holds the suite study's tuned ones)
 algos:
   olpomdp: {}                       # the paper's settings: alpha 1e-5, beta 0.999, 4-3-4 tanh net
-  dqn: {}                           # zoo_configs/dqn.yml (hand-tuned)
-  ppo: {}                           # zoo_configs/ppo.yml (hand-tuned)
+  dqn: {}                           # hyperparams_hand_tuned/dqn.yml
+  ppo: {}                           # hyperparams_hand_tuned/ppo.yml
 seeds: 5
 n_timesteps: {olpomdp: 250000, dqn: 300000, ppo: 250880}   # ppo: a multiple of 8 envs x 128 steps
 eval: {freq: 10000, n_episodes: 10, deterministic: false}   # each policy as it acts (OLPOMDP's is stochastic)

@@ -8,7 +8,9 @@
 name: quick
 env: URIS/TargetFollowing-v0        # the paper's training protocol: robot and target uniform in [-20, 20]^2
 env_kwargs: {}
-algos:                              # hyperparameters from zoo_configs/<algo>.yml, plus the overrides below
+hyperparams: hyperparams_hand_tuned  # the hand-tuned URIS sections (zoo_configs/ now holds the suite study's tuned
+                                    # ones, not yet timed for this job)
+algos:                              # hyperparameters from hyperparams_hand_tuned/<algo>.yml, plus the overrides below
   olpomdp: {}                       # the paper's settings
   olpomdp_variant:                  # issue 5's convergence variant on the fused engine (see convergence_random_starts.yml)
     algo: olpomdp
