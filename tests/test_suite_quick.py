@@ -4,6 +4,7 @@ compare, report, and the TensorBoard data read back from a real TensorBoard serv
 from __future__ import annotations
 
 import json
+from collections import Counter
 from pathlib import Path
 
 import pandas as pd
@@ -95,6 +96,7 @@ def test_runs_on_two_machines_are_counted_apart(tmp_path: Path) -> None:
         "The runs ran on CPU X: 2 runs; CPU Y: 1 run; not recorded: 1 run. "
         "Wall-clock seconds compare only between runs on the same machine."
     )
+    assert machines_sentence(Counter({"not recorded": 3})) == machines_sentence(Counter()) == ""
 
 
 def test_tensorboard_shows_the_suite(quick: Path) -> None:

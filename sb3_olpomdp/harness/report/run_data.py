@@ -154,14 +154,17 @@ def startup_note(out: Path, spec: dict[str, Any]) -> str:
         if isinstance(value, (int, float)) and not isinstance(value, bool) and np.isfinite(value):
             per_algo.setdefault(label, []).append(float(value))
     medians = ", ".join(f"{a} {np.median(v):.2f} s" for a, v in per_algo.items())
+    machines = machines_sentence(run_machines(out, spec))
     return (
         "Wall-clock seconds count from when learning starts (training and evaluations); each run's start-up "
         "(imports, env and model construction, the fused engine's compilation) is outside them and recorded as "
         "`startup_seconds` in its result.json"
         + (f" (median start-up: {medians})." if medians else ".")
-        + " "
-        + machines_sentence(run_machines(out, spec))
+        + (f" {machines}" if machines else "")
     )
+
+
+NOT_RECORDED = "not recorded"
 
 
 def run_machines(out: Path, spec: dict[str, Any]) -> Counter[str]:
@@ -172,13 +175,14 @@ def run_machines(out: Path, spec: dict[str, Any]) -> Counter[str]:
         result = read_result(Path(out) / label / f"seed-{seed}")
         if result is not None:
             cpu = result.get("cpu")
-            counts[cpu if isinstance(cpu, str) and cpu else "not recorded"] += 1
+            counts[cpu if isinstance(cpu, str) and cpu else NOT_RECORDED] += 1
     return counts
 
 
 def machines_sentence(counts: Counter[str]) -> str:
-    """The CPUs the runs ran on, most runs first, and that wall-clock seconds compare within one machine only."""
-    if not counts:
+    """The CPUs the runs ran on, most runs first, and that wall-clock seconds compare within one machine only
+    (nothing for runs none of which recorded its CPU: those made before ``result.json`` had ``cpu``)."""
+    if set(counts) <= {NOT_RECORDED}:
         return ""
     each = "; ".join(f"{cpu}: {n} run{'s' if n != 1 else ''}" for cpu, n in counts.most_common())
     more = " Wall-clock seconds compare only between runs on the same machine." if len(counts) > 1 else ""
