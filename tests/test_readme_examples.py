@@ -23,6 +23,7 @@ from __future__ import annotations
 
 import os
 import re
+import shutil
 import subprocess
 import sys
 from pathlib import Path
@@ -125,6 +126,9 @@ def write_small_specs(script: str, cwd: Path) -> None:
         spec.update({k: v for k, v in SPEC_BUDGET.items()})
         (cwd / rel).parent.mkdir(parents=True, exist_ok=True)
         (cwd / rel).write_text(yaml.safe_dump(spec))
+        folder = spec.get("hyperparams")  # a hyperparameter folder beside the spec comes along, as in the checkout
+        if folder and (ROOT / rel).parent.joinpath(folder).is_dir():
+            shutil.copytree((ROOT / rel).parent / folder, (cwd / rel).parent / folder, dirs_exist_ok=True)
 
 
 def test_readme_has_python_and_shell_examples_and_every_shrink_rule_matches() -> None:
