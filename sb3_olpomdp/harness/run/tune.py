@@ -67,25 +67,24 @@ def close_stale_trials(study: Any) -> int:
     return len(stale)
 
 
-def finished(study: Any | None) -> int:
-    """Trials that count towards the budget: completed or pruned."""
+def counted_trials(study: Any | None) -> list[Any]:
+    """The trials that count towards the budget: completed or pruned."""
     from optuna.trial import TrialState
 
     if study is None:
-        return 0
-    return len(study.get_trials(deepcopy=False, states=(TrialState.COMPLETE, TrialState.PRUNED)))
+        return []
+    return study.get_trials(deepcopy=False, states=(TrialState.COMPLETE, TrialState.PRUNED))
+
+
+def finished(study: Any | None) -> int:
+    """How many trials count towards the budget."""
+    return len(counted_trials(study))
 
 
 def counted_seconds(study: Any | None) -> float:
-    """The seconds of the trials that count towards the budget (completed or pruned). A failed trial is left
-    out: one a killed process left running is closed when ``tune`` runs again, so its duration spans the time
-    nothing ran."""
-    from optuna.trial import TrialState
-
-    if study is None:
-        return 0.0
-    trials = study.get_trials(deepcopy=False, states=(TrialState.COMPLETE, TrialState.PRUNED))
-    return sum(t.duration.total_seconds() for t in trials if t.duration is not None)
+    """The seconds of the trials that count towards the budget. A failed trial is left out: one a killed process
+    left running is closed when ``tune`` runs again, so its duration spans the time nothing ran."""
+    return sum(t.duration.total_seconds() for t in counted_trials(study) if t.duration is not None)
 
 
 def best_trial(study: Any | None) -> Any | None:
