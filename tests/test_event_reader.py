@@ -29,8 +29,10 @@ def run_dir(tmp_path: Path) -> Path:
     writer = SummaryWriter(log_dir=str(tmp_path / "tb_1"))
     for step in range(0, 50, 10):
         writer.add_scalar("eval/mean_reward", -100.0 + step, step)
+        writer.add_scalar("eval/std_reward", 1.0, step)
         writer.add_scalar("train/loss", 0.5, step)
     writer.add_scalar("eval/mean_reward", 7.25, 40)  # logged twice at step 40: the later one counts
+    writer.add_scalar("eval/mean_reward", 0.0, 50)
     tensor = tensor_util.make_tensor_proto(np.float32(3.5))  # the TF2 form: a scalar tensor, not simple_value
     value = summary_pb2.Summary.Value(tag="eval/std_reward", tensor=tensor)
     writer.file_writer.add_summary(summary_pb2.Summary(value=[value]), 50)
@@ -64,3 +66,31 @@ def test_damage_is_found_not_half_read(run_dir: Path) -> None:
     path.write_bytes(bytes(flipped))
     table, problem = read_run_scalars(run_dir, {"eval/mean_reward": "r"})
     assert "corrupt" in problem and table.empty
+
+
+def _written(tmp_path: Path, steps: dict[int, list[str]]) -> Path:
+    from torch.utils.tensorboard import SummaryWriter
+
+    writer = SummaryWriter(log_dir=str(tmp_path / "tb_1"))
+    for step, tags in steps.items():
+        for tag in tags:
+            writer.add_scalar(tag, float(step), step)
+    writer.close()
+    return tmp_path
+
+
+TAGS = {"eval/mean_reward": "mean_reward", "eval/std_reward": "std_reward"}
+
+
+def test_a_last_step_the_file_ends_within_is_left_out(tmp_path: Path) -> None:
+    both = ["eval/mean_reward", "eval/std_reward"]
+    table, problem = read_run_scalars(_written(tmp_path, {0: both, 10: both, 20: both[:1]}), TAGS)
+    assert problem is None and table["step"].tolist() == [0, 10]
+    assert table.notna().all().all()
+
+
+def test_a_step_without_every_tag_before_the_last_is_named(tmp_path: Path) -> None:
+    both = ["eval/mean_reward", "eval/std_reward"]
+    table, problem = read_run_scalars(_written(tmp_path, {0: both, 10: both[:1], 20: both}), TAGS)
+    assert table.empty and problem is not None
+    assert "eval/std_reward" in problem and "step 10" in problem

@@ -119,8 +119,12 @@ def read_run_scalars(run_dir: Path, tags: dict[str, str]) -> tuple[pd.DataFrame,
     """The wanted scalars of every event file under ``run_dir`` as one frame (``step`` and a column per tag,
     renamed by ``tags``), and why a file is not whole (the first such, then an empty frame).
 
+    The tags are ones a run writes together at each of its steps. A file that ends between the records of its
+    last steps (cut at a record boundary) is whole, but those steps are not: they are left out, so the curve
+    ends at the last step with every tag. A step before it without every tag is a problem, named.
+
     :param run_dir: a run's folder
-    :param tags: tag -> column name
+    :param tags: tag -> column name, for tags written together at each step
     """
     rows = []
     for n, path in enumerate(sorted(Path(run_dir).rglob("events.out.tfevents.*"))):
@@ -132,7 +136,17 @@ def read_run_scalars(run_dir: Path, tags: dict[str, str]) -> tuple[pd.DataFrame,
         return pd.DataFrame(), None
     df = pd.DataFrame(rows, columns=["step", "tag", "value", "file", "order"]).sort_values(["file", "order"])
     df = df.drop_duplicates(["step", "tag"], keep="last")
-    wide = df.pivot(index="step", columns="tag", values="value").rename(columns=tags).reset_index()
+    wide = df.pivot(index="step", columns="tag", values="value")
+    present = df.assign(n=1).pivot(index="step", columns="tag", values="n").reindex(columns=list(tags)).notna()
+    whole = present.all(axis=1).to_numpy()
+    if not whole.any():
+        return pd.DataFrame(), None
+    last_whole = int(np.flatnonzero(whole)[-1])
+    gaps = ~present.iloc[: last_whole + 1]
+    if gaps.to_numpy().any():
+        step, tag = gaps.stack()[lambda s: s].index[0]
+        return pd.DataFrame(), f"its event files have no {tag} at step {int(step)}, which has the other tags"
+    wide = wide.iloc[: last_whole + 1].rename(columns=tags).reset_index()
     wide.columns.name = None
     wide["step"] = wide["step"].astype(np.int64)
     return wide, None
