@@ -84,7 +84,9 @@ def _status(run: Path) -> str | None:
 
 
 def _learning(run: Path) -> bool:
-    return bool(list(run.rglob("events.out.tfevents.*")))
+    """The run has evaluated once: past its start-up (imports, the compiled kernels' first compilation, which
+    on a cold cache can outlast the grace period a SIGTERM gives), inside its learning loop."""
+    return any(b"eval/mean_reward" in path.read_bytes() for path in run.rglob("events.out.tfevents.*"))
 
 
 def _processes_using(out: Path) -> list[int]:

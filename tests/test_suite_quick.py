@@ -9,6 +9,7 @@ from pathlib import Path
 
 import pandas as pd
 import pytest
+import yaml
 
 from sb3_olpomdp.harness.report.run_data import machines_sentence, run_machines
 from sb3_olpomdp.harness.run.compare import compare_main
@@ -49,8 +50,13 @@ def test_suite_quick_has_every_task_and_algorithm_of_the_study() -> None:
 
 @pytest.fixture(scope="module")
 def quick(tmp_path_factory: pytest.TempPathFactory) -> Path:
-    out = tmp_path_factory.mktemp("suite_quick") / "out"
-    assert compare_main([str(SPEC), "--out", str(out), "--jobs", "2", "--no-progress"]) == 0
+    """The suite run and reported with one seed: every cell once (its runs are mostly start-up: two seeds would
+    double the test's minutes and test nothing more); the spec run is ``quick.parent / SPEC.name``."""
+    root = tmp_path_factory.mktemp("suite_quick")
+    spec = yaml.safe_load(SPEC.read_text())
+    (root / SPEC.name).write_text(yaml.safe_dump(spec | {"seeds": 1}, sort_keys=False))
+    out = root / "out"
+    assert compare_main([str(root / SPEC.name), "--out", str(out), "--jobs", "2", "--no-progress"]) == 0
     from sb3_olpomdp.harness.report.sweep import report_main
 
     assert report_main([str(out)]) == 0
@@ -58,7 +64,7 @@ def quick(tmp_path_factory: pytest.TempPathFactory) -> Path:
 
 
 def test_every_run_finished_and_every_task_reported(quick: Path) -> None:
-    suite = load_any_spec(SPEC)
+    suite = load_any_spec(quick.parent / SPEC.name)
     for task in suite.tasks:
         for entry in task.spec.algos:
             for seed in suite.seeds:
@@ -77,7 +83,7 @@ def test_every_run_finished_and_every_task_reported(quick: Path) -> None:
 
 def test_the_reports_name_the_machine_the_runs_ran_on(quick: Path) -> None:
     """Wall-clock seconds compare only within one machine: every report names the CPU of its runs."""
-    suite = load_any_spec(SPEC)
+    suite = load_any_spec(quick.parent / SPEC.name)
     n_runs = sum(len(t.spec.algos) for t in suite.tasks) * len(suite.seeds)
     assert f"The runs ran on {cpu_name()}: {n_runs} runs." in (quick / "report" / "report.md").read_text()
     uris_runs = len(next(t for t in suite.tasks if t.name == "uris").spec.algos) * len(suite.seeds)
@@ -128,7 +134,7 @@ def test_claims_apply_the_readme_rules_to_every_cell_of_the_report(quick: Path) 
     claims = _claims()
     assert claims.main([str(quick)]) == 0
     text = (quick / "claims.md").read_text()
-    suite = load_any_spec(SPEC)
+    suite = load_any_spec(quick.parent / SPEC.name)
     olpomdp = [label for label, algo in suite.algos.items() if algo == "olpomdp"]
     assert olpomdp == ["olpomdp", "olpomdp_variant"]
     for x in (*olpomdp, "ars", "a2c", "ppo"):
