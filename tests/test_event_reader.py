@@ -94,3 +94,8 @@ def test_a_step_without_every_tag_before_the_last_is_named(tmp_path: Path) -> No
     table, problem = read_run_scalars(_written(tmp_path, {0: both, 10: both[:1], 20: both}), TAGS)
     assert table.empty and problem is not None
     assert "eval/std_reward" in problem and "step 10" in problem
+
+
+def test_a_tag_never_written_is_no_column_and_the_steps_stay(tmp_path: Path) -> None:
+    table, problem = read_run_scalars(_written(tmp_path, {0: ["eval/mean_reward"], 10: ["eval/mean_reward"]}), TAGS)
+    assert problem is None and table["step"].tolist() == [0, 10] and "std_reward" not in table.columns

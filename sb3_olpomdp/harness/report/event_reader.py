@@ -121,7 +121,8 @@ def read_run_scalars(run_dir: Path, tags: dict[str, str]) -> tuple[pd.DataFrame,
 
     The tags are ones a run writes together at each of its steps. A file that ends between the records of its
     last steps (cut at a record boundary) is whole, but those steps are not: they are left out, so the curve
-    ends at the last step with every tag. A step before it without every tag is a problem, named.
+    ends at the last step with every tag written. A step before it without one of them is a problem, named; a
+    tag never written is left for the caller to name (no column).
 
     :param run_dir: a run's folder
     :param tags: tag -> column name, for tags written together at each step
@@ -137,7 +138,7 @@ def read_run_scalars(run_dir: Path, tags: dict[str, str]) -> tuple[pd.DataFrame,
     df = pd.DataFrame(rows, columns=["step", "tag", "value", "file", "order"]).sort_values(["file", "order"])
     df = df.drop_duplicates(["step", "tag"], keep="last")
     wide = df.pivot(index="step", columns="tag", values="value")
-    present = df.assign(n=1).pivot(index="step", columns="tag", values="n").reindex(columns=list(tags)).notna()
+    present = df.assign(n=1).pivot(index="step", columns="tag", values="n").notna()  # a tag never written: absent
     whole = present.all(axis=1).to_numpy()
     if not whole.any():
         return pd.DataFrame(), None
